@@ -1,0 +1,151 @@
+"""Force laws of the model: small pure functions of state and parameters.
+
+Each returns forces and writes nothing.  The compiled right-hand side
+(:mod:`drillvib.kernels`) inlines the same formulas; the tests check each law
+here on its own and the kernel against these.  Sign conventions: docs/model.md.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+
+def smooth_sign(x: float, scale: float) -> float:
+    """Regularised sign, ``tanh(x / scale)`` [-].
+
+    Used for sgn(V_pc) in eqs. 4 and 21 and for sgn(bit speed) in eq. 20.
+    ``smooth_sign(0, s) == 0`` exactly, and it tends to sign(x) for |x| >> scale.
+    """
+    return math.tanh(x / scale)
+
+
+def hertz_normal_force(r: float, clearance: float, stiffness: float) -> float:
+    """Hertz wall contact force magnitude (eq. 3) [N].
+
+    .. math:: F_N = K_h (r - D_c)^{3/2} \\quad (r \\ge D_c), \\qquad 0 \\text{ otherwise}
+
+    Parameters
+    ----------
+    r : radial displacement of the collar centre [m]
+    clearance : radial clearance D_c [m]
+    stiffness : Hertz stiffness K_h [N/m^1.5]
+
+    The force acts on the collar towards the hole axis (along -r_hat).
+    """
+    pen = r - clearance
+    return stiffness * pen * math.sqrt(pen) if pen > 0.0 else 0.0
+
+
+def hertz_potential(r: float, clearance: float, stiffness: float) -> float:
+    """Elastic energy stored in the Hertz contact, (2/5) K_h (r - Dc)^{5/2} [J]."""
+    pen = r - clearance
+    return 0.4 * stiffness * pen**2.5 if pen > 0.0 else 0.0
+
+
+def contact_slip_velocity(v: float, w: float, vdot: float, wdot: float, radius: float, spin: float) -> float:
+    """Slip speed of the collar surface at the contact point (eq. 5) [m/s].
+
+    .. math:: V_{pc} = r \\dot\\phi + R \\dot\\theta, \\qquad r\\dot\\phi = (v \\dot w - w \\dot v)/r
+
+    with the whirl angle phi = atan2(w, v) (eq. 6, written with atan2).
+    At r = 0 the whirl term is taken as 0.
+    """
+    r = math.hypot(v, w)
+    whirl = (v * wdot - w * vdot) / r if r > 0.0 else 0.0
+    return whirl + radius * spin
+
+
+def wall_contact_forces(
+    v: float,
+    w: float,
+    vdot: float,
+    wdot: float,
+    spin: float,
+    *,
+    clearance: float,
+    stiffness: float,
+    friction: float,
+    radius: float,
+    slip_scale: float,
+) -> tuple[float, float, float, float, float]:
+    """Wall contact at one station: (F_x, F_y, torque, F_N, F_t) (eqs. 3-6, 21).
+
+    ``F_x, F_y`` [N] act on the collar centre in the X and Y directions, the
+    torque [N m] on the collar about its axis (it goes to the BHA angle
+    lambda); ``F_N`` >= 0 is the normal force magnitude and ``F_t`` the
+    friction force along the tangent t = (-sin phi, cos phi).
+
+    .. math:: F_t = -\\mu F_N \\operatorname{sgn}_\\varepsilon(V_{pc}), \\qquad T_{cont} = R F_t
+    """
+    r = math.hypot(v, w)
+    fn = hertz_normal_force(r, clearance, stiffness)
+    if fn == 0.0:
+        return 0.0, 0.0, 0.0, 0.0, 0.0
+    vpc = contact_slip_velocity(v, w, vdot, wdot, radius, spin)
+    ft = -friction * fn * smooth_sign(vpc, slip_scale)
+    fx = (-fn * v - ft * w) / r
+    fy = (-fn * w + ft * v) / r
+    return fx, fy, radius * ft, fn, ft
+
+
+def mud_drag_force_density(vdot: np.ndarray, wdot: np.ndarray, density: float, drag: float, radius: float):
+    """Quadratic mud drag per unit length (eq. 7, corrected pairing) [N/m].
+
+    .. math:: f = -\\rho_f C_D R \\, \\mathbf{V} |\\mathbf{V}|
+
+    which is ``-(1/2) rho_f C_D D V |V|`` with D = 2R.  Returns (f_x, f_y).
+    """
+    speed = np.hypot(vdot, wdot)
+    c = density * drag * radius
+    return -c * vdot * speed, -c * wdot * speed
+
+
+def weight_on_bit(angle: float, static: float, fluctuation: float, bit_factor: int) -> float:
+    """Bit axial force P = P0 + Pf sin(n theta) (eq. 9) [N]; compression < 0."""
+    return static + fluctuation * math.sin(bit_factor * angle)
+
+
+def bit_torque(
+    speed: float,
+    time: float,
+    wob: float,
+    *,
+    f0: float,
+    ft: float,
+    decay: float,
+    law: str = "velocity-weakening",
+    speed_scale: float = 0.05,
+) -> float:
+    """Bit-rock torque on the BHA (eq. 20, read per model-notes §3) [N m].
+
+    velocity-weakening (default)::
+
+        T = -W (f0 + ft exp(-gamma |omega|)) sgn_eps(omega)
+
+    time-decay (eq. 20 as printed, with its resisting direction explicit)::
+
+        T = -W (f0 + ft exp(-gamma t)) sgn_eps(omega)
+
+    with W = max(-P, 0) the compressive weight on bit [N] (no torque off bottom).
+
+    Parameters
+    ----------
+    speed : bit angular speed omega [rad/s]
+    time : time t [s] (time-decay law only)
+    wob : axial bit force P [N], compression < 0
+    f0, ft : bit constants [m]
+    decay : gamma [s/rad] (velocity-weakening) or [1/s] (time-decay)
+    """
+    w = max(-wob, 0.0)
+    arg = abs(speed) if law == "velocity-weakening" else time
+    return -w * (f0 + ft * math.exp(-decay * arg)) * smooth_sign(speed, speed_scale)
+
+
+def drive_torque(time: float, table_angle: float, table_speed: float, rotary_speed: float, stiffness: float, damping: float) -> float:
+    """Surface drive torque on the rotary table (eq. 18) [N m].
+
+    .. math:: T_d = K_{up}(\\Omega t - \\phi_T) + C_{up}(\\Omega - \\dot\\phi_T)
+    """
+    return stiffness * (rotary_speed * time - table_angle) + damping * (rotary_speed - table_speed)
