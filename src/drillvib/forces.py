@@ -1,27 +1,26 @@
 """Force laws of the model: small pure functions of state and parameters.
 
-Each returns forces and writes nothing.  The compiled right-hand side
+Each returns forces and writes nothing, and accepts scalars or NumPy arrays
+(the result datasets evaluate them on whole time series).  The compiled right-hand side
 (:mod:`drillvib.kernels`) inlines the same formulas; the tests check each law
 here on its own and the kernel against these.  Sign conventions: docs/model.md.
 """
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 
 
-def smooth_sign(x: float, scale: float) -> float:
+def smooth_sign(x, scale: float):
     """Regularised sign, ``tanh(x / scale)`` [-].
 
     Used for sgn(V_pc) in eqs. 4 and 21 and for sgn(bit speed) in eq. 20.
     ``smooth_sign(0, s) == 0`` exactly, and it tends to sign(x) for |x| >> scale.
     """
-    return math.tanh(x / scale)
+    return np.tanh(np.asarray(x) / scale)
 
 
-def hertz_normal_force(r: float, clearance: float, stiffness: float) -> float:
+def hertz_normal_force(r, clearance: float, stiffness: float):
     """Hertz wall contact force magnitude (eq. 3) [N].
 
     .. math:: F_N = K_h (r - D_c)^{3/2} \\quad (r \\ge D_c), \\qquad 0 \\text{ otherwise}
@@ -34,17 +33,17 @@ def hertz_normal_force(r: float, clearance: float, stiffness: float) -> float:
 
     The force acts on the collar towards the hole axis (along -r_hat).
     """
-    pen = r - clearance
-    return stiffness * pen * math.sqrt(pen) if pen > 0.0 else 0.0
+    pen = np.clip(np.asarray(r, dtype=float) - clearance, 0.0, None)
+    return stiffness * pen * np.sqrt(pen)
 
 
-def hertz_potential(r: float, clearance: float, stiffness: float) -> float:
+def hertz_potential(r, clearance: float, stiffness: float):
     """Elastic energy stored in the Hertz contact, (2/5) K_h (r - Dc)^{5/2} [J]."""
-    pen = r - clearance
-    return 0.4 * stiffness * pen**2.5 if pen > 0.0 else 0.0
+    pen = np.clip(np.asarray(r, dtype=float) - clearance, 0.0, None)
+    return 0.4 * stiffness * pen**2.5
 
 
-def contact_slip_velocity(v: float, w: float, vdot: float, wdot: float, radius: float, spin: float) -> float:
+def contact_slip_velocity(v, w, vdot, wdot, radius: float, spin):
     """Slip speed of the collar surface at the contact point (eq. 5) [m/s].
 
     .. math:: V_{pc} = r \\dot\\phi + R \\dot\\theta, \\qquad r\\dot\\phi = (v \\dot w - w \\dot v)/r
@@ -52,24 +51,24 @@ def contact_slip_velocity(v: float, w: float, vdot: float, wdot: float, radius: 
     with the whirl angle phi = atan2(w, v) (eq. 6, written with atan2).
     At r = 0 the whirl term is taken as 0.
     """
-    r = math.hypot(v, w)
-    whirl = (v * wdot - w * vdot) / r if r > 0.0 else 0.0
-    return whirl + radius * spin
+    r = np.hypot(v, w)
+    whirl = np.divide(v * wdot - w * vdot, r, out=np.zeros_like(r, dtype=float), where=r > 0.0)
+    return whirl + radius * np.asarray(spin)
 
 
 def wall_contact_forces(
-    v: float,
-    w: float,
-    vdot: float,
-    wdot: float,
-    spin: float,
+    v,
+    w,
+    vdot,
+    wdot,
+    spin,
     *,
     clearance: float,
     stiffness: float,
     friction: float,
     radius: float,
     slip_scale: float,
-) -> tuple[float, float, float, float, float]:
+) -> tuple:
     """Wall contact at one station: (F_x, F_y, torque, F_N, F_t) (eqs. 3-6, 21).
 
     ``F_x, F_y`` [N] act on the collar centre in the X and Y directions, the
@@ -79,14 +78,13 @@ def wall_contact_forces(
 
     .. math:: F_t = -\\mu F_N \\operatorname{sgn}_\\varepsilon(V_{pc}), \\qquad T_{cont} = R F_t
     """
-    r = math.hypot(v, w)
+    r = np.hypot(v, w)
     fn = hertz_normal_force(r, clearance, stiffness)
-    if fn == 0.0:
-        return 0.0, 0.0, 0.0, 0.0, 0.0
     vpc = contact_slip_velocity(v, w, vdot, wdot, radius, spin)
     ft = -friction * fn * smooth_sign(vpc, slip_scale)
-    fx = (-fn * v - ft * w) / r
-    fy = (-fn * w + ft * v) / r
+    rs = np.where(r > 0.0, r, 1.0)  # fn = 0 wherever r <= clearance, so r = 0 never divides a force
+    fx = (-fn * v - ft * w) / rs
+    fy = (-fn * w + ft * v) / rs
     return fx, fy, radius * ft, fn, ft
 
 
@@ -102,22 +100,26 @@ def mud_drag_force_density(vdot: np.ndarray, wdot: np.ndarray, density: float, d
     return -c * vdot * speed, -c * wdot * speed
 
 
-def weight_on_bit(angle: float, static: float, fluctuation: float, bit_factor: int) -> float:
-    """Bit axial force P = P0 + Pf sin(n theta) (eq. 9) [N]; compression < 0."""
-    return static + fluctuation * math.sin(bit_factor * angle)
+def weight_on_bit(angle, static: float, fluctuation: float, bit_factor: int):
+    """Bit axial force P = P0 + Pf sin(n theta) (eq. 9) [N]; compression < 0.
+
+    ``angle`` is the collar angle theta [rad]: Omega t (axial-lateral model) or
+    lambda (coupled model).
+    """
+    return static + fluctuation * np.sin(bit_factor * np.asarray(angle))
 
 
 def bit_torque(
-    speed: float,
-    time: float,
-    wob: float,
+    speed,
+    time,
+    wob,
     *,
     f0: float,
     ft: float,
     decay: float,
     law: str = "velocity-weakening",
     speed_scale: float = 0.05,
-) -> float:
+):
     """Bit-rock torque on the BHA (eq. 20, read per model-notes §3) [N m].
 
     velocity-weakening (default)::
@@ -138,14 +140,16 @@ def bit_torque(
     f0, ft : bit constants [m]
     decay : gamma [s/rad] (velocity-weakening) or [1/s] (time-decay)
     """
-    w = max(-wob, 0.0)
-    arg = abs(speed) if law == "velocity-weakening" else time
-    return -w * (f0 + ft * math.exp(-decay * arg)) * smooth_sign(speed, speed_scale)
+    if law not in ("velocity-weakening", "time-decay"):
+        raise ValueError(f"bit torque law {law!r}: must be 'velocity-weakening' or 'time-decay'")
+    w = np.clip(-np.asarray(wob, dtype=float), 0.0, None)
+    arg = np.abs(speed) if law == "velocity-weakening" else np.asarray(time)
+    return -w * (f0 + ft * np.exp(-decay * arg)) * smooth_sign(speed, speed_scale)
 
 
-def drive_torque(time: float, table_angle: float, table_speed: float, rotary_speed: float, stiffness: float, damping: float) -> float:
+def drive_torque(time, table_angle, table_speed, rotary_speed: float, stiffness: float, damping: float):
     """Surface drive torque on the rotary table (eq. 18) [N m].
 
     .. math:: T_d = K_{up}(\\Omega t - \\phi_T) + C_{up}(\\Omega - \\dot\\phi_T)
     """
-    return stiffness * (rotary_speed * time - table_angle) + damping * (rotary_speed - table_speed)
+    return stiffness * (rotary_speed * np.asarray(time) - table_angle) + damping * (rotary_speed - table_speed)

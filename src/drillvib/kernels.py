@@ -25,6 +25,8 @@ import numba
 import numpy as np
 from scipy.linalg import block_diag
 
+from . import forces
+
 from .model import (
     S_CDP,
     S_CUP,
@@ -48,6 +50,7 @@ from .model import (
     S_QUARTIC,
     S_R,
     S_VSLIP,
+    S_WDYN,
     S_WREG,
     KernelData,
 )
@@ -179,7 +182,8 @@ def rhs_numba(t, y, d):
     om = sc[S_OMEGA]
     twist = lam - phit
     twistd = lamd - phitd
-    wob = -P if P < 0.0 else 0.0
+    pw = P if sc[S_WDYN] == 1.0 else sc[S_P0]
+    wob = -pw if pw < 0.0 else 0.0
     if sc[S_LAW] == 0.0:
         arg = abs(lamd)
     else:
@@ -261,8 +265,9 @@ def contact_state_numba(y, d):
 def rhs_python(t: float, y: np.ndarray, d: KernelData) -> np.ndarray:
     """dy/dt written with NumPy matrix algebra (the twin of :func:`rhs_numba`).
 
-    Same equations as docs/model.md §4, assembled as ``M(q) qddot = f(t, q, qdot)``
-    and solved with :func:`numpy.linalg.solve`.
+    Same equations as docs/model.md §4, built from the force laws of
+    :mod:`drillvib.forces`, assembled as ``M(q) qddot = f(t, q, qdot)`` and
+    solved with :func:`numpy.linalg.solve`.
     """
     sc = d.sc
     M = d.Ka.shape[0]
@@ -276,35 +281,39 @@ def rhs_python(t: float, y: np.ndarray, d: KernelData) -> np.ndarray:
         th, thd = q[-1], qd[-1]
     else:
         th, thd = sc[S_OMEGA] * t, sc[S_OMEGA]
-    P = sc[S_P0] + sc[S_PF] * np.sin(sc[S_NBIT] * th)
+    P = forces.weight_on_bit(th, sc[S_P0], sc[S_PF], sc[S_NBIT])
 
-    # span fields at quadrature points
+    # span fields at the quadrature points
     vs, ws = d.Zsq @ be, d.Zsq @ ga
     vdot, wdot = d.Zq @ bed, d.Zq @ gad
     eps = d.Fsq @ al
     lat2 = vs**2 + ws**2
     h = d.wEA * (eps + sc[S_QUARTIC] * 0.5 * lat2)
-    spd = np.hypot(vdot, wdot)
+    # mud drag: wdrag = weight * rho_f C_D R, so pass unit density and drag with R = 1
+    dx, dy = forces.mud_drag_force_density(vdot, wdot, 1.0, 1.0, 1.0)
 
     fa = (P - sc[S_PBAL]) * d.bphi - d.Ka @ al - d.Ca @ ald - d.Fsq.T @ (d.wEA * 0.5 * lat2)
     K = d.Kl + P * d.Gl
     fb = -K @ be - d.Cl @ bed - 2 * thd * d.Gr @ gad + thd**2 * np.cos(th) * d.eR
     fg = -K @ ga - d.Cl @ gad + 2 * thd * d.Gr @ bed + thd**2 * np.sin(th) * d.eR
-    fb -= d.Zsq.T @ (h * vs) + d.Zq.T @ (d.wdrag * spd * vdot)
-    fg -= d.Zsq.T @ (h * ws) + d.Zq.T @ (d.wdrag * spd * wdot)
+    fb += -d.Zsq.T @ (h * vs) + d.Zq.T @ (d.wdrag * dx)
+    fg += -d.Zsq.T @ (h * ws) + d.Zq.T @ (d.wdrag * dy)
 
-    # contact
-    v, w = d.Zc @ be, d.Zc @ ga
-    vd, wd = d.Zc @ bed, d.Zc @ gad
-    r = np.hypot(v, w)
-    pen = np.clip(r - sc[S_DC], 0.0, None)
-    fn = sc[S_KH] * pen**1.5
-    rs = np.where(r > 0, r, 1.0)
-    vpc = (v * wd - w * vd) / rs + sc[S_R] * thd
-    ft = -sc[S_MU] * fn * np.tanh(vpc / sc[S_VSLIP])
-    fb += d.Zc.T @ ((-fn * v - ft * w) / rs)
-    fg += d.Zc.T @ ((-fn * w + ft * v) / rs)
-    tcont = sc[S_R] * ft.sum()
+    # wall contact at the stations
+    fx, fy, tq, _, _ = forces.wall_contact_forces(
+        d.Zc @ be,
+        d.Zc @ ga,
+        d.Zc @ bed,
+        d.Zc @ gad,
+        thd,
+        clearance=sc[S_DC],
+        stiffness=sc[S_KH],
+        friction=sc[S_MU],
+        radius=sc[S_R],
+        slip_scale=sc[S_VSLIP],
+    )
+    fb += d.Zc.T @ fx
+    fg += d.Zc.T @ fy
 
     Ma = np.linalg.inv(d.Ma_inv)
     Ml = np.linalg.inv(d.Ml_inv)
@@ -315,14 +324,20 @@ def rhs_python(t: float, y: np.ndarray, d: KernelData) -> np.ndarray:
         phit, lam = q[-2], q[-1]
         phitd, lamd = qd[-2], qd[-1]
         twist, twistd = lam - phit, lamd - phitd
-        wob = max(-P, 0.0)
-        arg = abs(lamd) if sc[S_LAW] == 0.0 else t
-        tbit = -wob * (sc[S_F0] + sc[S_FT] * np.exp(-sc[S_GAMMA] * arg)) * np.tanh(lamd / sc[S_WREG])
-        om = sc[S_OMEGA]
-        tdrive = sc[S_KUP] * (om * t - phit) + sc[S_CUP] * (om - phitd)
+        tbit = forces.bit_torque(
+            lamd,
+            t,
+            P if sc[S_WDYN] == 1.0 else sc[S_P0],
+            f0=sc[S_F0],
+            ft=sc[S_FT],
+            decay=sc[S_GAMMA],
+            law="velocity-weakening" if sc[S_LAW] == 0.0 else "time-decay",
+            speed_scale=sc[S_WREG],
+        )
+        tdrive = forces.drive_torque(t, phit, phitd, sc[S_OMEGA], sc[S_KUP], sc[S_CUP])
         fT = sc[S_KDP] * twist + sc[S_CDP] * twistd + tdrive
-        fl = -sc[S_KDP] * twist - sc[S_CDP] * twistd + tbit + tcont
-        Mm = block_diag(Ma, Ml, Ml, np.array([[sc[S_JT]]]), np.array([[sc[S_JC]]]))
+        fl = -sc[S_KDP] * twist - sc[S_CDP] * twistd + tbit + np.sum(tq)
+        Mm = block_diag(Ma, Ml, Ml, [[sc[S_JT]]], [[sc[S_JC]]])
         bb = -np.sin(th) * d.eR + d.Gr @ ga
         bg = np.cos(th) * d.eR - d.Gr @ be
         Mm[M : M + N, -1] = Mm[-1, M : M + N] = bb

@@ -45,7 +45,8 @@ S_KDP = 19
 S_CDP = 20
 S_JC = 21
 S_QUARTIC = 22
-N_SCALARS = 23
+S_WDYN = 23  # 1: W = -P(t) in the bit torque, 0: W = -P0
+N_SCALARS = 24
 
 
 class KernelData(NamedTuple):
@@ -238,7 +239,7 @@ def assemble(cfg: Config) -> Model:
     sc[S_LAW] = 0.0 if cfg.bit.law == "velocity-weakening" else 1.0
     sc[S_F0] = cfg.bit.f0
     sc[S_FT] = cfg.bit.ft
-    sc[S_GAMMA] = cfg.bit.decay
+    sc[S_GAMMA] = cfg.bit.gamma
     sc[S_WREG] = cfg.bit.regularisation_speed
     sc[S_JT] = jt
     sc[S_KUP] = cfg.drive.stiffness
@@ -247,6 +248,7 @@ def assemble(cfg: Config) -> Model:
     sc[S_CDP] = cfg.torsion.pipe_damping
     sc[S_JC] = jc_total
     sc[S_QUARTIC] = 1.0 if cfg.model.cubic_stiffening else 0.0
+    sc[S_WDYN] = 1.0 if cfg.bit.weight == "dynamic" else 0.0
 
     data = KernelData(
         sc=sc,

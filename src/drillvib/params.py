@@ -39,13 +39,13 @@ __all__ = [
     "Config",
     "MODEL_KINDS",
     "BIT_TORQUE_LAWS",
-    "SIGN_MODELS",
     "SOLVER_METHODS",
+    "WEIGHT_MODES",
 ]
 
 MODEL_KINDS = ("coupled", "axial-lateral")
 BIT_TORQUE_LAWS = ("velocity-weakening", "time-decay")
-SIGN_MODELS = ("tanh",)
+WEIGHT_MODES = ("dynamic", "static")
 SOLVER_METHODS = ("RK45", "DOP853", "Radau", "BDF", "LSODA", "RK23")
 
 
@@ -98,6 +98,11 @@ def _allowed(meta: dict[str, Any]) -> str:
     return kind + (" " + " and ".join(parts) if parts else "")
 
 
+def _flag(doc: str, source: str) -> dict[str, Any]:
+    """Metadata of a true/false option."""
+    return {"unit": "", "doc": doc, "source": source, "kind": "bool"}
+
+
 def _fmt(value: Any, unit: str) -> str:
     if isinstance(value, float):
         return f"{value:g}" + (f" {unit}" if unit and unit != "1" else "")
@@ -107,11 +112,19 @@ def _fmt(value: Any, unit: str) -> str:
 def check_field(path: str, value: Any, meta: dict[str, Any]) -> None:
     """Raise :class:`ConfigError` unless ``value`` satisfies ``meta``'s range."""
     unit = meta.get("unit", "")
+    if meta.get("kind") == "bool":
+        if not isinstance(value, bool):
+            raise ConfigError(f"{path} = {value!r}: must be true or false")
+        return
+    if meta.get("kind") == "str":
+        if not isinstance(value, str) or not value.strip():
+            raise ConfigError(f"{path} = {value!r}: must be a non-empty string")
+        return
+    if isinstance(value, bool) and not meta.get("choices"):
+        raise ConfigError(f"{path} = {value!r}: must be {_allowed(meta)}")
     if meta.get("choices"):
         if value not in meta["choices"]:
             raise ConfigError(f"{path} = {value!r}: must be {_allowed(meta)}")
-        return
-    if isinstance(value, bool):
         return
     if meta.get("integer"):
         if not isinstance(value, int):
@@ -136,7 +149,8 @@ class _Group:
             if "unit" in f.metadata:
                 v = getattr(self, f.name)
                 if (
-                    not f.metadata.get("integer")
+                    not f.metadata.get("kind")
+                    and not f.metadata.get("integer")
                     and not f.metadata.get("choices")
                     and isinstance(v, int)
                     and not isinstance(v, bool)
@@ -155,17 +169,25 @@ class _Group:
 class Section(_Group):
     """One uniform tubular section of the string (listed from the bit up)."""
 
-    name: str = field(default="collar", metadata={"doc": "label of the section"})
+    name: str = field(
+        default="collar",
+        metadata={
+            "unit": "",
+            "doc": "label of the section (a name containing 'pipe' marks drill pipe for the torsion model)",
+            "source": "preset",
+            "kind": "str",
+        },
+    )
     outer_diameter: float = field(
         default=0.2,
-        metadata=_p("m", "outer diameter", "calibrated, docs/parameters.md", gt=0.0),
+        metadata=_p("m", "outer diameter", "preset, docs/parameters.md", gt=0.0),
     )
     inner_diameter: float = field(
-        default=0.0497,
-        metadata=_p("m", "inner (bore) diameter", "calibrated, docs/parameters.md", ge=0.0),
+        default=0.049725,
+        metadata=_p("m", "inner (bore) diameter", "preset, docs/parameters.md", ge=0.0),
     )
     length: float = field(
-        default=20.0, metadata=_p("m", "length along the axis", "Table 1", gt=0.0)
+        default=20.0, metadata=_p("m", "length along the axis", "preset (Table 1: l1, l)", gt=0.0)
     )
     density: float = field(
         default=7800.0, metadata=_p("kg/m^3", "material density", "Table 1 (rho)", gt=0.0)
@@ -217,7 +239,7 @@ class Section(_Group):
 
 def _paper_sections() -> tuple[Section, ...]:
     return (
-        Section(name="collar", outer_diameter=0.2, inner_diameter=0.04970, length=20.0),
+        Section(name="collar", outer_diameter=0.2, inner_diameter=0.049725, length=20.0),
         Section(name="drill pipe", outer_diameter=0.127, inner_diameter=0.1086, length=980.0),
     )
 
@@ -358,7 +380,7 @@ class BitTorque(_Group):
         metadata=_p(
             "",
             "velocity-weakening: T = -W (f0 + ft exp(-gamma |w|)) sgn(w); "
-            "time-decay: T = -W (f0 + ft exp(-gamma t)) sgn(w) (eq. 20 as printed)",
+            "time-decay: T = -W (f0 + ft exp(-gamma_t t)) sgn(w) (eq. 20 as printed)",
             "model-notes §3",
             choices=BIT_TORQUE_LAWS,
         ),
@@ -372,11 +394,19 @@ class BitTorque(_Group):
     )
     decay: float = field(
         default=0.02,
+        metadata=_p("s/rad", "decay parameter gamma of the velocity-weakening law", "Table 1 (gamma)", ge=0.0),
+    )
+    time_decay: float = field(
+        default=0.02,
+        metadata=_p("1/s", "decay parameter gamma of the time-decay law (eq. 20 as printed)", "Table 1 (gamma)", ge=0.0),
+    )
+    weight: str = field(
+        default="dynamic",
         metadata=_p(
-            "s/rad",
-            "decay parameter gamma (s/rad for velocity-weakening, 1/s for time-decay)",
-            "Table 1 (gamma)",
-            ge=0.0,
+            "",
+            "W in eq. 20: dynamic = -P(t) (fluctuating WOB), static = -P0",
+            "model-notes §3 (dynamic); docs/parameters.md",
+            choices=WEIGHT_MODES,
         ),
     )
     regularisation_speed: float = field(
@@ -384,6 +414,15 @@ class BitTorque(_Group):
         metadata=_p("rad/s", "speed scale of the regularised sgn(bit speed) = tanh(w/scale)", "chosen, docs/parameters.md", gt=0.0),
     )
     _path = "bit"
+
+    @property
+    def gamma(self) -> float:
+        """Decay parameter of the active law [s/rad or 1/s]."""
+        return self.decay if self.law == "velocity-weakening" else self.time_decay
+
+    def weight_force(self, bit_force, static_force: float):
+        """The axial force whose compression is W in eq. 20: P(t) (dynamic) or P0 (static) [N]."""
+        return bit_force if self.weight == "dynamic" else static_force + 0.0 * bit_force
 
 
 @dataclass(frozen=True)
@@ -415,7 +454,7 @@ class Torsion(_Group):
     """Pipe torsion between rotary table and BHA (eqs. 18-19)."""
 
     pipe_damping: float = field(
-        default=100.0,
+        default=200.0,
         metadata=_p("N m s/rad", "viscous damping across the pipe twist, c_dp", "chosen, docs/parameters.md", ge=0.0),
     )
     bha_extra_inertia: float = field(
@@ -471,14 +510,13 @@ class ModelOptions(_Group):
     )
     cubic_stiffening: bool = field(
         default=True,
-        metadata={"doc": "keep the (1/8) EA (v'^2 + w'^2)^2 term of eq. 2 (the appendix drops it)", "source": "model-notes §3"},
+        metadata=_flag("keep the (1/8) EA (v'^2 + w'^2)^2 term of eq. 2 (the appendix drops it)", "model-notes §3"),
     )
     static_axial_equilibrium: bool = field(
         default=True,
-        metadata={
-            "doc": "axial modes move about the static state in which the string's weight balances P0",
-            "source": "paper §3, docs/model.md",
-        },
+        metadata=_flag(
+            "axial modes move about the static state in which the string's weight balances P0", "paper §3, docs/model.md"
+        ),
     )
     _path = "model"
 
@@ -493,7 +531,7 @@ class InitialState(_Group):
     )
     steady_twist: bool = field(
         default=True,
-        metadata={"doc": "start with the static pipe twist and drive wind-up of steady rotation", "source": "issue 2"},
+        metadata=_flag("start with the static pipe twist and drive wind-up of steady rotation", "issue 2"),
     )
     _path = "initial"
 

@@ -1,0 +1,126 @@
+"""Linear quantities of the assembled model: natural frequencies, buckling, critical speeds.
+
+All are computed from the same modal matrices the simulation uses
+(:func:`drillvib.model.assemble`), linearised about the static state under the
+static weight on bit P0 with the span straight (the cubic terms vanish there).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import scipy.linalg
+
+from .model import S_JC, Model, assemble
+from .params import Config
+
+
+def static_axial_state(model: Model) -> np.ndarray:
+    """Static axial modal coordinates alpha_st under P0 [m].
+
+    Zero when the string's weight balances P0 (``model.static_axial_equilibrium``);
+    otherwise K_a alpha = (P0 - 0) phi(l - l1).
+    """
+    d = model.data
+    p0 = model.config.wob.static
+    pbal = p0 if model.config.model.static_axial_equilibrium else 0.0
+    return np.linalg.solve(d.Ka, (p0 - pbal) * d.bphi)
+
+
+def lateral_stiffness(model: Model) -> np.ndarray:
+    """Linear lateral stiffness about the static state: K_l + P0 G_l + int EA eps_st z' z' [N/m]."""
+    d = model.data
+    eps = d.Fsq @ static_axial_state(model)
+    return d.Kl + model.config.wob.static * d.Gl + (d.Zsq.T * (d.wEA * eps)) @ d.Zsq
+
+
+def lateral_natural_frequencies(model: Model) -> np.ndarray:
+    """Non-rotating lateral natural frequencies under P0 [rad/s], ascending."""
+    w2 = scipy.linalg.eigh(lateral_stiffness(model), model.Ml, eigvals_only=True)
+    return np.sqrt(np.clip(w2, 0.0, None))
+
+
+def axial_natural_frequencies(model: Model) -> np.ndarray:
+    """Axial natural frequencies of the fixed-free string [rad/s], ascending."""
+    w2 = scipy.linalg.eigh(model.data.Ka, model.Ma, eigvals_only=True)
+    return np.sqrt(np.clip(w2, 0.0, None))
+
+
+def torsional_natural_frequencies(model: Model) -> np.ndarray:
+    """Undamped frequencies of the 2-DOF chain motor-(K_up)-J_T-(K_dp)-J_C [rad/s].
+
+    The drive's integral gain K_up acts as a spring to the motor's reference
+    angle Omega t (eq. 18).  With K_up = 0 the lowest frequency is 0 (rigid
+    rotation).
+    """
+    kup, kdp = model.config.drive.stiffness, model.pipe_stiffness
+    J = np.diag([model.table_inertia_total, model.data.sc[S_JC]])
+    K = np.array([[kup + kdp, -kdp], [-kdp, kdp]])
+    w2 = scipy.linalg.eigh(K, J, eigvals_only=True)
+    return np.sqrt(np.clip(w2, 0.0, None))
+
+
+def buckling_load(model: Model) -> float:
+    """Smallest compressive axial load that buckles the span [N] (positive number)."""
+    d = model.data
+    return float(scipy.linalg.eigh(d.Kl, d.Gl, eigvals_only=True)[0])
+
+
+def whirl_frequencies(model: Model, rotary_speed: float) -> tuple[np.ndarray, np.ndarray]:
+    """(backward, forward) lateral whirl frequencies at spin ``rotary_speed`` [rad/s].
+
+    With beta = a cos(w t), gamma = a sin(w t) the linear span obeys
+    (K - w^2 M_l + 2 Omega w G_r) a = 0: positive roots w are forward whirl,
+    negative roots backward whirl (returned as magnitudes), both ascending.
+    """
+    K = lateral_stiffness(model)
+    Ml, Gr = model.Ml, model.data.Gr
+    n = K.shape[0]
+    # linearised: w [[I, 0], [0, M]] z = [[0, I], [K, 2 Omega G]] z, z = [a, w a]
+    A = np.block([[np.zeros((n, n)), np.eye(n)], [K, 2.0 * rotary_speed * Gr]])
+    B = np.block([[np.eye(n), np.zeros((n, n))], [np.zeros((n, n)), Ml]])
+    ev = np.real(scipy.linalg.eigvals(A, B))
+    return np.sort(-ev[ev < 0]), np.sort(ev[ev > 0])
+
+
+def critical_whirl_speeds(model: Model) -> np.ndarray:
+    """Speeds where forward whirl is synchronous with the spin, w_f(Omega) = Omega [rad/s].
+
+    (K - Omega^2 (M_l - 2 G_r)) a = 0: the unbalance resonances.
+    """
+    w2 = scipy.linalg.eigh(lateral_stiffness(model), model.Ml - 2.0 * model.data.Gr, eigvals_only=True)
+    return np.sqrt(np.clip(w2, 0.0, None))
+
+
+def parametric_resonance_speeds(model: Model, bit_factors=(1, 2, 3)) -> dict[str, float]:
+    """Principal parametric resonances n Omega = 2 omega_1, keyed by bit factor [rad/s]."""
+    w1 = lateral_natural_frequencies(model)[0]
+    return {str(n): 2.0 * w1 / n for n in bit_factors}
+
+
+def modes_summary(cfg: Config) -> dict:
+    """The linear quantities as a JSON-ready dict (the ``drillvib modes`` output)."""
+    m = assemble(cfg)
+    lat = lateral_natural_frequencies(m)
+    ax = axial_natural_frequencies(m)
+    tor = torsional_natural_frequencies(m)
+    tor_pos = tor[tor > 1e-9]
+    crit = critical_whirl_speeds(m)
+    return {
+        "lateral_natural_frequency_rad_s": float(lat[0]),
+        "lateral_natural_frequencies_rad_s": [float(x) for x in lat],
+        "axial_natural_frequency_rad_s": float(ax[0]),
+        "axial_natural_frequencies_rad_s": [float(x) for x in ax],
+        "torsional_natural_frequency_rad_s": float(tor_pos[0]) if tor_pos.size else 0.0,
+        "torsional_natural_frequencies_rad_s": [float(x) for x in tor],
+        "buckling_load_n": buckling_load(m),
+        "critical_whirl_speed_rad_s": float(crit[0]),
+        "critical_whirl_speeds_rad_s": [float(x) for x in crit],
+        "parametric_resonance_speed_rad_s": parametric_resonance_speeds(m),
+        "static_weight_on_bit_n": cfg.wob.static,
+        "bha_inertia_kg_m2": m.bha_inertia,
+        "table_inertia_kg_m2": m.table_inertia_total,
+        "pipe_torsional_stiffness_n_m_per_rad": m.pipe_stiffness,
+        "lateral_natural_frequency_hz": float(lat[0]) / (2.0 * math.pi),
+    }
