@@ -102,6 +102,7 @@ P: dict[str, sp.Symbol] = {
     "g_b": sp.Symbol("gamma_b", nonnegative=True),  # decay parameter of eq. 20
     "w_eps": sp.Symbol("omega_epsilon", **_pos),
     "law": sp.Symbol("L_law", nonnegative=True),  # 0 velocity-weakening, 1 time-decay
+    "w_dyn": sp.Symbol("L_W", nonnegative=True),  # 1: W = -P(t), 0: W = -P0
     # torsion chain
     "J_T": sp.Symbol("J_T", **_pos),
     "J_C0": sp.Symbol("J_C0", **_pos),  # BHA inertia without the unbalance term
@@ -272,12 +273,14 @@ def contact_quantities(kind: str, zc: sp.Expr) -> dict[str, sp.Expr]:
 
 
 def bit_torque() -> sp.Expr:
-    """T_bit = -W (f0 + ft exp(-gamma_b a)) tanh(lambda_dot / w_eps), W = max(-P, 0).
+    """T_bit = -W (f0 + ft exp(-gamma_b a)) tanh(lambda_dot / w_eps), W = max(-P_W, 0).
 
     a = |lambda_dot| for the velocity-weakening law (L = 0), a = t for the
-    literal time-decay law of eq. 20 (L = 1).
+    literal time-decay law of eq. 20 (L = 1); P_W = P(t) (dynamic weight,
+    L_W = 1) or P0 (static weight, L_W = 0).
     """
-    wob = sp.Max(-axial_force("coupled"), 0)
+    pw = P["w_dyn"] * axial_force("coupled") + (1 - P["w_dyn"]) * P["P_0"]
+    wob = sp.Max(-pw, 0)
     arg = (1 - P["law"]) * sp.Abs(lam_d) + P["law"] * t
     return -wob * (P["f_0"] + P["f_t"] * sp.exp(-P["g_b"] * arg)) * sp.tanh(lam_d / P["w_eps"])
 
@@ -553,8 +556,11 @@ def parameter_values(cfg, data=None) -> dict[sp.Symbol, float]:
         "n": float(cfg.wob.bit_factor),
         "P_bal": cfg.wob.static if cfg.model.static_axial_equilibrium else 0.0,
         "Omega": cfg.operation.rotary_speed, "f_0": cfg.bit.f0, "f_t": cfg.bit.ft,
-        "g_b": cfg.bit.decay, "w_eps": cfg.bit.regularisation_speed,
+        # the two laws have their own decay parameter (s/rad and 1/s)
+        "g_b": cfg.bit.decay if cfg.bit.law == "velocity-weakening" else cfg.bit.time_decay,
+        "w_eps": cfg.bit.regularisation_speed,
         "law": 0.0 if cfg.bit.law == "velocity-weakening" else 1.0,
+        "w_dyn": 1.0 if cfg.bit.weight == "dynamic" else 0.0,
         "J_T": jt, "J_C0": jc0, "K_dp": kdp, "c_dp": cfg.torsion.pipe_damping,
         "K_up": cfg.drive.stiffness, "C_up": cfg.drive.damping,
         "chi": 1.0 if cfg.model.cubic_stiffening else 0.0,
@@ -617,10 +623,12 @@ class NumericEOM:
         return np.concatenate([qd_, self.qdd(t_, q_, qd_, flip)])
 
     def scale(self, t_: float, y: np.ndarray) -> np.ndarray:
-        """Round-off scale of qdd: |M^-1| (sum_terms |f_term| + |M| |qdd|).
+        """Round-off scale of qdd: |M^-1| (F + |M| |qdd|), F = :func:`_terms_abs` of f.
 
-        A backward-stable evaluation of M^-1 f is accurate to a small multiple
-        of the machine epsilon times this, component by component.
+        F sums the magnitudes of the additive terms of f and the sensitivities
+        to the rounding of transcendental-function arguments; a backward-stable
+        evaluation of M^-1 f is accurate to a small multiple of the machine
+        epsilon times this, component by component.
         """
         q_, qd_ = y[: self.nq], y[self.nq :]
         m = self.mass(t_, q_, qd_)
@@ -628,8 +636,42 @@ class NumericEOM:
         return np.abs(np.linalg.inv(m)) @ (self.force_abs(t_, q_, qd_) + np.abs(m) @ np.abs(a))
 
 
-def _terms_abs(e: sp.Expr) -> sp.Expr:
+def _abs_sum(e: sp.Expr) -> sp.Expr:
+    """Sum of the magnitudes of the additive terms of ``e`` (its round-off size)."""
     return sum((sp.Abs(a) for a in sp.Add.make_args(sp.expand(e))), sp.Integer(0))
+
+
+def _terms_abs(e: sp.Expr) -> sp.Expr:
+    """Round-off magnitude of ``e``: sum over its additive terms tau of |tau|, plus,
+    for each elementary function f(a) in tau (sin, cos, exp, tanh, Max(a, 0)),
+    |dtau/da| * A(a) with A(a) the sum of the magnitudes of a's terms.
+
+    The second part is the conditioning of the function's argument: a computed
+    with a relative error eps in each of its terms changes tau by about
+    eps A(a) |dtau/da|.  Examples: the phase n Omega t of the bit force (hundreds
+    of radians late in a run), the penetration r - D_c inside the Hertz law and
+    the slip speed inside tanh (both differences of nearly equal numbers).
+    """
+    u = sp.Dummy("u", positive=True)
+    out = sp.Integer(0)
+    for term in sp.Add.make_args(sp.expand(e)):
+        out += sp.Abs(term)
+        atoms = list(term.atoms(sp.sin, sp.cos, sp.exp, sp.tanh)) + list(term.atoms(sp.Max))
+        for fn in atoms:
+            if isinstance(fn, sp.Max):
+                arg = [x_ for x_ in fn.args if x_.free_symbols]
+                if len(arg) != 1:
+                    continue
+                a_, dtau = arg[0], sp.diff(term.subs(fn, u), u).subs(u, fn)
+                # d Max(a, 0)/da = 1 where it matters (a > 0); 0 otherwise
+                dtau = dtau * sp.Piecewise((1, a_ > 0), (0, True))
+            else:
+                a_ = fn.args[0]
+                if not a_.free_symbols:
+                    continue
+                dtau = sp.diff(term.subs(fn, fn.func(u)), u).subs(u, a_)
+            out += sp.Abs(dtau) * _abs_sum(a_)
+    return out
 
 
 def numeric(kind: str, cfg, data=None) -> NumericEOM:

@@ -1,0 +1,31 @@
+# Two commands on a fresh machine:
+#   make demo   -- builds .venv, installs drillvib, runs the paper preset (fully coupled,
+#                  critical speed), writes out/demo.nc and out/demo.png, prints a summary
+#   make test   -- builds .venv with the test tools and runs the test suite
+
+PYTHON ?= python3
+VENV   ?= .venv
+BIN    := $(VENV)/bin
+STAMP  := $(VENV)/.installed
+
+.PHONY: demo test lint bench clean
+
+$(STAMP): pyproject.toml
+	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
+	$(BIN)/python -m pip install --quiet --upgrade pip
+	$(BIN)/python -m pip install --quiet -e ".[test]"
+	touch $(STAMP)
+
+demo: $(STAMP)
+	mkdir -p out
+	$(BIN)/drillvib run --preset paper --model coupled --omega 5.725 --duration 20 \
+		--output out/demo.nc --plot out/demo.png
+
+test: $(STAMP)
+	$(BIN)/python -m pytest -q
+
+lint: $(STAMP)
+	$(BIN)/ruff check src tests benchmarks
+
+clean:
+	rm -rf $(VENV) out .pytest_cache

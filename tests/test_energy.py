@@ -1,0 +1,101 @@
+"""Tier 2: energy conservation with every dissipative and driving term off, and the
+power balance with all of them on.
+
+Tolerances. DOP853 at rtol = 1e-11 keeps the local error of each step below
+rtol |y|; over n steps the energy error is bounded by about n * rtol * E with
+n ~ 1e4 here, i.e. 1e-7 E: that is the bound asserted for conservation.  The
+power balance integrates the sampled power with the cumulative Simpson rule at
+20 kHz; its quadrature error is O(h^4 P'''') on the smooth parts and larger
+at each contact edge, where dP/dt jumps.  Measured residual: 5e-7 of the
+energy exchanged (the integral of sum |P|); leaving out any one power term
+raises it to at least 1.7e-3 (mud drag, the smallest).  The bound 1e-4 sits
+between the two, 200x above the measured residual.
+"""
+
+import numpy as np
+import pytest
+from helpers import cfg, conservative
+from scipy.integrate import cumulative_simpson
+
+from drillvib import energy
+from drillvib.initial import initial_state
+from drillvib.ivp_scipy import integrate
+from drillvib.model import assemble
+
+
+def _energies(m, res, **kw):
+    return np.array([energy.mechanical_energy(m, t, y, **kw) for t, y in zip(res.t, res.y)])
+
+
+def _into_the_wall(m, y0):
+    """Span 5 mm short of the wall, moving outwards at 0.58 m/s: a train of Hertz impacts."""
+    nq, lay = m.layout.nq, m.layout
+    y0[lay.beta.start] = 0.045
+    y0[nq + lay.beta.start] = 0.5
+    y0[nq + lay.gamma.start] = 0.3
+    return y0
+
+
+# n ~ 4 s / 0.74 ms (the contact-bounded step) ~ 5.4e3 steps at rtol 1e-11: n rtol ~ 5e-8
+CONSERVATION = 1e-7
+
+
+@pytest.mark.parametrize("cubic", [True, False])
+def test_coupled_energy_conserved_with_contact(cubic):
+    # Hertz impacts, unbalance and gyroscopic exchange with the free BHA angle
+    c = conservative(**{"model.cubic_stiffening": cubic})
+    m = assemble(c)
+    res = integrate(m, _into_the_wall(m, initial_state(m)), 4.0, 500.0, method="DOP853", rtol=1e-11, atol=1e-13)
+    assert res.status == 0
+    assert len(res.entries[0]) >= 10  # it really bounced on the wall
+    e = _energies(m, res)
+    assert np.max(np.abs(e - e[0])) / abs(e[0]) < CONSERVATION
+
+
+def test_axial_lateral_jacobi_integral_conserved():
+    # theta = Omega t prescribed: with e0 = 0 and Pf = 0 the Lagrangian has no explicit time,
+    # so T2 - T0 + V (T0 constant, gyroscopic T1 excluded) is conserved
+    c = conservative(**{"model.kind": "axial-lateral", "unbalance.eccentricity": 0.0})
+    m = assemble(c)
+    res = integrate(m, _into_the_wall(m, initial_state(m)), 4.0, 500.0, method="DOP853", rtol=1e-11, atol=1e-13)
+    e = _energies(m, res)
+    assert len(res.entries[0]) >= 10
+    assert np.max(np.abs(e - e[0])) / abs(e[0]) < CONSERVATION
+
+
+def test_energy_error_is_integration_error():
+    # the drift falls with the tolerance: no term of E is missing (a missing term would not converge)
+    c = conservative(**{"model.kind": "axial-lateral", "unbalance.eccentricity": 0.0})
+    m = assemble(c)
+    drift = []
+    for rtol in (1e-9, 1e-11):
+        res = integrate(m, _into_the_wall(m, initial_state(m)), 2.0, 500.0, method="DOP853", rtol=rtol, atol=rtol * 1e-2)
+        e = _energies(m, res)
+        drift.append(np.max(np.abs(e - e[0])) / abs(e[0]))
+    assert drift[1] < drift[0] / 10  # 100x tighter tolerance; order-8 error shrinks far more than 10x
+
+
+def test_power_balance_coupled_everything_on():
+    # all terms on, fluctuating WOB, contact (starts in the wall), stick-slip-prone bit law
+    c = cfg()
+    m = assemble(c)
+    fs = 20000.0
+    res = integrate(m, _into_the_wall(m, initial_state(m)), 1.5, fs, method="DOP853", rtol=1e-11, atol=1e-13)
+    assert res.status == 0 and len(res.entries[0]) >= 1
+    e = _energies(m, res, include_wob=False)
+    p = np.array([sum(energy.powers(m, t, y).values()) for t, y in zip(res.t, res.y)])
+    pabs = np.array([sum(abs(v) for v in energy.powers(m, t, y).values()) for t, y in zip(res.t, res.y)])
+    work = cumulative_simpson(p, x=res.t, initial=0.0)
+    exchanged = cumulative_simpson(pabs, x=res.t, initial=0.0)[-1]
+    resid = np.max(np.abs((e - e[0]) - work))
+    assert resid < 1e-4 * exchanged
+
+
+def test_powers_are_dissipative_where_they_should_be():
+    c = cfg(**{"initial.lateral_displacement": 0.055})
+    m = assemble(c)
+    y = initial_state(m)
+    y[m.layout.nq + m.layout.beta.start] = 0.3  # lateral velocity into the wall
+    p = energy.powers(m, 0.0, y)
+    for k in ("damping", "drag", "friction", "pipe_damping"):
+        assert p[k] <= 0.0, k
