@@ -36,9 +36,11 @@ from drillvib.params import Config, Section, Span, StringGeometry
 # an error ~ (b-a)^(2n+1) (n!)^4 / ((2n+1) ((2n)!)^3) max|f^(2n)|.  The lateral
 # integrands have wave numbers <= 4 pi / l1 and 32 nodes on [0, l1]: bound ~1e-57
 # relative; the axial ones (wave number pi / l, 24 nodes per section): smaller
-# still.  So the coded coefficients differ from the exact ones only by the
-# round-off of a 24..32-term weighted sum (and one division for the inverses),
-# ~ 32 eps ~ 4e-15 relative; 1e-12 leaves a margin of ~250.
+# still.  So the coded coefficients differ from the exact ones only by round-off:
+# a 24..32-term weighted sum (and one division for the inverses), ~ 32 eps ~ 4e-15
+# relative, except the coupling c_al, whose phi'(x) = (pi/2l) cos(pi x / 2l) is
+# evaluated at x = l - s near the bit, where cos is near its zero: relative error
+# ~ eps l / s, observed 2.5e-14 for l / l1 = 100.  1e-12 leaves a margin of 40.
 RTOL_COEF = 1e-12
 
 # (b) Per component, |qdd_kernel - qdd_derived| <= RTOL_ACC * scale, where
@@ -48,9 +50,9 @@ RTOL_COEF = 1e-12
 # phase n Omega t ~ 1e3 rad late in a run, the penetration r - D_c and the slip
 # speed, which are differences of nearly equal numbers).  A backward-stable
 # evaluation of M^-1 f has an error of a small multiple of eps * scale: each side
-# rounds every term a few times (<~ 10 eps), the kernel's quadrature coefficients
-# carry <~ 32 eps (see RTOL_COEF), the 3..5-unknown solve <~ 10 eps.  Together
-# <~ 1e-14 (observed <= 6e-16); 1e-12 leaves a margin of ~100 and is still more
+# rounds every term a few times (<~ 10 eps), the kernel's coefficients carry
+# <~ 3e-14 (see RTOL_COEF), the 3..5-unknown solve <~ 10 eps.  Together
+# <~ 5e-14 (observed <= 6e-16); 1e-12 leaves a margin of ~20 and is still more
 # than 6 orders of magnitude below the smallest effect of flipping any one term
 # (test_flipped_term_is_detected).
 RTOL_ACC = 1e-12
@@ -76,9 +78,7 @@ def _variant(kind: str, geometry: str = "paper", **groups) -> Config:
         )
     groups.setdefault("model", {})
     groups["model"] = {"kind": kind, **groups["model"]}
-    return dataclasses.replace(
-        base, **{g: dataclasses.replace(getattr(base, g), **kw) for g, kw in groups.items()}
-    )
+    return dataclasses.replace(base, **{g: dataclasses.replace(getattr(base, g), **kw) for g, kw in groups.items()})
 
 
 VARIANTS = {
@@ -299,7 +299,7 @@ def test_flipped_term_is_detected(built):
         cfg, model, num = built[name]
         states = random_states(cfg, 24, seed=7)
         for part in num.parts:
-            worst = _worst(num, lambda t, y: kernels.rhs_python(t, y, model.data), states, flip=(part,))
+            worst = _worst(num, lambda t, y, d=model.data: kernels.rhs_python(t, y, d), states, flip=(part,))
             assert worst > DETECT, f"{name}: flipping {part} went unnoticed ({worst:.3g})"
 
 
@@ -313,12 +313,12 @@ def test_forward_whirl_rises_with_spin(built, kind):
     c = D.coefficient_values(cfg)
     m, k = c["m_l"], c["k_l"] + cfg.wob.static * c["g_l"]
     spins = [1.0, 5.0, 10.0, 20.0, 40.0]
-    fwd, bwd = zip(*(D.whirl_frequencies(kind, vals, w) for w in spins))
+    fwd, bwd = zip(*(D.whirl_frequencies(kind, vals, w) for w in spins), strict=True)
     assert all(np.diff(fwd) > 0) and all(np.diff(bwd) < 0)
     # m w^2 -/+ 2 G W w - k = 0: w_f w_b = k / m and w_f - w_b = 2 G W / m.
     # Tolerances: eigenvalues of a 4x4 of norm ~40 carry ~1e-14 absolute error,
     # i.e. ~1e-15 relative on w and <~ 1e-9 relative on the small difference.
-    for w, f, b in zip(spins, fwd, bwd):
+    for w, f, b in zip(spins, fwd, bwd, strict=True):
         assert f * b == pytest.approx(k / m, rel=1e-12)
         assert f - b == pytest.approx(2 * c["G"] * w / m, rel=1e-7)
     # with the gyroscopic term reversed the forward branch would fall instead
@@ -372,13 +372,13 @@ def test_lagranges_method_agrees(derivations, kind):
     qs = dynamicsymbols(" ".join(f"q{i}" for i in range(len(der.q))))
     tt = dynamicsymbols._t
     to_dyn = {D.t: tt}
-    to_dyn.update({a: b.diff(tt) for a, b in zip(der.qd, qs)})
-    to_dyn.update(dict(zip(der.q, qs)))
+    to_dyn.update({a: b.diff(tt) for a, b in zip(der.qd, qs, strict=True)})
+    to_dyn.update(dict(zip(der.q, qs, strict=True)))
     L = (sum(der.T.values()) - sum(der.V.values())).subs(to_dyn)
     lm = LagrangesMethod(L, qs)
     lm.form_lagranges_equations()
-    back = {b.diff(tt): a for a, b in zip(der.qd, qs)}
-    back.update({b: a for a, b in zip(der.q, qs)})
+    back = {b.diff(tt): a for a, b in zip(der.qd, qs, strict=True)}
+    back.update({b: a for a, b in zip(der.q, qs, strict=True)})
     back[tt] = D.t
     mass = lm.mass_matrix.subs(back)
     forcing = lm.forcing.subs(back)

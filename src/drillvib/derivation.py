@@ -37,8 +37,8 @@ module is not imported by the simulation code.
 from __future__ import annotations
 
 import functools
+from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Callable
 
 import numpy as np
 import sympy as sp
@@ -118,26 +118,35 @@ P: dict[str, sp.Symbol] = {
 
 # generalised coordinates and velocities
 alpha, beta, gamma, phiT, lam = sp.symbols("alpha beta gamma phi_T lambda", real=True)
-alpha_d, beta_d, gamma_d, phiT_d, lam_d = sp.symbols(
-    "alpha_d beta_d gamma_d phi_T_d lambda_d", real=True
-)
-alpha_dd, beta_dd, gamma_dd, phiT_dd, lam_dd = sp.symbols(
-    "alpha_dd beta_dd gamma_dd phi_T_dd lambda_dd", real=True
-)
+alpha_d, beta_d, gamma_d, phiT_d, lam_d = sp.symbols("alpha_d beta_d gamma_d phi_T_d lambda_d", real=True)
+alpha_dd, beta_dd, gamma_dd, phiT_dd, lam_dd = sp.symbols("alpha_dd beta_dd gamma_dd phi_T_dd lambda_dd", real=True)
 _COORDS = {
-    "coupled": ((alpha, beta, gamma, phiT, lam), (alpha_d, beta_d, gamma_d, phiT_d, lam_d),
-                (alpha_dd, beta_dd, gamma_dd, phiT_dd, lam_dd)),
+    "coupled": (
+        (alpha, beta, gamma, phiT, lam),
+        (alpha_d, beta_d, gamma_d, phiT_d, lam_d),
+        (alpha_dd, beta_dd, gamma_dd, phiT_dd, lam_dd),
+    ),
     "axial-lateral": ((alpha, beta, gamma), (alpha_d, beta_d, gamma_d), (alpha_dd, beta_dd, gamma_dd)),
 }
 
 #: LaTeX names of the state symbols (for docs/model.md)
 LATEX_NAMES = {
-    alpha_d: r"\dot\alpha", beta_d: r"\dot\beta", gamma_d: r"\dot\gamma",
-    phiT_d: r"\dot\phi_T", lam_d: r"\dot\lambda",
-    alpha_dd: r"\ddot\alpha", beta_dd: r"\ddot\beta", gamma_dd: r"\ddot\gamma",
-    phiT_dd: r"\ddot\phi_T", lam_dd: r"\ddot\lambda",
-    P["J_C0"]: r"J_{C0}", P["P_bal"]: r"P_{\mathrm{bal}}", P["law"]: r"L",
-    P["g_b"]: r"\gamma_b", P["v_eps"]: r"v_\varepsilon", P["w_eps"]: r"\omega_\varepsilon",
+    alpha_d: r"\dot\alpha",
+    beta_d: r"\dot\beta",
+    gamma_d: r"\dot\gamma",
+    phiT_d: r"\dot\phi_T",
+    lam_d: r"\dot\lambda",
+    alpha_dd: r"\ddot\alpha",
+    beta_dd: r"\ddot\beta",
+    gamma_dd: r"\ddot\gamma",
+    phiT_dd: r"\ddot\phi_T",
+    lam_dd: r"\ddot\lambda",
+    P["J_C0"]: r"J_{C0}",
+    P["P_bal"]: r"P_{\mathrm{bal}}",
+    P["law"]: r"L",
+    P["g_b"]: r"\gamma_b",
+    P["v_eps"]: r"v_\varepsilon",
+    P["w_eps"]: r"\omega_\varepsilon",
 }
 
 # --------------------------------------------------------------------------- shapes
@@ -182,7 +191,7 @@ def _axial_integral(density_collar: sp.Expr, density_pipe: sp.Expr, f: sp.Expr) 
 # --------------------------------------------------------------------------- coefficients
 
 
-@functools.lru_cache(maxsize=None)
+@functools.cache
 def coefficients() -> dict[str, sp.Expr]:
     """Exact one-mode modal coefficients (SymPy expressions of the parameters).
 
@@ -227,16 +236,29 @@ def coefficients() -> dict[str, sp.Expr]:
 
 #: symbols standing for the coefficients in :func:`compact_equations`
 C: dict[str, sp.Symbol] = {
-    "m_a": sp.Symbol("m_a"), "k_a": sp.Symbol("k_a"), "b_phi": sp.Symbol("b_phi"),
-    "m_l": sp.Symbol("m_l"), "k_l": sp.Symbol("k_l"), "g_l": sp.Symbol("g_l"),
-    "G": sp.Symbol("G"), "e_R": sp.Symbol("e_R"), "c_al": sp.Symbol("c_al"),
-    "k_3": sp.Symbol("k_3"), "d": sp.Symbol("d"), "zeta_c": sp.Symbol("zeta_c"),
+    "m_a": sp.Symbol("m_a"),
+    "k_a": sp.Symbol("k_a"),
+    "b_phi": sp.Symbol("b_phi"),
+    "m_l": sp.Symbol("m_l"),
+    "k_l": sp.Symbol("k_l"),
+    "g_l": sp.Symbol("g_l"),
+    "G": sp.Symbol("G"),
+    "e_R": sp.Symbol("e_R"),
+    "c_al": sp.Symbol("c_al"),
+    "k_3": sp.Symbol("k_3"),
+    "d": sp.Symbol("d"),
+    "zeta_c": sp.Symbol("zeta_c"),
     "J_u": sp.Symbol("J_u"),
 }
-LATEX_NAMES.update({
-    C["b_phi"]: r"b_\varphi", C["c_al"]: r"c_{al}", C["e_R"]: r"e_R", C["zeta_c"]: r"\zeta_c",
-    C["J_u"]: r"J_u",
-})
+LATEX_NAMES.update(
+    {
+        C["b_phi"]: r"b_\varphi",
+        C["c_al"]: r"c_{al}",
+        C["e_R"]: r"e_R",
+        C["zeta_c"]: r"\zeta_c",
+        C["J_u"]: r"J_u",
+    }
+)
 
 # --------------------------------------------------------------------------- forces
 
@@ -289,10 +311,26 @@ def bit_torque() -> sp.Expr:
 
 #: names of the parts that :func:`derive` can flip (mutation tests)
 FLIPPABLE = (
-    "T_axial", "T_lateral", "T_unbalance", "T_rotary", "T_gyro", "T_torsion",
-    "V_axial", "V_bending", "V_coupling", "V_cubic", "V_torsion",
-    "Q_wob_axial", "Q_wob_geometric", "Q_damping", "Q_drag", "Q_contact_normal",
-    "Q_contact_friction", "Q_drive", "Q_pipe_damping", "Q_bit",
+    "T_axial",
+    "T_lateral",
+    "T_unbalance",
+    "T_rotary",
+    "T_gyro",
+    "T_torsion",
+    "V_axial",
+    "V_bending",
+    "V_coupling",
+    "V_cubic",
+    "V_torsion",
+    "Q_wob_axial",
+    "Q_wob_geometric",
+    "Q_damping",
+    "Q_drag",
+    "Q_contact_normal",
+    "Q_contact_friction",
+    "Q_drive",
+    "Q_pipe_damping",
+    "Q_bit",
 )
 
 
@@ -350,14 +388,14 @@ def _lagrange_forcing(Tp: sp.Expr, q, qd) -> sp.Matrix:
     f_j = dT/dq_j - sum_k d2T/(dqd_j dq_k) qd_k - d2T/(dqd_j dt).
     """
     rows = []
-    for qj, qdj in zip(q, qd):
+    for qj, qdj in zip(q, qd, strict=True):
         p = sp.diff(Tp, qdj)
-        dp = sum(sp.diff(p, qk) * qdk for qk, qdk in zip(q, qd)) + sp.diff(p, t)
+        dp = sum(sp.diff(p, qk) * qdk for qk, qdk in zip(q, qd, strict=True)) + sp.diff(p, t)
         rows.append(sp.diff(Tp, qj) - dp)
     return sp.Matrix(rows)
 
 
-@functools.lru_cache(maxsize=None)
+@functools.cache
 def derive(kind: str = "coupled") -> Derivation:
     """Derive the one-mode equations of ``kind`` from the energies (cached per process)."""
     if kind not in KINDS:
@@ -371,7 +409,6 @@ def derive(kind: str = "coupled") -> Derivation:
     e0 = P["e_0"]
 
     # displacement fields: u = phi alpha (dynamic part), v = zeta beta, w = zeta gamma
-    v, w = _zeta * beta, _zeta * gamma
     vd, wd = _zeta * beta_d, _zeta * gamma_d
     vs, ws = _zeta_s * beta, _zeta_s * gamma
     vsd, wsd = _zeta_s * beta_d, _zeta_s * gamma_d
@@ -461,9 +498,7 @@ def derive(kind: str = "coupled") -> Derivation:
         Q["Q_bit"] = Qb
 
     # ---- Lagrange's equations (eq. 11): M = d2T/dqd2, one block per T part
-    mass_parts = {
-        k: sp.Matrix(nq, nq, lambda i, j: sp.simplify(sp.diff(Tp, qd[i], qd[j]))) for k, Tp in T.items()
-    }
+    mass_parts = {k: sp.hessian(Tp, qd).applyfunc(sp.simplify) for k, Tp in T.items()}
     forcing: dict[str, sp.Matrix] = {}
     for k, Tp in T.items():
         forcing[k] = _lagrange_forcing(Tp, q, qd).applyfunc(sp.simplify)
@@ -490,26 +525,50 @@ def compact_equations(kind: str = "coupled") -> sp.Matrix:
     L2 = beta**2 + gamma**2
     spd = sp.sqrt(beta_d**2 + gamma_d**2)
     stiff = c["k_l"] + Pt * c["g_l"] + 2 * c["c_al"] * alpha + P["chi"] * c["k_3"] * L2
-    ea = (c["m_a"] * alpha_dd + P["c_a"] * alpha_d + c["k_a"] * alpha + c["c_al"] * L2
-          - (Pt - P["P_bal"]) * c["b_phi"])
+    ea = c["m_a"] * alpha_dd + P["c_a"] * alpha_d + c["k_a"] * alpha + c["c_al"] * L2 - (Pt - P["P_bal"]) * c["b_phi"]
     if coupled:
         inert_b = c["m_l"] * beta_dd + (c["G"] * gamma - c["e_R"] * sp.sin(lam)) * lam_dd
         inert_g = c["m_l"] * gamma_dd + (c["e_R"] * sp.cos(lam) - c["G"] * beta) * lam_dd
     else:
         inert_b = c["m_l"] * beta_dd
         inert_g = c["m_l"] * gamma_dd
-    eb = (inert_b + 2 * c["G"] * thd * gamma_d - c["e_R"] * thd**2 * sp.cos(th)
-          + P["c_l"] * beta_d + stiff * beta + c["d"] * beta_d * spd - c["zeta_c"] * cq["F_x"])
-    eg = (inert_g - 2 * c["G"] * thd * beta_d - c["e_R"] * thd**2 * sp.sin(th)
-          + P["c_l"] * gamma_d + stiff * gamma + c["d"] * gamma_d * spd - c["zeta_c"] * cq["F_y"])
+    eb = (
+        inert_b
+        + 2 * c["G"] * thd * gamma_d
+        - c["e_R"] * thd**2 * sp.cos(th)
+        + P["c_l"] * beta_d
+        + stiff * beta
+        + c["d"] * beta_d * spd
+        - c["zeta_c"] * cq["F_x"]
+    )
+    eg = (
+        inert_g
+        - 2 * c["G"] * thd * beta_d
+        - c["e_R"] * thd**2 * sp.sin(th)
+        + P["c_l"] * gamma_d
+        + stiff * gamma
+        + c["d"] * gamma_d * spd
+        - c["zeta_c"] * cq["F_y"]
+    )
     if not coupled:
         return sp.Matrix([ea, eb, eg])
     twist, twistd = lam - phiT, lam_d - phiT_d
-    eT = (P["J_T"] * phiT_dd - P["K_dp"] * twist - P["c_dp"] * twistd
-          - P["K_up"] * (P["Omega"] * t - phiT) - P["C_up"] * (P["Omega"] - phiT_d))
-    el = ((P["J_C0"] + c["J_u"]) * lam_dd + (c["G"] * gamma - c["e_R"] * sp.sin(lam)) * beta_dd
-          + (c["e_R"] * sp.cos(lam) - c["G"] * beta) * gamma_dd
-          + P["K_dp"] * twist + P["c_dp"] * twistd - bit_torque() - P["R"] * cq["F_t"])
+    eT = (
+        P["J_T"] * phiT_dd
+        - P["K_dp"] * twist
+        - P["c_dp"] * twistd
+        - P["K_up"] * (P["Omega"] * t - phiT)
+        - P["C_up"] * (P["Omega"] - phiT_d)
+    )
+    el = (
+        (P["J_C0"] + c["J_u"]) * lam_dd
+        + (c["G"] * gamma - c["e_R"] * sp.sin(lam)) * beta_dd
+        + (c["e_R"] * sp.cos(lam) - c["G"] * beta) * gamma_dd
+        + P["K_dp"] * twist
+        + P["c_dp"] * twistd
+        - bit_torque()
+        - P["R"] * cq["F_t"]
+    )
     return sp.Matrix([ea, eb, eg, eT, el])
 
 
@@ -546,25 +605,44 @@ def parameter_values(cfg, data=None) -> dict[sp.Symbol, float]:
         data = assemble(cfg).data
     jt, jc0, kdp = torsional_properties(cfg)
     vals = {
-        "rho_c": col.density, "A_c": col.area, "I_c": col.second_moment, "E_c": col.youngs_modulus,
-        "rho_p": pipe.density, "A_p": pipe.area, "E_p": pipe.youngs_modulus,
-        "l": cfg.string.length, "l_1": cfg.span.stabilizer_position, "R": col.outer_radius,
-        "e_0": cfg.unbalance.eccentricity, "K_h": cfg.contact.hertz_stiffness,
-        "D_c": cfg.contact.clearance, "mu": cfg.contact.friction_coefficient,
-        "v_eps": cfg.contact.slip_regularisation, "rho_f": cfg.mud.density,
-        "C_D": cfg.mud.drag_coefficient, "P_0": cfg.wob.static, "P_f": cfg.wob.fluctuation,
+        "rho_c": col.density,
+        "A_c": col.area,
+        "I_c": col.second_moment,
+        "E_c": col.youngs_modulus,
+        "rho_p": pipe.density,
+        "A_p": pipe.area,
+        "E_p": pipe.youngs_modulus,
+        "l": cfg.string.length,
+        "l_1": cfg.span.stabilizer_position,
+        "R": col.outer_radius,
+        "e_0": cfg.unbalance.eccentricity,
+        "K_h": cfg.contact.hertz_stiffness,
+        "D_c": cfg.contact.clearance,
+        "mu": cfg.contact.friction_coefficient,
+        "v_eps": cfg.contact.slip_regularisation,
+        "rho_f": cfg.mud.density,
+        "C_D": cfg.mud.drag_coefficient,
+        "P_0": cfg.wob.static,
+        "P_f": cfg.wob.fluctuation,
         "n": float(cfg.wob.bit_factor),
         "P_bal": cfg.wob.static if cfg.model.static_axial_equilibrium else 0.0,
-        "Omega": cfg.operation.rotary_speed, "f_0": cfg.bit.f0, "f_t": cfg.bit.ft,
+        "Omega": cfg.operation.rotary_speed,
+        "f_0": cfg.bit.f0,
+        "f_t": cfg.bit.ft,
         # the two laws have their own decay parameter (s/rad and 1/s)
         "g_b": cfg.bit.decay if cfg.bit.law == "velocity-weakening" else cfg.bit.time_decay,
         "w_eps": cfg.bit.regularisation_speed,
         "law": 0.0 if cfg.bit.law == "velocity-weakening" else 1.0,
         "w_dyn": 1.0 if cfg.bit.weight == "dynamic" else 0.0,
-        "J_T": jt, "J_C0": jc0, "K_dp": kdp, "c_dp": cfg.torsion.pipe_damping,
-        "K_up": cfg.drive.stiffness, "C_up": cfg.drive.damping,
+        "J_T": jt,
+        "J_C0": jc0,
+        "K_dp": kdp,
+        "c_dp": cfg.torsion.pipe_damping,
+        "K_up": cfg.drive.stiffness,
+        "C_up": cfg.drive.damping,
         "chi": 1.0 if cfg.model.cubic_stiffening else 0.0,
-        "c_a": float(np.asarray(data.Ca)[0, 0]), "c_l": float(np.asarray(data.Cl)[0, 0]),
+        "c_a": float(np.asarray(data.Ca)[0, 0]),
+        "c_l": float(np.asarray(data.Cl)[0, 0]),
     }
     return {P[k]: float(v) for k, v in vals.items()}
 
@@ -742,7 +820,7 @@ def whirl_frequencies(
     K, Cm, Mm = Jm[:, 0:2], Jm[:, 2:4], Jm[:, 4:6]
     A = np.block([[np.zeros((2, 2)), np.eye(2)], [-np.linalg.solve(Mm, K), -np.linalg.solve(Mm, Cm)]])
     ev, vec = np.linalg.eig(A)
-    up = [(lam_i.imag, vv) for lam_i, vv in zip(ev, vec.T) if lam_i.imag > 0]
+    up = [(lam_i.imag, vv) for lam_i, vv in zip(ev, vec.T, strict=True) if lam_i.imag > 0]
     if len(up) != 2:
         raise RuntimeError(f"expected two oscillating lateral pairs, got eigenvalues {ev}")
     (w1, v1), (w2, v2) = up
