@@ -11,13 +11,13 @@ import math
 
 import numpy as np
 import pytest
-from helpers import cfg, conservative
 
 from drillvib import linear
 from drillvib.initial import initial_state
 from drillvib.ivp_scipy import integrate
 from drillvib.model import assemble
 from drillvib.params import Section, StringGeometry
+from helpers import cfg, conservative
 
 QUAD = 1e-10  # see the module docstring
 

@@ -14,17 +14,17 @@ between the two, 200x above the measured residual.
 
 import numpy as np
 import pytest
-from helpers import cfg, conservative
 from scipy.integrate import cumulative_simpson
 
 from drillvib import energy
 from drillvib.initial import initial_state
 from drillvib.ivp_scipy import integrate
 from drillvib.model import assemble
+from helpers import cfg, conservative
 
 
 def _energies(m, res, **kw):
-    return np.array([energy.mechanical_energy(m, t, y, **kw) for t, y in zip(res.t, res.y)])
+    return np.array([energy.mechanical_energy(m, t, y, **kw) for t, y in zip(res.t, res.y, strict=True)])
 
 
 def _into_the_wall(m, y0):
@@ -83,8 +83,8 @@ def test_power_balance_coupled_everything_on():
     res = integrate(m, _into_the_wall(m, initial_state(m)), 1.5, fs, method="DOP853", rtol=1e-11, atol=1e-13)
     assert res.status == 0 and len(res.entries[0]) >= 1
     e = _energies(m, res, include_wob=False)
-    p = np.array([sum(energy.powers(m, t, y).values()) for t, y in zip(res.t, res.y)])
-    pabs = np.array([sum(abs(v) for v in energy.powers(m, t, y).values()) for t, y in zip(res.t, res.y)])
+    p = np.array([sum(energy.powers(m, t, y).values()) for t, y in zip(res.t, res.y, strict=True)])
+    pabs = np.array([sum(abs(v) for v in energy.powers(m, t, y).values()) for t, y in zip(res.t, res.y, strict=True)])
     work = cumulative_simpson(p, x=res.t, initial=0.0)
     exchanged = cumulative_simpson(pabs, x=res.t, initial=0.0)[-1]
     resid = np.max(np.abs((e - e[0]) - work))

@@ -2,8 +2,6 @@
 
 import numpy as np
 import pytest
-from helpers import cfg
-from test_energy import _into_the_wall
 
 from drillvib import ivp_scipy
 from drillvib.initial import initial_state
@@ -11,6 +9,8 @@ from drillvib.model import assemble
 from drillvib.params import ConfigError
 from drillvib.results import config_of, read_netcdf, write_netcdf
 from drillvib.simulate import simulate
+from helpers import cfg
+from test_energy import _into_the_wall
 
 REQUIRED = [
     "q", "qdot", "x", "y", "radial_deflection", "whirl_angle", "whirl_speed", "contact_force",
@@ -45,7 +45,7 @@ def test_located_impacts_agree_with_samples(contact_run):
     f = ds.contact_force.values
     start, end = ds.impact_start.values, np.nan_to_num(ds.impact_end.values, nan=t[-1])
     inside = np.zeros_like(t, dtype=bool)
-    for a, b, peak in zip(start, end, ds.impact_peak_force.values):
+    for a, b, peak in zip(start, end, ds.impact_peak_force.values, strict=True):
         sel = (t >= a) & (t <= b)
         inside |= sel
         if sel.any():

@@ -26,7 +26,6 @@ import numpy as np
 from scipy.linalg import block_diag
 
 from . import forces
-
 from .model import (
     S_CDP,
     S_CUP,

@@ -50,13 +50,3 @@ def gauss(a: float, b: float, n: int) -> tuple[np.ndarray, np.ndarray]:
     xi, wi = leggauss(n)
     half = 0.5 * (b - a)
     return a + half * (xi + 1.0), half * wi
-
-
-def composite_gauss(breaks: list[float], n: int) -> tuple[np.ndarray, np.ndarray]:
-    """Gauss-Legendre with ``n`` nodes on each interval between ``breaks``."""
-    xs, ws = [], []
-    for a, b in zip(breaks[:-1], breaks[1:]):
-        x, w = gauss(a, b, n)
-        xs.append(x)
-        ws.append(w)
-    return np.concatenate(xs), np.concatenate(ws)
