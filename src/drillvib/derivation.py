@@ -55,6 +55,8 @@ __all__ = [
     "coefficient_values",
     "numeric",
     "whirl_frequencies",
+    "latex_equations",
+    "latex_coefficients",
     "FLIPPABLE",
 ]
 
