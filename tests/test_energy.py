@@ -47,7 +47,7 @@ def test_coupled_energy_conserved_with_contact(cubic):
     m = assemble(c)
     res = integrate(m, _into_the_wall(m, initial_state(m)), 4.0, 500.0, method="DOP853", rtol=1e-11, atol=1e-13)
     assert res.status == 0
-    assert len(res.entries[0]) >= 10  # it really bounced on the wall
+    assert res.n_entries >= 10  # it really bounced on the wall
     e = _energies(m, res)
     assert np.max(np.abs(e - e[0])) / abs(e[0]) < CONSERVATION
 
@@ -59,7 +59,7 @@ def test_axial_lateral_jacobi_integral_conserved():
     m = assemble(c)
     res = integrate(m, _into_the_wall(m, initial_state(m)), 4.0, 500.0, method="DOP853", rtol=1e-11, atol=1e-13)
     e = _energies(m, res)
-    assert len(res.entries[0]) >= 10
+    assert res.n_entries >= 10
     assert np.max(np.abs(e - e[0])) / abs(e[0]) < CONSERVATION
 
 
@@ -81,7 +81,7 @@ def test_power_balance_coupled_everything_on():
     m = assemble(c)
     fs = 20000.0
     res = integrate(m, _into_the_wall(m, initial_state(m)), 1.5, fs, method="DOP853", rtol=1e-11, atol=1e-13)
-    assert res.status == 0 and len(res.entries[0]) >= 1
+    assert res.status == 0 and res.n_entries >= 1
     e = _energies(m, res, include_wob=False)
     p = np.array([sum(energy.powers(m, t, y).values()) for t, y in zip(res.t, res.y, strict=True)])
     pabs = np.array([sum(abs(v) for v in energy.powers(m, t, y).values()) for t, y in zip(res.t, res.y, strict=True)])

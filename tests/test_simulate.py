@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from drillvib import ivp_scipy
+from drillvib import dopri5, ivp_scipy
 from drillvib.initial import initial_state
 from drillvib.model import assemble
 from drillvib.params import ConfigError
@@ -84,14 +84,14 @@ def test_failure_keeps_what_was_computed(monkeypatch):
         return out * np.nan if t > 1.3 else out
 
     monkeypatch.setattr(ivp_scipy, "rhs_python", poisoned)
-    ds = simulate(cfg(**{"solver.duration": 3.0, "solver.sample_rate": 50.0}), compiled=False)
+    ds = simulate(cfg(**{"solver.duration": 3.0, "solver.sample_rate": 50.0}), path="scipy", compiled=False)
     assert ds.attrs["status"] == -1
     assert "t = 1.3" in ds.attrs["message"]
     assert ds.time.values[-1] == pytest.approx(1.3, abs=0.02 + 1e-9)  # last sample before the failure
     assert np.all(np.isfinite(ds.q.values))
 
 
-def test_interrupt_keeps_finished_chunks(monkeypatch):
+def test_interrupt_keeps_finished_chunks_scipy(monkeypatch):
     real = ivp_scipy.rhs_numba
 
     def interrupted(t, y, d):
@@ -100,9 +100,37 @@ def test_interrupt_keeps_finished_chunks(monkeypatch):
         return real(t, y, d)
 
     monkeypatch.setattr(ivp_scipy, "rhs_numba", interrupted)
-    ds = simulate(cfg(**{"solver.duration": 5.0, "solver.sample_rate": 10.0}))
+    ds = simulate(cfg(**{"solver.duration": 5.0, "solver.sample_rate": 10.0}), path="scipy")
     assert ds.attrs["status"] == -2
     assert ds.time.values[-1] == pytest.approx(2.0)  # chunks of 1 s: [0, 2] finished
+
+
+def test_interrupt_keeps_finished_chunks_compiled(monkeypatch):
+    real = dopri5.run_chunk
+    calls = []
+
+    def interrupted(*args):
+        calls.append(1)
+        if len(calls) == 3:
+            raise KeyboardInterrupt
+        return real(*args)
+
+    monkeypatch.setattr(dopri5, "run_chunk", interrupted)
+    ds = simulate(cfg(**{"solver.duration": 5.0, "solver.sample_rate": 10.0}))
+    assert ds.attrs["status"] == -2
+    assert ds.time.values[-1] == pytest.approx(2.0)
+
+
+def test_compiled_failure_reports_and_keeps_finite_samples():
+    # a lateral speed of 1e200 m/s: the quadratic drag overflows to inf at once
+    c = cfg(**{"solver.duration": 2.0, "solver.sample_rate": 100.0})
+    m = assemble(c)
+    y0 = initial_state(m)
+    y0[m.layout.nq + m.layout.beta.start] = 1e200
+    ds = simulate(c, y0=y0)
+    assert ds.attrs["status"] == -1
+    assert ds.attrs["message"].startswith("solver failed at t = ")
+    assert ds.sizes["time"] >= 1 and np.all(np.isfinite(ds.q.values))
 
 
 def test_mode_count_convergence_smoke():

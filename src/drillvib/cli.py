@@ -75,9 +75,17 @@ def _base_config(config: Path | None, preset: str | None, sets, **named):
 @click.option("--sample-rate", default=None, help="output samples per second [Hz]")
 @click.option("--output", "-o", type=click.Path(path_type=Path), default=None, help="write the result as netCDF")
 @click.option("--plot", type=click.Path(path_type=Path), default=None, help="write an overview figure (PNG)")
+@click.option(
+    "--path",
+    "ipath",
+    type=click.Choice(["compiled", "scipy"]),
+    default="compiled",
+    show_default=True,
+    help="integrator: compiled Dormand-Prince loop, or scipy solve_ivp (reference)",
+)
 @click.option("--json", "as_json", is_flag=True, help="print the summary as JSON")
 @click.option("--quiet", "-q", is_flag=True, help="no progress bar")
-def run(config, preset, sets, model, omega, duration, sample_rate, output, plot, as_json, quiet):
+def run(config, preset, sets, model, omega, duration, sample_rate, output, plot, ipath, as_json, quiet):
     """Simulate one run and print a summary."""
     from .metrics import summary
     from .results import write_netcdf
@@ -98,7 +106,9 @@ def run(config, preset, sets, model, omega, duration, sample_rate, output, plot,
         _check_writable(output, "--output")
     if plot is not None:
         _check_writable(plot, "--plot")
-    ds = _with_progress(lambda cb: simulate(cfg, progress=cb), cfg.solver.duration, quiet or as_json)
+    if ipath == "compiled" and cfg.solver.method != "RK45":
+        raise BadInput(f"solver.method = {cfg.solver.method!r} needs --path scipy (the compiled path is RK45)")
+    ds = _with_progress(lambda cb: simulate(cfg, path=ipath, progress=cb), cfg.solver.duration, quiet or as_json)
     if output is not None:
         write_netcdf(ds, output)
     if plot is not None:

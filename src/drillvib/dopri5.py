@@ -42,6 +42,7 @@ import numba
 import numpy as np
 
 from .kernels import rhs_numba
+from .model import S_DC, S_KIND
 
 # Dormand-Prince 5(4) tableau
 C2, C3, C4, C5 = 1.0 / 5.0, 3.0 / 10.0, 4.0 / 5.0, 8.0 / 9.0
@@ -214,10 +215,10 @@ def run_chunk(
     sc = data.sc
     M = data.Ka.shape[0]
     N = data.Kl.shape[0]
-    nq = M + 2 * N + (2 if sc[0] == 0.0 else 0)
+    nq = M + 2 * N + (2 if sc[S_KIND] == 0.0 else 0)
     b0 = M
     g0 = M + N
-    dc = sc[7]
+    dc = sc[S_DC]
     nst = data.Zc.shape[0]
     cap = imp.shape[0]
     n_imp = n_imp_start
@@ -245,7 +246,7 @@ def run_chunk(
             h = t_end - t
             last = True
         hmin = 10.0 * abs(np.nextafter(t, np.inf) - t)
-        if h < hmin:
+        if not (h >= hmin):  # also catches h = NaN
             st[ST_T] = t
             st[ST_H] = h
             return FAIL_STEP, n_imp, i_s
@@ -277,7 +278,7 @@ def run_chunk(
         en = _norm(err, y, ynew, rtol, atol) if finite else math.inf
         if not (en <= 1.0):
             st[ST_NREJ] += 1.0
-            if not finite and h <= hmin * 10.0:
+            if not finite and not (h > hmin * 10.0):
                 st[ST_T] = t
                 st[ST_H] = h
                 return FAIL_NONFINITE, n_imp, i_s

@@ -19,63 +19,13 @@ from __future__ import annotations
 
 import math
 import time
-from dataclasses import dataclass, field
 
 import numpy as np
 from scipy.integrate import solve_ivp
 
+from .integration import Integration, auto_max_step, pair_events
 from .kernels import contact_state_numba, rhs_numba, rhs_python
 from .model import Model
-
-#: approach speed [m/s] used to bound the shortest contact; 10 m/s is far above
-#: any whirl speed of the span (Omega (Dc + R) is below 3 m/s for the preset).
-APPROACH_SPEED_BOUND = 10.0
-
-
-def hertz_contact_duration(mass: float, stiffness: float, speed: float) -> float:
-    """Duration of an elastic Hertz impact, F = K d^{3/2} [s].
-
-    .. math:: t_c = 2.868 \\left(\\frac{m^2}{K^2 v}\\right)^{1/5}
-
-    (Goldsmith 1960, ch. 4; the paper's ref. [13]).
-    """
-    return 2.868 * (mass**2 / (stiffness**2 * speed)) ** 0.2
-
-
-def auto_max_step(model: Model) -> float:
-    """Largest step that cannot jump over a whole contact [s].
-
-    The shortest contact is that of the lightest modal mass seen at a station
-    at the approach speed bound; with the step no longer than it, at least one
-    Runge-Kutta stage lies inside any contact, the error estimate sees the
-    force and the step is rejected and refined.
-    """
-    d = model.data
-    if d.sc[6] == 0.0:  # no contact stiffness
-        return math.inf
-    # modal mass seen at station j: 1 / (z_j^T M^-1 z_j)
-    m_eff = min(1.0 / float(z @ d.Ml_inv @ z) for z in d.Zc)
-    return hertz_contact_duration(m_eff, d.sc[6], APPROACH_SPEED_BOUND)
-
-
-@dataclass
-class Integration:
-    """Raw output of an integration path (before it becomes a Dataset)."""
-
-    t: np.ndarray
-    y: np.ndarray  # (n_samples, n_state)
-    entries: list[np.ndarray]  # per station: entry times [s]
-    exits: list[np.ndarray]
-    peaks_t: list[np.ndarray]  # per station: radial-velocity zero crossings (max r)
-    peaks_y: list[np.ndarray]
-    status: int = 0  # 0 finished, -1 solver failure, -2 interrupted
-    message: str = ""
-    t_reached: float = 0.0  # last time with a good state (end of run, or last sample before a failure)
-    y_reached: np.ndarray = field(default_factory=lambda: np.zeros(0))
-    t_failed: float = math.nan  # time of the solver's last evaluation when it failed
-    nfev: int = 0
-    wall_time: float = 0.0
-    method: str = ""
 
 
 def _events(model: Model):
@@ -203,13 +153,15 @@ def integrate(
     n_state = len(y0)
     t_out = np.concatenate(ts) if ts else np.zeros(0)
     y_out = np.concatenate(ys) if ys else np.zeros((0, n_state))
+    entries = [np.concatenate(e) if e else np.zeros(0) for e in ent]
+    exits = [np.concatenate(e) if e else np.zeros(0) for e in ext]
+    peaks_t = [np.concatenate(e) if e else np.zeros(0) for e in pkt]
+    peaks_y = [np.concatenate([a.reshape(-1, n_state) for a in e]) if e else np.zeros((0, n_state)) for e in pky]
     return Integration(
         t=t_out,
         y=y_out,
-        entries=[np.concatenate(e) if e else np.zeros(0) for e in ent],
-        exits=[np.concatenate(e) if e else np.zeros(0) for e in ext],
-        peaks_t=[np.concatenate(e) if e else np.zeros(0) for e in pkt],
-        peaks_y=[np.concatenate([a.reshape(-1, n_state) for a in e]) if e else np.zeros((0, n_state)) for e in pky],
+        impacts=pair_events(model, y0, entries, exits, peaks_t, peaks_y),
+        n_entries=sum(len(e) for e in entries),
         status=status,
         message=message,
         t_reached=t0,

@@ -549,7 +549,12 @@ class SolverOptions(_Group):
     sample_rate: float = field(default=200.0, metadata=_p("Hz", "output sample rate", "chosen", gt=0.0))
     max_step: float = field(
         default=0.0,
-        metadata=_p("s", "largest solver step (0: no limit beyond the contact bound)", "chosen", ge=0.0),
+        metadata=_p(
+            "s",
+            "largest solver step (0: path default; scipy: the shortest-contact bound, compiled: none)",
+            "chosen, docs/parameters.md",
+            ge=0.0,
+        ),
     )
     _path = "solver"
 

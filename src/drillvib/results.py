@@ -23,7 +23,7 @@ import numpy as np
 import xarray as xr
 
 from . import __version__, forces, shapes
-from .ivp_scipy import Integration
+from .integration import Integration
 from .model import Model
 
 _VARS = {
@@ -48,41 +48,11 @@ _VARS = {
 }
 
 
-def _events_table(model: Model, integ: Integration, y0: np.ndarray) -> dict[str, np.ndarray]:
-    """Pair entries and exits per station into impacts, with their peak force."""
-    d = model.data
-    Kh, Dc = d.sc[6], d.sc[7]
-    lay = model.layout
-    rows = []
-    for j in range(d.Zc.shape[0]):
-        z = d.Zc[j]
-        r0 = np.hypot(z @ y0[lay.beta], z @ y0[lay.gamma])
-        marks = [(t, 1) for t in integ.entries[j]] + [(t, -1) for t in integ.exits[j]]
-        marks.sort()
-        start = 0.0 if r0 > Dc else None
-        intervals = []
-        for t, kind in marks:
-            if kind == 1 and start is None:
-                start = t
-            elif kind == -1 and start is not None:
-                intervals.append((start, t))
-                start = None
-        if start is not None:
-            intervals.append((start, np.nan))
-        pt = integ.peaks_t[j]
-        py = integ.peaks_y[j]
-        pr = np.hypot(py[:, lay.beta] @ z, py[:, lay.gamma] @ z) if len(pt) else np.zeros(0)
-        for a, b in intervals:
-            inside = (pt >= a) & (pt <= (b if np.isfinite(b) else np.inf)) & (pr > Dc)
-            if inside.any():
-                i = np.flatnonzero(inside)[np.argmax(pr[inside])]
-                tp, pen = pt[i], pr[i] - Dc
-            else:
-                tp, pen = np.nan, np.nan
-            rows.append((j, a, b, tp, pen))
-    rows.sort(key=lambda r: r[1])
-    arr = np.array(rows, dtype=float).reshape(-1, 5)
+def _events_table(model: Model, integ: Integration) -> dict[str, np.ndarray]:
+    """Impact rows of an integration as named columns."""
+    arr = integ.impacts.reshape(-1, 5)
     pen = arr[:, 4]
+    Kh = model.config.contact.hertz_stiffness
     return {
         "impact_station": arr[:, 0].astype(np.int32),
         "impact_start": arr[:, 1],
@@ -181,7 +151,7 @@ def build_dataset(model: Model, integ: Integration, y0: np.ndarray) -> xr.Datase
     }
     for k, v in derived_quantities(model, t, integ.y).items():
         data_vars[k] = (("time",), np.asarray(v, dtype=float))
-    ev = _events_table(model, integ, y0)
+    ev = _events_table(model, integ)
     for k, v in ev.items():
         data_vars[k] = (("impact",), v)
     ds = xr.Dataset(
@@ -226,6 +196,8 @@ def build_dataset(model: Model, integ: Integration, y0: np.ndarray) -> xr.Datase
         success=int(integ.status == 0),
         t_reached=float(integ.t_reached),
         nfev=int(integ.nfev),
+        n_steps=int(integ.n_steps),
+        n_rejected_steps=int(integ.n_rejected),
         wall_time_s=float(integ.wall_time),
         n_impacts=n_imp,
         impact_definition=(

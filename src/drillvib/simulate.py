@@ -7,20 +7,20 @@ from collections.abc import Callable
 import numpy as np
 import xarray as xr
 
-from . import ivp_scipy
+from . import ivp_compiled, ivp_scipy
 from .initial import initial_state
 from .model import assemble
 from .params import Config
 from .results import build_dataset
 
-PATHS = ("scipy",)
+PATHS = ("compiled", "scipy")
 
 
 def simulate(
     config: Config,
     *,
     y0: np.ndarray | None = None,
-    path: str = "scipy",
+    path: str = "compiled",
     compiled: bool = True,
     progress: Callable[[float], None] | None = None,
 ) -> xr.Dataset:
@@ -33,9 +33,13 @@ def simulate(
         tolerances, duration and output sample rate).
     y0 : initial state [q, qdot] in SI (see ``Dataset.dof`` for the order);
         default :func:`drillvib.initial.initial_state`.
-    path : integration path; ``"scipy"``: :func:`scipy.integrate.solve_ivp`
-        on the compiled right-hand side (the reference path).
-    compiled : use the Numba right-hand side (``False``: its NumPy twin, slow).
+    path : integration path. ``"compiled"`` (default): the compiled
+        Dormand-Prince 5(4) loop of :mod:`drillvib.dopri5` with located
+        contact events; ``"scipy"``: :func:`scipy.integrate.solve_ivp` with
+        ``config.solver.method`` on the compiled right-hand side (the
+        reference path).
+    compiled : scipy path only: use the Numba right-hand side (``False``: its
+        NumPy twin, slow).
     progress : called with the simulated time reached after each chunk.
 
     Returns
@@ -52,6 +56,16 @@ def simulate(
     if y0.shape != (2 * model.layout.nq,):
         raise ValueError(f"y0 has shape {y0.shape}: must be ({2 * model.layout.nq},) for {model.layout.names()}")
     s = config.solver
+    if path == "compiled":
+        if s.method != "RK45":
+            raise ValueError(
+                f"solver.method = {s.method!r}: the compiled path is Dormand-Prince 5(4) (RK45); "
+                "use path='scipy' for other methods"
+            )
+        integ = ivp_compiled.integrate(
+            model, y0, s.duration, s.sample_rate, rtol=s.rtol, atol=s.atol, max_step=s.max_step, progress=progress
+        )
+        return build_dataset(model, integ, y0)
     integ = ivp_scipy.integrate(
         model,
         y0,

@@ -1,0 +1,142 @@
+"""Default integration path: the compiled Dormand-Prince 5(4) loop of :mod:`drillvib.dopri5`.
+
+The run is integrated in chunks of simulated time (1 s by default); each chunk
+is one call into compiled code that steps, locates the contact events and
+writes the output samples.  Between chunks Python only collects the results,
+so memory is bounded by the output itself, a progress callback can report, and
+a failure or Ctrl-C keeps every finished chunk.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+
+import numpy as np
+
+from . import dopri5
+from .integration import Integration, hertz_contact_duration
+from .kernels import rhs_numba
+from .model import Model
+
+
+def check_interval(model: Model) -> float:
+    """Spacing of the interpolant checks for contact entries [s].
+
+    Half the shortest Hertz contact of the model (approach speed bound
+    10 m/s, :func:`drillvib.integration.auto_max_step`): a contact cannot
+    begin and end between two checks.
+    """
+    from .integration import APPROACH_SPEED_BOUND
+
+    d = model.data
+    kh = model.config.contact.hertz_stiffness
+    if kh == 0.0:
+        return 0.0
+    m_eff = min(1.0 / float(z @ d.Ml_inv @ z) for z in d.Zc)
+    return 0.5 * hertz_contact_duration(m_eff, kh, APPROACH_SPEED_BOUND)
+
+
+def integrate(
+    model: Model,
+    y0: np.ndarray,
+    duration: float,
+    sample_rate: float,
+    *,
+    rtol: float = 1e-6,
+    atol: float = 1e-9,
+    max_step: float = 0.0,
+    chunk: float = 1.0,
+    progress=None,
+) -> Integration:
+    """Integrate ``model`` from ``y0`` over [0, duration]; samples at k / sample_rate.
+
+    ``max_step`` [s] bounds the step (0: no bound; contacts are found by the
+    interpolant checks, see :mod:`drillvib.dopri5`).
+    """
+    d = model.data
+    nst = d.Zc.shape[0]
+    y = np.array(y0, dtype=float)
+    n = y.size
+    hmax = max_step if max_step > 0.0 else math.inf
+    dt_check = check_interval(model)
+    n_samples = int(math.floor(duration * sample_rate + 1e-9)) + 1
+    t_all = np.arange(n_samples) / sample_rate
+    out_t, out_y = [t_all[:1]], [y[None, :].copy()]
+
+    # contact state at t = 0
+    lay = model.layout
+    Dc = model.config.contact.clearance
+    in_contact = np.zeros(nst)
+    open_imp = np.full((nst, 3), np.nan)
+    for j, z in enumerate(d.Zc):
+        if math.hypot(z @ y[lay.beta], z @ y[lay.gamma]) > Dc:
+            in_contact[j] = 1.0
+            open_imp[j] = (0.0, math.nan, -math.inf)
+
+    f = rhs_numba(0.0, y, d)
+    st = np.zeros(dopri5.N_ST)
+    st[dopri5.ST_NFEV] = 1.0
+    st[dopri5.ST_H] = dopri5.initial_step(0.0, y, f, d, rtol, atol, max(duration, 1e-12))
+    st[dopri5.ST_NFEV] += 1.0
+    rows = []
+    cap = 4096
+    status, message = 0, "finished"
+    t0 = 0.0
+    start = time.perf_counter()
+    try:
+        while t0 < duration - 1e-12 * max(1.0, duration):
+            t1 = min(duration, t0 + chunk)
+            sel = t_all[(t_all > t0) & (t_all <= t1)]
+            snap = (y.copy(), f.copy(), st.copy(), in_contact.copy(), open_imp.copy())
+            while True:
+                out = np.empty((sel.size, n))
+                imp = np.empty((cap, 5))
+                code, n_imp, n_s = dopri5.run_chunk(
+                    d, y, f, st, t1, rtol, atol, hmax, dt_check, sel, out, in_contact, open_imp, imp, 0
+                )
+                if code != dopri5.FULL:
+                    break
+                cap *= 4  # more impacts in this chunk than room: redo it with a larger buffer
+                y, f, st, in_contact, open_imp = (a.copy() for a in snap)
+            out_t.append(sel[:n_s])
+            out_y.append(out[:n_s])
+            rows.append(imp[:n_imp].copy())
+            if code != dopri5.OK:
+                status = -1
+                what = "non-finite state" if code == dopri5.FAIL_NONFINITE else "step size too small"
+                message = f"solver failed at t = {st[dopri5.ST_T]:.6g} s: {what}"
+                t0 = float(sel[n_s - 1]) if n_s else t0
+                break
+            t0 = t1
+            if progress is not None:
+                progress(t0)
+    except KeyboardInterrupt:
+        status, message = -2, f"interrupted at t = {t0:.6g} s; the finished part is kept"
+    wall = time.perf_counter() - start
+    impacts = np.concatenate(rows) if rows else np.zeros((0, 5))
+    # impacts still open at the end
+    for j in range(nst):
+        if in_contact[j] == 1.0:
+            o = open_imp[j]
+            impacts = np.vstack([impacts, [j, o[0], math.nan, o[1], o[2] if np.isfinite(o[2]) else math.nan]])
+    impacts[~np.isfinite(impacts[:, 4]), 3] = math.nan
+    order = np.argsort(impacts[:, 1], kind="stable")
+    t_out = np.concatenate(out_t)
+    y_out = np.concatenate(out_y)
+    return Integration(
+        t=t_out,
+        y=y_out,
+        impacts=impacts[order],
+        n_entries=int(np.sum(impacts[:, 1] > 0.0)) if impacts.size else 0,
+        status=status,
+        message=message,
+        t_reached=float(t_out[-1]) if status != 0 else float(st[dopri5.ST_T]),
+        y_reached=y_out[-1].copy() if status != 0 else y.copy(),
+        t_failed=float(st[dopri5.ST_T]) if status == -1 else math.nan,
+        nfev=int(st[dopri5.ST_NFEV]),
+        n_steps=int(st[dopri5.ST_NACC]),
+        n_rejected=int(st[dopri5.ST_NREJ]),
+        wall_time=wall,
+        method="drillvib.dopri5 (compiled Dormand-Prince 5(4))",
+    )
