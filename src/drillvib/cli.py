@@ -106,8 +106,10 @@ def run(config, preset, sets, model, omega, duration, sample_rate, output, plot,
         _check_writable(output, "--output")
     if plot is not None:
         _check_writable(plot, "--plot")
-    if ipath == "compiled" and cfg.solver.method != "RK45":
-        raise BadInput(f"solver.method = {cfg.solver.method!r} needs --path scipy (the compiled path is RK45)")
+    from .simulate import COMPILED_METHODS
+
+    if ipath == "compiled" and cfg.solver.method not in COMPILED_METHODS:
+        raise BadInput(f"solver.method = {cfg.solver.method!r} needs --path scipy (compiled: RK45, DOP853)")
     ds = _with_progress(lambda cb: simulate(cfg, path=ipath, progress=cb), cfg.solver.duration, quiet or as_json)
     if output is not None:
         write_netcdf(ds, output)

@@ -40,6 +40,7 @@ import math
 
 import numba
 import numpy as np
+from scipy.integrate._ivp import dop853_coefficients as _d8
 
 from .kernels import rhs_numba
 from .model import S_DC, S_KIND
@@ -62,7 +63,24 @@ D5 = 701980252875.0 / 199316789632.0
 D6 = -1453857185.0 / 822651844.0
 D7 = 69997945.0 / 29380423.0
 
+# DOP853 (Hairer's 8(5,3) with its 7th-order dense output): scipy's own coefficient tables,
+# read at import (numba freezes global arrays as constants)
+D8_A = np.ascontiguousarray(_d8.A, dtype=np.float64)  # (16, 16): 12 stages + 1 + 3 dense
+D8_B = np.ascontiguousarray(_d8.B, dtype=np.float64)  # (12,)
+D8_C = np.ascontiguousarray(_d8.C, dtype=np.float64)  # (16,)
+D8_E3 = np.ascontiguousarray(_d8.E3, dtype=np.float64)  # (13,)
+D8_E5 = np.ascontiguousarray(_d8.E5, dtype=np.float64)  # (13,)
+D8_D = np.ascontiguousarray(_d8.D, dtype=np.float64)  # (4, 16)
+
 SAFETY, MIN_FACTOR, MAX_FACTOR = 0.9, 0.2, 10.0
+
+#: method codes of run_chunk
+RK45 = 0
+DOP853 = 1
+METHODS = {"RK45": RK45, "DOP853": DOP853}
+#: error exponent -1 / (error estimator order + 1), number of dense coefficients
+_EXPONENT = (-1.0 / 5.0, -1.0 / 8.0)
+N_DENSE = (5, 8)
 
 # status codes of one chunk
 OK = 0
@@ -76,19 +94,9 @@ N_ST = 6
 
 
 @numba.njit(cache=True, fastmath=False)
-def _norm(err, y, ynew, rtol, atol):
-    s = 0.0
-    n = err.shape[0]
-    for i in range(n):
-        sc = atol + rtol * max(abs(y[i]), abs(ynew[i]))
-        e = err[i] / sc
-        s += e * e
-    return math.sqrt(s / n)
-
-
-@numba.njit(cache=True, fastmath=False)
-def initial_step(t0, y0, f0, data, rtol, atol, t_end):
-    """SciPy's ``select_initial_step`` for order 5 (Hairer, Norsett & Wanner II.4)."""
+def initial_step(t0, y0, f0, data, rtol, atol, t_end, max_step, order):
+    """SciPy's ``select_initial_step`` (Hairer, Norsett & Wanner II.4); ``order`` is the
+    error estimator's (4 for RK45, 7 for DOP853)."""
     n = y0.shape[0]
     d0 = 0.0
     d1 = 0.0
@@ -110,40 +118,155 @@ def initial_step(t0, y0, f0, data, rtol, atol, t_end):
     if d1 <= 1e-15 and d2 <= 1e-15:
         h1 = max(1e-6, h0 * 1e-3)
     else:
-        h1 = (0.01 / max(d1, d2)) ** (1.0 / 5.0)
-    return min(100.0 * h0, h1, t_end - t0)
+        h1 = (0.01 / max(d1, d2)) ** (1.0 / (order + 1.0))
+    return min(100.0 * h0, h1, t_end - t0, max_step)
+
+
+@numba.njit(cache=True, fastmath=False)
+def _interp(rc, theta, i):
+    """Component i of the interpolant C0 + x (C1 + (1-x) (C2 + x (C3 + ...))).
+
+    Both dense outputs have this alternating form: Hairer's contd5 (5 rows) and
+    DOP853's 7th-order one (8 rows, scipy's Dop853DenseOutput).
+    """
+    k = rc.shape[0]
+    acc = rc[k - 1, i]
+    t1 = 1.0 - theta
+    for j in range(k - 2, -1, -1):
+        acc = rc[j, i] + (theta if (j + 1) % 2 == 1 else t1) * acc
+    return acc
 
 
 @numba.njit(cache=True, fastmath=False)
 def _dense(rc, theta, out):
-    """y(t + theta h) from the contd5 coefficients rc (5, n)."""
-    t1 = 1.0 - theta
+    """The whole state at t + theta h from the dense coefficients rc (k, n)."""
     for i in range(out.shape[0]):
-        out[i] = rc[0, i] + theta * (rc[1, i] + t1 * (rc[2, i] + theta * (rc[3, i] + t1 * rc[4, i])))
+        out[i] = _interp(rc, theta, i)
 
 
 @numba.njit(cache=True, fastmath=False)
 def _station(rc, theta, zc, b0, g0, nq, N):
     """(v, w, vdot, wdot) at one station from the interpolant."""
-    t1 = 1.0 - theta
     v = 0.0
     w = 0.0
     vd = 0.0
     wd = 0.0
     for k in range(N):
-        ib = b0 + k
-        ig = g0 + k
-        yb = rc[0, ib] + theta * (rc[1, ib] + t1 * (rc[2, ib] + theta * (rc[3, ib] + t1 * rc[4, ib])))
-        yg = rc[0, ig] + theta * (rc[1, ig] + t1 * (rc[2, ig] + theta * (rc[3, ig] + t1 * rc[4, ig])))
-        ib += nq
-        ig += nq
-        ybd = rc[0, ib] + theta * (rc[1, ib] + t1 * (rc[2, ib] + theta * (rc[3, ib] + t1 * rc[4, ib])))
-        ygd = rc[0, ig] + theta * (rc[1, ig] + t1 * (rc[2, ig] + theta * (rc[3, ig] + t1 * rc[4, ig])))
-        v += zc[k] * yb
-        w += zc[k] * yg
-        vd += zc[k] * ybd
-        wd += zc[k] * ygd
+        v += zc[k] * _interp(rc, theta, b0 + k)
+        w += zc[k] * _interp(rc, theta, g0 + k)
+        vd += zc[k] * _interp(rc, theta, nq + b0 + k)
+        wd += zc[k] * _interp(rc, theta, nq + g0 + k)
     return v, w, vd, wd
+
+
+@numba.njit(cache=True, fastmath=False)
+def _step_rk45(t, y, f, h, data, K, ynew, rtol, atol):
+    """One Dormand-Prince 5(4) step: K[0..6] = stages (K[6] = f(t+h, ynew)); returns the error norm."""
+    n = y.shape[0]
+    yt = np.empty(n)
+    for i in range(n):
+        K[0, i] = f[i]
+        yt[i] = y[i] + h * A21 * f[i]
+    K[1] = rhs_numba(t + C2 * h, yt, data)
+    for i in range(n):
+        yt[i] = y[i] + h * (A31 * K[0, i] + A32 * K[1, i])
+    K[2] = rhs_numba(t + C3 * h, yt, data)
+    for i in range(n):
+        yt[i] = y[i] + h * (A41 * K[0, i] + A42 * K[1, i] + A43 * K[2, i])
+    K[3] = rhs_numba(t + C4 * h, yt, data)
+    for i in range(n):
+        yt[i] = y[i] + h * (A51 * K[0, i] + A52 * K[1, i] + A53 * K[2, i] + A54 * K[3, i])
+    K[4] = rhs_numba(t + C5 * h, yt, data)
+    for i in range(n):
+        yt[i] = y[i] + h * (A61 * K[0, i] + A62 * K[1, i] + A63 * K[2, i] + A64 * K[3, i] + A65 * K[4, i])
+    K[5] = rhs_numba(t + h, yt, data)
+    for i in range(n):
+        ynew[i] = y[i] + h * (B1 * K[0, i] + B3 * K[2, i] + B4 * K[3, i] + B5 * K[4, i] + B6 * K[5, i])
+    K[6] = rhs_numba(t + h, ynew, data)
+    s = 0.0
+    for i in range(n):
+        e = h * (E1 * K[0, i] + E3 * K[2, i] + E4 * K[3, i] + E5 * K[4, i] + E6 * K[5, i] + E7 * K[6, i])
+        if not (math.isfinite(ynew[i]) and math.isfinite(K[6, i])):
+            return math.inf
+        sc = atol + rtol * max(abs(y[i]), abs(ynew[i]))
+        s += (e / sc) ** 2
+    return math.sqrt(s / n)
+
+
+@numba.njit(cache=True, fastmath=False)
+def _dense_rk45(y, ynew, h, K, rc):
+    """Hairer's contd5 coefficients of the last RK45 step."""
+    for i in range(y.shape[0]):
+        dy = ynew[i] - y[i]
+        bspl = h * K[0, i] - dy
+        rc[0, i] = y[i]
+        rc[1, i] = dy
+        rc[2, i] = bspl
+        rc[3, i] = dy - h * K[6, i] - bspl
+        rc[4, i] = h * (D1 * K[0, i] + D3 * K[2, i] + D4 * K[3, i] + D5 * K[4, i] + D6 * K[5, i] + D7 * K[6, i])
+
+
+@numba.njit(cache=True, fastmath=False)
+def _step_dop853(t, y, f, h, data, K, ynew, rtol, atol):
+    """One DOP853 step (scipy's rk_step + _estimate_error_norm): K[0..12]; returns the error norm."""
+    n = y.shape[0]
+    yt = np.empty(n)
+    for i in range(n):
+        K[0, i] = f[i]
+    for s_ in range(1, 12):
+        for i in range(n):
+            acc = 0.0
+            for j in range(s_):
+                acc += K[j, i] * D8_A[s_, j]
+            yt[i] = y[i] + h * acc
+        K[s_] = rhs_numba(t + D8_C[s_] * h, yt, data)
+    for i in range(n):
+        acc = 0.0
+        for j in range(12):
+            acc += K[j, i] * D8_B[j]
+        ynew[i] = y[i] + h * acc
+    K[12] = rhs_numba(t + h, ynew, data)
+    e5 = 0.0
+    e3 = 0.0
+    for i in range(n):
+        if not (math.isfinite(ynew[i]) and math.isfinite(K[12, i])):
+            return math.inf
+        sc = atol + rtol * max(abs(y[i]), abs(ynew[i]))
+        a5 = 0.0
+        a3 = 0.0
+        for j in range(13):
+            a5 += K[j, i] * D8_E5[j]
+            a3 += K[j, i] * D8_E3[j]
+        e5 += (a5 / sc) ** 2
+        e3 += (a3 / sc) ** 2
+    if e5 == 0.0 and e3 == 0.0:
+        return 0.0
+    return abs(h) * e5 / math.sqrt((e5 + 0.01 * e3) * n)
+
+
+@numba.njit(cache=True, fastmath=False)
+def _dense_dop853(t, y, ynew, h, data, K, rc):
+    """DOP853's 7th-order dense output: 3 extra stages, then scipy's F rows (rc[1..7])."""
+    n = y.shape[0]
+    yt = np.empty(n)
+    for s_ in range(13, 16):
+        for i in range(n):
+            acc = 0.0
+            for j in range(s_):
+                acc += K[j, i] * D8_A[s_, j]
+            yt[i] = y[i] + h * acc
+        K[s_] = rhs_numba(t + D8_C[s_] * h, yt, data)
+    for i in range(n):
+        dy = ynew[i] - y[i]
+        rc[0, i] = y[i]
+        rc[1, i] = dy
+        rc[2, i] = h * K[0, i] - dy
+        rc[3, i] = 2.0 * dy - h * (K[12, i] + K[0, i])
+        for r in range(4):
+            acc = 0.0
+            for j in range(16):
+                acc += D8_D[r, j] * K[j, i]
+            rc[4 + r, i] = h * acc
 
 
 @numba.njit(cache=True, fastmath=False)
@@ -182,10 +305,12 @@ def _root(rc, a, b, ga, gb, zc, b0, g0, nq, N, dc, which):
 
 @numba.njit(cache=True, fastmath=False)
 def run_chunk(
+    method,
     data,
     y,
     f,
     st,
+    t_soft,
     t_end,
     rtol,
     atol,
@@ -193,18 +318,26 @@ def run_chunk(
     check_dt,
     sample_t,
     out,
+    i_s_start,
     in_contact,
     open_imp,
     imp,
     n_imp_start,
 ):
-    """Integrate from st[ST_T] to ``t_end`` in place; see the module docstring.
+    """Integrate from st[ST_T] in place until the first step end >= ``t_soft``,
+    never past ``t_end`` (the end of the run); see the module docstring.
+
+    Steps are not cut at ``t_soft``, so the step sequence does not depend on
+    how a run is chunked (it is the step sequence of scipy's RK45 over
+    [0, t_end]) -- except at contact entries, where steps are cut on purpose.
 
     Parameters (arrays are modified in place)
     ----------
+    method : RK45 (0) or DOP853 (1)
     y, f : state and its derivative at st[ST_T] (FSAL)
     st : carried scalars (ST_* indices): t, h, counters
-    sample_t : output times in (t, t_end]; out : (len(sample_t), n) samples
+    sample_t : all output times of the run; out : (len(sample_t), n) samples;
+        samples from index ``i_s_start`` on are written as steps pass them
     in_contact : (nst,) 1.0 where a station is in contact
     open_imp : (nst, 3) of the open impact per station: start, peak time, peak gap
     imp : (cap, 5) rows station, start, end, peak time, peak gap; n_imp_start rows used
@@ -222,78 +355,64 @@ def run_chunk(
     nst = data.Zc.shape[0]
     cap = imp.shape[0]
     n_imp = n_imp_start
-    k2 = np.empty(n)
-    k3 = np.empty(n)
-    k4 = np.empty(n)
-    k5 = np.empty(n)
-    k6 = np.empty(n)
+    K = np.empty((16, n))
     yt = np.empty(n)
     ynew = np.empty(n)
-    err = np.empty(n)
-    rc = np.empty((5, n))
+    rc = np.empty((N_DENSE[method], n))
+    expo = _EXPONENT[method]
+    last_f = 6 if method == RK45 else 12
     gprev = np.empty(nst)
     gcur = np.empty(nst)
     pprev = np.empty(nst)
     pcur = np.empty(nst)
     t = st[ST_T]
     h = st[ST_H]
-    i_s = 0
+    rejected = False  # scipy: no step growth right after a rejection
+    i_s = i_s_start
     n_s = sample_t.shape[0]
-    while t < t_end:
-        h = min(h, hmax, t_end - t)
-        last = False
-        if t + h >= t_end - 1e-14 * max(1.0, abs(t_end)):
-            h = t_end - t
-            last = True
+    while t < t_soft and t < t_end:
+        # step size as scipy's _step_impl: within [10 ulp(t), hmax], then land on t_end
         hmin = 10.0 * abs(np.nextafter(t, np.inf) - t)
-        if not (h >= hmin):  # also catches h = NaN
+        if not math.isfinite(h):
             st[ST_T] = t
             st[ST_H] = h
             return FAIL_STEP, n_imp, i_s
-        # ---- stages
-        for i in range(n):
-            yt[i] = y[i] + h * A21 * f[i]
-        k2[:] = rhs_numba(t + C2 * h, yt, data)
-        for i in range(n):
-            yt[i] = y[i] + h * (A31 * f[i] + A32 * k2[i])
-        k3[:] = rhs_numba(t + C3 * h, yt, data)
-        for i in range(n):
-            yt[i] = y[i] + h * (A41 * f[i] + A42 * k2[i] + A43 * k3[i])
-        k4[:] = rhs_numba(t + C4 * h, yt, data)
-        for i in range(n):
-            yt[i] = y[i] + h * (A51 * f[i] + A52 * k2[i] + A53 * k3[i] + A54 * k4[i])
-        k5[:] = rhs_numba(t + C5 * h, yt, data)
-        for i in range(n):
-            yt[i] = y[i] + h * (A61 * f[i] + A62 * k2[i] + A63 * k3[i] + A64 * k4[i] + A65 * k5[i])
-        k6[:] = rhs_numba(t + h, yt, data)
-        for i in range(n):
-            ynew[i] = y[i] + h * (B1 * f[i] + B3 * k3[i] + B4 * k4[i] + B5 * k5[i] + B6 * k6[i])
-        k7 = rhs_numba(t + h, ynew, data)
-        st[ST_NFEV] += 6.0
-        finite = True
-        for i in range(n):
-            err[i] = h * (E1 * f[i] + E3 * k3[i] + E4 * k4[i] + E5 * k5[i] + E6 * k6[i] + E7 * k7[i])
-            if not (math.isfinite(ynew[i]) and math.isfinite(k7[i])):
-                finite = False
-        en = _norm(err, y, ynew, rtol, atol) if finite else math.inf
+        if h > hmax:
+            h = hmax
+        elif h < hmin:
+            if rejected:  # shrunk below the floor by rejections: give up, as scipy does
+                st[ST_T] = t
+                st[ST_H] = h
+                return FAIL_STEP, n_imp, i_s
+            h = hmin
+        last = False
+        if t + h >= t_end:
+            h = t_end - t
+            last = True
+        # ---- one step
+        if method == RK45:
+            en = _step_rk45(t, y, f, h, data, K, ynew, rtol, atol)
+            st[ST_NFEV] += 6.0
+        else:
+            en = _step_dop853(t, y, f, h, data, K, ynew, rtol, atol)
+            st[ST_NFEV] += 12.0
+        finite = math.isfinite(en)
         if not (en <= 1.0):
             st[ST_NREJ] += 1.0
+            rejected = True
             if not finite and not (h > hmin * 10.0):
                 st[ST_T] = t
                 st[ST_H] = h
                 return FAIL_NONFINITE, n_imp, i_s
-            fac = MIN_FACTOR if not math.isfinite(en) else max(MIN_FACTOR, SAFETY * en ** (-0.2))
+            fac = MIN_FACTOR if not finite else max(MIN_FACTOR, SAFETY * en**expo)
             h *= fac
             continue
         # ---- accepted: dense output coefficients
-        for i in range(n):
-            dy = ynew[i] - y[i]
-            bspl = h * f[i] - dy
-            rc[0, i] = y[i]
-            rc[1, i] = dy
-            rc[2, i] = bspl
-            rc[3, i] = dy - h * k7[i] - bspl
-            rc[4, i] = h * (D1 * f[i] + D3 * k3[i] + D4 * k4[i] + D5 * k5[i] + D6 * k6[i] + D7 * k7[i])
+        if method == RK45:
+            _dense_rk45(y, ynew, h, K, rc)
+        else:
+            _dense_dop853(t, y, ynew, h, data, K, rc)
+            st[ST_NFEV] += 3.0
         # ---- contact events on the interpolant
         m = int(math.ceil(h / check_dt)) if check_dt > 0.0 else 1
         if m < 1:
@@ -364,7 +483,10 @@ def run_chunk(
             _dense(rc, (sample_t[i_s] - t) / h, out[i_s])
             i_s += 1
         st[ST_NACC] += 1.0
-        fac = MAX_FACTOR if en == 0.0 else min(MAX_FACTOR, SAFETY * en ** (-0.2))
+        fac = MAX_FACTOR if en == 0.0 else min(MAX_FACTOR, SAFETY * en**expo)
+        if rejected:
+            fac = min(1.0, fac)
+        rejected = False
         if cut:
             st[ST_NCUT] += 1.0
             _dense(rc, theta_end, yt)
@@ -376,7 +498,7 @@ def run_chunk(
         else:
             for i in range(n):
                 y[i] = ynew[i]
-                f[i] = k7[i]
+                f[i] = K[last_f, i]
             h = h * fac
         t = t_end if (last and not cut) else t_new
     st[ST_T] = t

@@ -43,6 +43,7 @@ def integrate(
     duration: float,
     sample_rate: float,
     *,
+    method: str = "RK45",
     rtol: float = 1e-6,
     atol: float = 1e-9,
     max_step: float = 0.0,
@@ -51,9 +52,14 @@ def integrate(
 ) -> Integration:
     """Integrate ``model`` from ``y0`` over [0, duration]; samples at k / sample_rate.
 
-    ``max_step`` [s] bounds the step (0: no bound; contacts are found by the
-    interpolant checks, see :mod:`drillvib.dopri5`).
+    ``method`` is ``"RK45"`` (Dormand-Prince 5(4), as scipy's RK45) or
+    ``"DOP853"`` (Dormand-Prince 8(5,3), as scipy's DOP853).  ``max_step`` [s]
+    bounds the step (0: no bound; contacts are found by the interpolant
+    checks, see :mod:`drillvib.dopri5`).
     """
+    if method not in dopri5.METHODS:
+        raise ValueError(f"method = {method!r}: the compiled path offers {', '.join(dopri5.METHODS)}")
+    code_m = dopri5.METHODS[method]
     d = model.data
     nst = d.Zc.shape[0]
     y = np.array(y0, dtype=float)
@@ -62,7 +68,9 @@ def integrate(
     dt_check = check_interval(model)
     n_samples = int(math.floor(duration * sample_rate + 1e-9)) + 1
     t_all = np.arange(n_samples) / sample_rate
-    out_t, out_y = [t_all[:1]], [y[None, :].copy()]
+    out = np.empty((n_samples, n))  # the output itself bounds the memory
+    out[0] = y
+    i_s = 1
 
     # contact state at t = 0
     lay = model.layout
@@ -77,7 +85,9 @@ def integrate(
     f = rhs_numba(0.0, y, d)
     st = np.zeros(dopri5.N_ST)
     st[dopri5.ST_NFEV] = 1.0
-    st[dopri5.ST_H] = dopri5.initial_step(0.0, y, f, d, rtol, atol, max(duration, 1e-12))
+    st[dopri5.ST_H] = dopri5.initial_step(
+        0.0, y, f, d, rtol, atol, duration, hmax, 4.0 if code_m == dopri5.RK45 else 7.0
+    )
     st[dopri5.ST_NFEV] += 1.0
     rows = []
     cap = 4096
@@ -85,32 +95,29 @@ def integrate(
     t0 = 0.0
     start = time.perf_counter()
     try:
-        while t0 < duration - 1e-12 * max(1.0, duration):
-            t1 = min(duration, t0 + chunk)
-            sel = t_all[(t_all > t0) & (t_all <= t1)]
+        while t0 < duration:
+            t_soft = min(duration, t0 + chunk)
             snap = (y.copy(), f.copy(), st.copy(), in_contact.copy(), open_imp.copy())
             while True:
-                out = np.empty((sel.size, n))
                 imp = np.empty((cap, 5))
-                code, n_imp, n_s = dopri5.run_chunk(
-                    d, y, f, st, t1, rtol, atol, hmax, dt_check, sel, out, in_contact, open_imp, imp, 0
-                )
+                code, n_imp, i_new = dopri5.run_chunk(
+                    code_m, d, y, f, st, t_soft, duration, rtol, atol, hmax, dt_check, t_all, out, i_s,
+                    in_contact, open_imp, imp, 0,
+                )  # fmt: skip
                 if code != dopri5.FULL:
                     break
                 cap *= 4  # more impacts in this chunk than room: redo it with a larger buffer
                 y, f, st, in_contact, open_imp = (a.copy() for a in snap)
-            out_t.append(sel[:n_s])
-            out_y.append(out[:n_s])
+            i_s = i_new
             rows.append(imp[:n_imp].copy())
+            t0 = float(st[dopri5.ST_T])
             if code != dopri5.OK:
                 status = -1
                 what = "non-finite state" if code == dopri5.FAIL_NONFINITE else "step size too small"
-                message = f"solver failed at t = {st[dopri5.ST_T]:.6g} s: {what}"
-                t0 = float(sel[n_s - 1]) if n_s else t0
+                message = f"solver failed at t = {t0:.6g} s: {what}"
                 break
-            t0 = t1
             if progress is not None:
-                progress(t0)
+                progress(min(t0, duration))
     except KeyboardInterrupt:
         status, message = -2, f"interrupted at t = {t0:.6g} s; the finished part is kept"
     wall = time.perf_counter() - start
@@ -122,8 +129,8 @@ def integrate(
             impacts = np.vstack([impacts, [j, o[0], math.nan, o[1], o[2] if np.isfinite(o[2]) else math.nan]])
     impacts[~np.isfinite(impacts[:, 4]), 3] = math.nan
     order = np.argsort(impacts[:, 1], kind="stable")
-    t_out = np.concatenate(out_t)
-    y_out = np.concatenate(out_y)
+    t_out = t_all[:i_s]
+    y_out = out[:i_s]
     return Integration(
         t=t_out,
         y=y_out,
@@ -131,12 +138,12 @@ def integrate(
         n_entries=int(np.sum(impacts[:, 1] > 0.0)) if impacts.size else 0,
         status=status,
         message=message,
-        t_reached=float(t_out[-1]) if status != 0 else float(st[dopri5.ST_T]),
+        t_reached=float(t_out[-1]) if status != 0 else duration,
         y_reached=y_out[-1].copy() if status != 0 else y.copy(),
         t_failed=float(st[dopri5.ST_T]) if status == -1 else math.nan,
         nfev=int(st[dopri5.ST_NFEV]),
         n_steps=int(st[dopri5.ST_NACC]),
         n_rejected=int(st[dopri5.ST_NREJ]),
         wall_time=wall,
-        method="drillvib.dopri5 (compiled Dormand-Prince 5(4))",
+        method=f"drillvib.dopri5 compiled {method}",
     )

@@ -14,6 +14,7 @@ from .params import Config
 from .results import build_dataset
 
 PATHS = ("compiled", "scipy")
+COMPILED_METHODS = ("RK45", "DOP853")
 
 
 def simulate(
@@ -57,13 +58,13 @@ def simulate(
         raise ValueError(f"y0 has shape {y0.shape}: must be ({2 * model.layout.nq},) for {model.layout.names()}")
     s = config.solver
     if path == "compiled":
-        if s.method != "RK45":
+        if s.method not in COMPILED_METHODS:
             raise ValueError(
-                f"solver.method = {s.method!r}: the compiled path is Dormand-Prince 5(4) (RK45); "
-                "use path='scipy' for other methods"
+                f"solver.method = {s.method!r}: the compiled path offers {', '.join(COMPILED_METHODS)}; "
+                "use path='scipy' for the others"
             )
         integ = ivp_compiled.integrate(
-            model, y0, s.duration, s.sample_rate, rtol=s.rtol, atol=s.atol, max_step=s.max_step, progress=progress
+            model, y0, s.duration, s.sample_rate, method=s.method, rtol=s.rtol, atol=s.atol, max_step=s.max_step, progress=progress
         )
         return build_dataset(model, integ, y0)
     integ = ivp_scipy.integrate(
