@@ -78,6 +78,9 @@ def _variant(kind: str, geometry: str = "paper", **groups) -> Config:
         )
     groups.setdefault("model", {})
     groups["model"] = {"kind": kind, **groups["model"]}
+    # the symbolic model writes sgn(bit speed) as tanh(w / w_eps): pin the regularised form
+    # (Karnopp's holding torque is checked against the NumPy twin in test_kernels.py)
+    groups["bit"] = {"stick_model": "regularised", **groups.get("bit", {})}
     return dataclasses.replace(base, **{g: dataclasses.replace(getattr(base, g), **kw) for g, kw in groups.items()})
 
 

@@ -14,7 +14,10 @@ from drillvib.model import assemble
 from drillvib.simulate import simulate
 from helpers import cfg
 
-SMOOTH = [{}, {"bit.weight": "static"}, {"model.kind": "axial-lateral"}]  # no contact in 3 s
+# no contact in 3 s, and the smooth (regularised) bit sign: Karnopp's switch is a discontinuity
+# of the right-hand side, where round-off may shift a rejection and so the step sequence
+REG = {"bit.stick_model": "regularised"}
+SMOOTH = [REG, dict(REG, **{"bit.weight": "static"}), {"model.kind": "axial-lateral"}]
 
 
 def _ref(m, y0, T, t_eval, method="DOP853", rtol=1e-13, atol=1e-15):
@@ -57,7 +60,7 @@ def test_accuracy_equals_scipys(method):
     # against a far tighter reference, the compiled path is exactly as accurate as scipy's
     # solver of the same name (global error, here 8-100x the local tolerance after 2 s for
     # both: the growth of global error, not a defect of either); equal within 5 %
-    m = assemble(cfg())
+    m = assemble(cfg(**REG))
     y0 = initial_state(m)
     rtol = atol = 1e-10
     a = ivp_compiled.integrate(m, y0, 2.0, 100.0, method=method, rtol=rtol, atol=atol)
@@ -78,6 +81,7 @@ def _fixed_step(m, y0, T, n, method=dopri5.RK45):
     code, _, _ = dopri5.run_chunk(
         method, m.data, y, f, st, T, T, 1e30, 1e30, h, 0.0, np.array([0.0]), out, 1,
         np.zeros(m.data.Zc.shape[0]), np.zeros((m.data.Zc.shape[0], 3)), np.zeros((8, 5)), 0,
+        np.zeros(3), np.zeros((8, 2)),
     )  # fmt: skip
     # n steps, or n + 1 when the sum of n rounded steps falls an ulp short of T
     assert code == dopri5.OK and st[dopri5.ST_NACC] in (n, n + 1)
@@ -199,7 +203,8 @@ def test_chaotic_statistics_agree_with_reference(over):
     [
         ({"model.kind": "axial-lateral"}, 300),  # measured 243 per s (3 s, no contact)
         ({"bit.weight": "static"}, 300),  # measured 237 per s
-        ({}, 800),  # stick-slip: measured 637 per s (regularised bit sign)
+        (REG, 800),  # stick-slip, regularised bit sign: measured 637 per s
+        ({}, 500),  # stick-slip, Karnopp stick band: measured 381 per s (425 over 100 s)
         ({"model.kind": "axial-lateral", "model.cubic_stiffening": False}, 900),  # contact: 640 per s over 20 s
     ],
 )
@@ -210,3 +215,31 @@ def test_cost_budget(over, budget):
     a = ivp_compiled.integrate(m, initial_state(m), T, 10.0)
     assert a.status == 0
     assert a.nfev / T < budget
+
+
+def test_karnopp_stick_phases_are_located():
+    # the located stick intervals account for the time the sampled bit speed spends in the
+    # band: they differ by at most one sample period per transition
+    c = cfg(**{"solver.duration": 20.0, "solver.sample_rate": 500.0})
+    ds = simulate(c)
+    assert c.bit.stick_model == "karnopp" and ds.sizes["stick"] >= 3
+    t = ds.time.values
+    end = np.nan_to_num(ds.stick_end.values, nan=t[-1])
+    located = np.sum(end - ds.stick_start.values)
+    sampled = np.mean(np.abs(ds.bit_speed.values) < c.bit.stick_band) * (t[-1] - t[0])
+    assert located == pytest.approx(sampled, abs=2 * ds.sizes["stick"] / 500.0)
+    # while stuck the bit torque holds the BHA within the static torque W (f0 + ft)
+    stuck = np.abs(ds.bit_speed.values) < c.bit.stick_band
+    ts = ds.weight_on_bit.values * (c.bit.f0 + c.bit.ft)
+    assert np.all(np.abs(ds.bit_torque.values[stuck]) <= ts[stuck] * (1 + 1e-12))
+
+
+def test_karnopp_costs_less_than_the_regularised_sign():
+    # the regularised sign has the stiffness W (f0 + ft) / (w_eps J_C) ~ 3.6e3 1/s while the
+    # bit sticks, which bounds an explicit step near 1 ms; Karnopp's band has none: fewer
+    # than half the evaluations (measured: 1/5) for the same 20 s of stick-slip
+    n = {}
+    for model in ("karnopp", "regularised"):
+        m = assemble(cfg(**{"bit.stick_model": model}))
+        n[model] = ivp_compiled.integrate(m, initial_state(m), 20.0, 10.0).nfev
+    assert n["karnopp"] < 0.5 * n["regularised"]

@@ -22,6 +22,9 @@ CASES = [
     {"model.kind": "axial-lateral", "model.axial_modes": 2, "model.lateral_modes": 4, "contact.stations": 5},
     {"model.cubic_stiffening": False, "bit.law": "time-decay"},
     {"bit.weight": "static", "model.static_axial_equilibrium": False, "wob.bit_factor": 3},
+    # Karnopp with a wide band: most sampled states stick (holding torque, saturated or not)
+    {"bit.stick_model": "karnopp", "bit.stick_band": 8.0},
+    {"bit.stick_model": "karnopp", "bit.stick_band": 8.0, "bit.law": "time-decay", "model.lateral_modes": 2},
 ]
 
 

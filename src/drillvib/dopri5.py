@@ -43,7 +43,7 @@ import numpy as np
 from scipy.integrate._ivp import dop853_coefficients as _d8
 
 from .kernels import rhs_numba
-from .model import S_DC, S_KIND
+from .model import S_BAND, S_DC, S_KARNOPP, S_KIND
 
 # Dormand-Prince 5(4) tableau
 C2, C3, C4, C5 = 1.0 / 5.0, 3.0 / 10.0, 4.0 / 5.0, 8.0 / 9.0
@@ -271,6 +271,9 @@ def _dense_dop853(t, y, ynew, h, data, K, rc):
 
 @numba.njit(cache=True, fastmath=False)
 def _gfun(rc, theta, zc, b0, g0, nq, N, dc, which):
+    """Event functions: 0 gap r - Dc, 1 r dr/dt at a station; 2 |bit speed| - band (dc = band)."""
+    if which == 2:
+        return abs(_interp(rc, theta, 2 * nq - 1)) - dc
     v, w, vd, wd = _station(rc, theta, zc, b0, g0, nq, N)
     if which == 0:
         return math.sqrt(v * v + w * w) - dc
@@ -323,6 +326,8 @@ def run_chunk(
     open_imp,
     imp,
     n_imp_start,
+    stick,
+    stk,
 ):
     """Integrate from st[ST_T] in place until the first step end >= ``t_soft``,
     never past ``t_end`` (the end of the run); see the module docstring.
@@ -341,6 +346,9 @@ def run_chunk(
     in_contact : (nst,) 1.0 where a station is in contact
     open_imp : (nst, 3) of the open impact per station: start, peak time, peak gap
     imp : (cap, 5) rows station, start, end, peak time, peak gap; n_imp_start rows used
+    stick : (3,) Karnopp bit stick state carried: in the band (1/0), start of the stick,
+        number of rows of ``stk`` used
+    stk : (cap, 2) located stick intervals (start, end) of the bit (Karnopp model only)
 
     Returns (status, number of impact rows, number of samples written).
     """
@@ -361,6 +369,11 @@ def run_chunk(
     rc = np.empty((N_DENSE[method], n))
     expo = _EXPONENT[method]
     last_f = 6 if method == RK45 else 12
+    track_stick = sc[S_KIND] == 0.0 and sc[S_KARNOPP] == 1.0
+    band = sc[S_BAND]
+    n_stk = int(stick[2])
+    cap_stk = stk.shape[0]
+    zdum = data.Zc[0]
     gprev = np.empty(nst)
     gcur = np.empty(nst)
     pprev = np.empty(nst)
@@ -424,6 +437,7 @@ def run_chunk(
             pprev[j] = _gfun(rc, 0.0, data.Zc[j], b0, g0, nq, N, dc, 1)
             pcur[j] = pprev[j]
         th_prev = 0.0
+        sprev = _gfun(rc, 0.0, zdum, b0, g0, nq, N, band, 2) if track_stick else 0.0
         for q in range(1, m + 1):
             th = q / m
             # earliest entry among stations out of contact in (th_prev, th]
@@ -467,6 +481,22 @@ def run_chunk(
                         in_contact[j] = 0.0
                     gcur[j] = gj
                     pcur[j] = pj
+            if track_stick:
+                # bit stick/slip transitions: |bit speed| crossing the Karnopp band
+                ths = theta_end if jbest >= 0 else th
+                scur = _gfun(rc, ths, zdum, b0, g0, nq, N, band, 2)
+                if stick[0] == 0.0 and sprev >= 0.0 and scur < 0.0:
+                    stick[0] = 1.0
+                    stick[1] = t + h * _root(rc, th_prev, ths, sprev, scur, zdum, b0, g0, nq, N, band, 2)
+                elif stick[0] == 1.0 and sprev < 0.0 and scur >= 0.0:
+                    if n_stk >= cap_stk:
+                        return FULL, n_imp, i_s
+                    stk[n_stk, 0] = stick[1]
+                    stk[n_stk, 1] = t + h * _root(rc, th_prev, ths, sprev, scur, zdum, b0, g0, nq, N, band, 2)
+                    n_stk += 1
+                    stick[0] = 0.0
+                    stick[2] = n_stk
+                sprev = scur
             if jbest >= 0:
                 in_contact[jbest] = 1.0
                 open_imp[jbest, 0] = t + best * h

@@ -23,19 +23,16 @@ import numpy as np
 from scipy.linalg import block_diag
 
 from . import forces
+from .kernels import bit_torque_of_state
 from .model import (
     S_CDP,
     S_CUP,
     S_DC,
-    S_F0,
-    S_FT,
-    S_GAMMA,
     S_JC,
     S_JT,
     S_KDP,
     S_KH,
     S_KUP,
-    S_LAW,
     S_MU,
     S_NBIT,
     S_OMEGA,
@@ -45,8 +42,6 @@ from .model import (
     S_QUARTIC,
     S_R,
     S_VSLIP,
-    S_WDYN,
-    S_WREG,
     Model,
 )
 
@@ -158,9 +153,7 @@ def powers(model: Model, t: float, y: np.ndarray) -> dict[str, float]:
     out["wob"] = float((P - sc[S_PBAL]) * d.bphi @ ald - P * (be @ d.Gl @ bed + ga @ d.Gl @ gad))
     if lay.coupled:
         phitd, lamd = qd[lay.table], qd[lay.bha]
-        law = "velocity-weakening" if sc[S_LAW] == 0.0 else "time-decay"
-        pw = P if sc[S_WDYN] == 1.0 else sc[S_P0]
-        tbit = forces.bit_torque(lamd, t, pw, f0=sc[S_F0], ft=sc[S_FT], decay=sc[S_GAMMA], law=law, speed_scale=sc[S_WREG])
+        tbit = bit_torque_of_state(t, y, d)
         tdrv = forces.drive_torque(t, q[lay.table], phitd, sc[S_OMEGA], sc[S_KUP], sc[S_CUP])
         out["bit"] = float(tbit * lamd)
         out["drive"] = float(tdrv * phitd)

@@ -147,6 +147,38 @@ def bit_torque(
     return -w * (f0 + ft * np.exp(-decay * arg)) * smooth_sign(speed, speed_scale)
 
 
+def karnopp_bit_torque(
+    speed,
+    time,
+    wob,
+    holding_torque,
+    *,
+    f0: float,
+    ft: float,
+    decay: float,
+    law: str = "velocity-weakening",
+    band: float = 1e-3,
+):
+    """Bit torque with Karnopp's stick band (Karnopp 1985; docs/solver.md) [N m].
+
+    Outside the band (|omega| >= band) the sliding law of :func:`bit_torque`
+    with the exact sign.  Inside it the bit sticks: the torque is the
+    ``holding_torque`` that keeps the BHA's angular acceleration at zero,
+    saturated at the static torque T_s = W (f0 + ft) (time-decay law:
+    W (f0 + ft exp(-gamma t))): beyond T_s the bit breaks away under the
+    saturated torque and leaves the band.
+    """
+    if law not in ("velocity-weakening", "time-decay"):
+        raise ValueError(f"bit torque law {law!r}: must be 'velocity-weakening' or 'time-decay'")
+    w = np.clip(-np.asarray(wob, dtype=float), 0.0, None)
+    speed = np.asarray(speed, dtype=float)
+    arg = np.abs(speed) if law == "velocity-weakening" else np.asarray(time)
+    slide = -w * (f0 + ft * np.exp(-decay * arg)) * np.sign(speed)
+    ts = w * (f0 + ft * (1.0 if law == "velocity-weakening" else np.exp(-decay * np.asarray(time))))
+    stick = np.clip(holding_torque, -ts, ts)
+    return np.where(np.abs(speed) < band, stick, slide)
+
+
 def drive_torque(time, table_angle, table_speed, rotary_speed: float, stiffness: float, damping: float):
     """Surface drive torque on the rotary table (eq. 18) [N m].
 

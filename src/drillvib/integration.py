@@ -49,6 +49,7 @@ class Integration:
     y: np.ndarray  # (n_samples, n_state)
     impacts: np.ndarray  # (n, 5) rows: station, start, end (NaN: open), peak time, peak penetration
     n_entries: int = 0  # located contact entries (== rows, but for an impact open at t = 0)
+    sticks: np.ndarray = field(default_factory=lambda: np.zeros((0, 2)))  # bit stick intervals (Karnopp)
     status: int = 0  # 0 finished, -1 solver failure, -2 interrupted
     message: str = ""
     t_reached: float = 0.0  # last time with a good state (end of run, or last sample before a failure)

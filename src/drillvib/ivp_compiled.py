@@ -91,23 +91,30 @@ def integrate(
     st[dopri5.ST_NFEV] += 1.0
     rows = []
     cap = 4096
+    stick = np.zeros(3)
+    if lay.coupled and abs(y[2 * lay.nq - 1]) < model.config.bit.stick_band and model.config.bit.stick_model == "karnopp":
+        stick[:2] = (1.0, 0.0)
+    stk = np.empty((4096, 2))
     status, message = 0, "finished"
     t0 = 0.0
     start = time.perf_counter()
     try:
         while t0 < duration:
             t_soft = min(duration, t0 + chunk)
-            snap = (y.copy(), f.copy(), st.copy(), in_contact.copy(), open_imp.copy())
+            snap = (y.copy(), f.copy(), st.copy(), in_contact.copy(), open_imp.copy(), stick.copy())
             while True:
                 imp = np.empty((cap, 5))
                 code, n_imp, i_new = dopri5.run_chunk(
                     code_m, d, y, f, st, t_soft, duration, rtol, atol, hmax, dt_check, t_all, out, i_s,
-                    in_contact, open_imp, imp, 0,
+                    in_contact, open_imp, imp, 0, stick, stk,
                 )  # fmt: skip
                 if code != dopri5.FULL:
                     break
-                cap *= 4  # more impacts in this chunk than room: redo it with a larger buffer
-                y, f, st, in_contact, open_imp = (a.copy() for a in snap)
+                # more impacts or stick phases in this chunk than room: redo it with larger buffers
+                cap *= 4
+                if stick[2] >= stk.shape[0]:
+                    stk = np.concatenate([stk, np.empty((3 * stk.shape[0], 2))])
+                y, f, st, in_contact, open_imp, stick = (a.copy() for a in snap)
             i_s = i_new
             rows.append(imp[:n_imp].copy())
             t0 = float(st[dopri5.ST_T])
@@ -128,6 +135,9 @@ def integrate(
             o = open_imp[j]
             impacts = np.vstack([impacts, [j, o[0], math.nan, o[1], o[2] if np.isfinite(o[2]) else math.nan]])
     impacts[~np.isfinite(impacts[:, 4]), 3] = math.nan
+    sticks = stk[: int(stick[2])].copy()
+    if stick[0] == 1.0:
+        sticks = np.vstack([sticks, [stick[1], math.nan]])
     order = np.argsort(impacts[:, 1], kind="stable")
     t_out = t_all[:i_s]
     y_out = out[:i_s]
@@ -135,6 +145,7 @@ def integrate(
         t=t_out,
         y=y_out,
         impacts=impacts[order],
+        sticks=sticks,
         n_entries=int(np.sum(impacts[:, 1] > 0.0)) if impacts.size else 0,
         status=status,
         message=message,

@@ -27,6 +27,7 @@ from scipy.linalg import block_diag
 
 from . import forces
 from .model import (
+    S_BAND,
     S_CDP,
     S_CUP,
     S_DC,
@@ -35,6 +36,7 @@ from .model import (
     S_GAMMA,
     S_JC,
     S_JT,
+    S_KARNOPP,
     S_KDP,
     S_KH,
     S_KIND,
@@ -54,12 +56,27 @@ from .model import (
     KernelData,
 )
 
-__all__ = ["rhs_numba", "rhs_python", "contact_state_numba", "rhs"]
+__all__ = ["rhs_numba", "rhs_python", "contact_state_numba", "rhs", "bit_torque_series_numba", "bit_torque_of_state"]
 
 
 @numba.njit(cache=True, fastmath=False)
 def rhs_numba(t, y, d):
     """dy/dt (compiled). See the module docstring and docs/model.md §4."""
+    return _rhs_impl(t, y, d)[0]
+
+
+@numba.njit(cache=True, fastmath=False)
+def bit_torque_series_numba(t, Y, d):
+    """The bit torque [N m] at each sample (t[i], Y[i]) (0 in the axial-lateral model)."""
+    out = np.empty(t.shape[0])
+    for i in range(t.shape[0]):
+        out[i] = _rhs_impl(t[i], Y[i], d)[1]
+    return out
+
+
+@numba.njit(cache=True, fastmath=False)
+def _rhs_impl(t, y, d):
+    """(dy/dt, bit torque)."""
     sc = d.sc
     M = d.Ka.shape[0]
     N = d.Kl.shape[0]
@@ -169,7 +186,7 @@ def rhs_numba(t, y, d):
                 ag += d.Ml_inv[k, j] * fg[j]
             out[nq + b0 + k] = ab
             out[nq + g0 + k] = ag
-        return out
+        return out, 0.0
 
     # ---- torsion (eqs. 18-19) and the bordered lateral/BHA mass system
     it = nq - 2
@@ -187,7 +204,15 @@ def rhs_numba(t, y, d):
         arg = abs(lamd)
     else:
         arg = t
-    tbit = -wob * (sc[S_F0] + sc[S_FT] * math.exp(-sc[S_GAMMA] * arg)) * math.tanh(lamd / sc[S_WREG])
+    karnopp = sc[S_KARNOPP] == 1.0
+    if karnopp:
+        sgn = 1.0 if lamd > 0.0 else (-1.0 if lamd < 0.0 else 0.0)
+    else:
+        sgn = math.tanh(lamd / sc[S_WREG])
+    tbit = -wob * (sc[S_F0] + sc[S_FT] * math.exp(-sc[S_GAMMA] * arg)) * sgn
+    stuck = karnopp and abs(lamd) < sc[S_BAND]
+    if stuck:
+        tbit = 0.0  # replaced below by the holding torque
     tdrive = sc[S_KUP] * (om * t - phit) + sc[S_CUP] * (om - phitd)
     out[nq + it] = (sc[S_KDP] * twist + sc[S_CDP] * twistd + tdrive) / sc[S_JT]
     flam = -sc[S_KDP] * twist - sc[S_CDP] * twistd + tbit + tcont
@@ -227,12 +252,19 @@ def rhs_numba(t, y, d):
     for k in range(N):
         num -= bb[k] * xb[k] + bg[k] * xg[k]
         den -= bb[k] * ub[k] + bg[k] * ug[k]
+    if stuck:
+        # Karnopp: the bit holds the BHA (lambda_ddot = 0) up to the static torque
+        ts = wob * (sc[S_F0] + sc[S_FT] * (1.0 if sc[S_LAW] == 0.0 else math.exp(-sc[S_GAMMA] * t)))
+        hold = -num
+        hold = ts if hold > ts else (-ts if hold < -ts else hold)
+        num += hold
+        tbit = hold
     lamdd = num / den
     out[nq + ib] = lamdd
     for k in range(N):
         out[nq + b0 + k] = xb[k] - ub[k] * lamdd
         out[nq + g0 + k] = xg[k] - ug[k] * lamdd
-    return out
+    return out, tbit
 
 
 @numba.njit(cache=True, fastmath=False)
@@ -268,6 +300,21 @@ def rhs_python(t: float, y: np.ndarray, d: KernelData) -> np.ndarray:
     :mod:`drillvib.forces`, assembled as ``M(q) qddot = f(t, q, qdot)`` and
     solved with :func:`numpy.linalg.solve`.
     """
+    qd, Mm, f, _ = _twin_system(t, y, d)
+    return np.concatenate([qd, np.linalg.solve(Mm, f)])
+
+
+def bit_torque_of_state(t: float, y: np.ndarray, d: KernelData) -> float:
+    """The bit torque acting at (t, y) [N m] (coupled model; 0 for axial-lateral).
+
+    Equals :func:`drillvib.forces.bit_torque` for the regularised sign; with
+    Karnopp's stick band it depends on the whole state (the holding torque).
+    """
+    return _twin_system(t, y, d)[3]
+
+
+def _twin_system(t: float, y: np.ndarray, d: KernelData):
+    """(qdot, M(q), f(t, q, qdot), bit torque) of the twin."""
     sc = d.sc
     M = d.Ka.shape[0]
     N = d.Kl.shape[0]
@@ -316,6 +363,7 @@ def rhs_python(t: float, y: np.ndarray, d: KernelData) -> np.ndarray:
 
     Ma = np.linalg.inv(d.Ma_inv)
     Ml = np.linalg.inv(d.Ml_inv)
+    tbit = 0.0
     if not coupled:
         Mm = block_diag(Ma, Ml, Ml)
         f = np.concatenate([fa, fb, fg])
@@ -323,26 +371,40 @@ def rhs_python(t: float, y: np.ndarray, d: KernelData) -> np.ndarray:
         phit, lam = q[-2], q[-1]
         phitd, lamd = qd[-2], qd[-1]
         twist, twistd = lam - phit, lamd - phitd
-        tbit = forces.bit_torque(
-            lamd,
-            t,
-            P if sc[S_WDYN] == 1.0 else sc[S_P0],
-            f0=sc[S_F0],
-            ft=sc[S_FT],
-            decay=sc[S_GAMMA],
-            law="velocity-weakening" if sc[S_LAW] == 0.0 else "time-decay",
-            speed_scale=sc[S_WREG],
-        )
         tdrive = forces.drive_torque(t, phit, phitd, sc[S_OMEGA], sc[S_KUP], sc[S_CUP])
         fT = sc[S_KDP] * twist + sc[S_CDP] * twistd + tdrive
-        fl = -sc[S_KDP] * twist - sc[S_CDP] * twistd + tbit + np.sum(tq)
+        fl = -sc[S_KDP] * twist - sc[S_CDP] * twistd + np.sum(tq)  # bit torque added below
         Mm = block_diag(Ma, Ml, Ml, [[sc[S_JT]]], [[sc[S_JC]]])
         bb = -np.sin(th) * d.eR + d.Gr @ ga
         bg = np.cos(th) * d.eR - d.Gr @ be
         Mm[M : M + N, -1] = Mm[-1, M : M + N] = bb
         Mm[M + N : M + 2 * N, -1] = Mm[-1, M + N : M + 2 * N] = bg
         f = np.concatenate([fa, fb, fg, [fT, fl]])
-    return np.concatenate([qd, np.linalg.solve(Mm, f)])
+        tbit = applied_bit_torque(t, lamd, P, d, Mm, f)
+        f[-1] += tbit
+    return qd, Mm, f, tbit
+
+
+def applied_bit_torque(t, speed, P, d: KernelData, Mm: np.ndarray, f: np.ndarray) -> float:
+    """Bit torque of the twin [N m] given the mass matrix and the other forces ``f``.
+
+    Karnopp's holding torque is the one that makes lambda_ddot = 0: with
+    qddot = Mm^-1 (f + T e_lambda), that is T = -(Mm^-1 f)_lambda / (Mm^-1)_lambda,lambda.
+    """
+    sc = d.sc
+    law = "velocity-weakening" if sc[S_LAW] == 0.0 else "time-decay"
+    pw = P if sc[S_WDYN] == 1.0 else sc[S_P0]
+    if sc[S_KARNOPP] == 0.0:
+        return float(
+            forces.bit_torque(speed, t, pw, f0=sc[S_F0], ft=sc[S_FT], decay=sc[S_GAMMA], law=law, speed_scale=sc[S_WREG])
+        )
+    acc0 = np.linalg.solve(Mm, f)[-1]
+    unit = np.zeros(f.size)
+    unit[-1] = 1.0
+    hold = -acc0 / np.linalg.solve(Mm, unit)[-1]
+    return float(
+        forces.karnopp_bit_torque(speed, t, pw, hold, f0=sc[S_F0], ft=sc[S_FT], decay=sc[S_GAMMA], law=law, band=sc[S_BAND])
+    )
 
 
 def rhs(t: float, y: np.ndarray, d: KernelData, compiled: bool = True) -> np.ndarray:

@@ -46,7 +46,9 @@ S_CDP = 20
 S_JC = 21
 S_QUARTIC = 22
 S_WDYN = 23  # 1: W = -P(t) in the bit torque, 0: W = -P0
-N_SCALARS = 24
+S_KARNOPP = 24  # 1: Karnopp stick band, 0: regularised sign
+S_BAND = 25  # Karnopp stick band [rad/s]
+N_SCALARS = 26
 
 
 class KernelData(NamedTuple):
@@ -249,6 +251,8 @@ def assemble(cfg: Config) -> Model:
     sc[S_JC] = jc_total
     sc[S_QUARTIC] = 1.0 if cfg.model.cubic_stiffening else 0.0
     sc[S_WDYN] = 1.0 if cfg.bit.weight == "dynamic" else 0.0
+    sc[S_KARNOPP] = 1.0 if cfg.bit.stick_model == "karnopp" else 0.0
+    sc[S_BAND] = cfg.bit.stick_band
 
     data = KernelData(
         sc=sc,

@@ -41,11 +41,13 @@ __all__ = [
     "BIT_TORQUE_LAWS",
     "SOLVER_METHODS",
     "WEIGHT_MODES",
+    "STICK_MODELS",
 ]
 
 MODEL_KINDS = ("coupled", "axial-lateral")
 BIT_TORQUE_LAWS = ("velocity-weakening", "time-decay")
 WEIGHT_MODES = ("dynamic", "static")
+STICK_MODELS = ("regularised", "karnopp")
 SOLVER_METHODS = ("RK45", "DOP853", "Radau", "BDF", "LSODA", "RK23")
 
 
@@ -412,6 +414,24 @@ class BitTorque(_Group):
     regularisation_speed: float = field(
         default=0.05,
         metadata=_p("rad/s", "speed scale of the regularised sgn(bit speed) = tanh(w/scale)", "chosen, docs/parameters.md", gt=0.0),
+    )
+    stick_model: str = field(
+        default="karnopp",
+        metadata=_p(
+            "",
+            "treatment of sgn(bit speed): regularised tanh(w/scale), or karnopp (stick band with the holding torque)",
+            "issue 3, docs/solver.md",
+            choices=STICK_MODELS,
+        ),
+    )
+    stick_band: float = field(
+        default=1e-3,
+        metadata=_p(
+            "rad/s",
+            "karnopp: |bit speed| below which the bit sticks if the holding torque is within the static torque",
+            "chosen, docs/solver.md",
+            gt=0.0,
+        ),
     )
     _path = "bit"
 

@@ -24,6 +24,7 @@ import xarray as xr
 
 from . import __version__, forces, shapes
 from .integration import Integration
+from .kernels import bit_torque_series_numba
 from .model import Model
 
 _VARS = {
@@ -102,16 +103,20 @@ def derived_quantities(model: Model, t: np.ndarray, Y: np.ndarray) -> dict[str, 
         tq_tot += tq
     P = forces.weight_on_bit(theta, cfg.wob.static, cfg.wob.fluctuation, cfg.wob.bit_factor)
     b = cfg.bit
-    tbit = forces.bit_torque(
-        spin,
-        t,
-        b.weight_force(P, cfg.wob.static),
-        f0=b.f0,
-        ft=b.ft,
-        decay=b.gamma,
-        law=b.law,
-        speed_scale=b.regularisation_speed,
-    )
+    if lay.coupled and b.stick_model == "karnopp":
+        # the holding torque depends on the whole state: evaluate it per sample
+        tbit = bit_torque_series_numba(np.ascontiguousarray(t, dtype=float), np.ascontiguousarray(Y, dtype=float), d)
+    else:
+        tbit = forces.bit_torque(
+            spin,
+            t,
+            b.weight_force(P, cfg.wob.static),
+            f0=b.f0,
+            ft=b.ft,
+            decay=b.gamma,
+            law=b.law,
+            speed_scale=b.regularisation_speed,
+        )
     phi_bit = np.array([shapes.axial_shape(model.string_length, i + 1, model.string_length) for i in range(lay.n_axial)])
     u_bit = P * l1 / (cfg.collar.youngs_modulus * cfg.collar.area) + Q[:, lay.alpha] @ phi_bit
     with np.errstate(invalid="ignore", divide="ignore"):
@@ -154,6 +159,9 @@ def build_dataset(model: Model, integ: Integration, y0: np.ndarray) -> xr.Datase
     ev = _events_table(model, integ)
     for k, v in ev.items():
         data_vars[k] = (("impact",), v)
+    sticks = integ.sticks.reshape(-1, 2)
+    data_vars["stick_start"] = (("stick",), sticks[:, 0])
+    data_vars["stick_end"] = (("stick",), sticks[:, 1])
     ds = xr.Dataset(
         data_vars,
         coords={
@@ -174,6 +182,8 @@ def build_dataset(model: Model, integ: Integration, y0: np.ndarray) -> xr.Datase
         "impact_peak_penetration": ("m", "deepest penetration r - Dc"),
         "impact_peak_force": ("N", "peak normal contact force K_h pen^1.5"),
     }
+    ev_attrs["stick_start"] = ("s", "bit enters the Karnopp stick band (located on the dense output)")
+    ev_attrs["stick_end"] = ("s", "bit leaves the stick band (NaN if still stuck at the end)")
     for k, (u, ln) in ev_attrs.items():
         ds[k].attrs.update(units=u, long_name=ln)
     n_imp = int(ds.sizes.get("impact", 0))
@@ -186,7 +196,7 @@ def build_dataset(model: Model, integ: Integration, y0: np.ndarray) -> xr.Datase
         cubic_stiffening=int(cfg.model.cubic_stiffening),
         static_axial_equilibrium=int(cfg.model.static_axial_equilibrium),
         bit_torque_law=cfg.bit.law,
-        friction_treatment="regularised: tanh(V/scale)",
+        friction_treatment="wall: regularised tanh(V/scale); bit: " + cfg.bit.stick_model,
         rotary_speed=cfg.operation.rotary_speed,
         solver=integ.method,
         rtol=cfg.solver.rtol,

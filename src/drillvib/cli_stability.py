@@ -1,0 +1,99 @@
+"""``drillvib stability``: parametric instability intervals, critical speeds, torsional stability.
+
+The command is registered on the main group in :mod:`drillvib.cli` with
+``app.add_command(stability)``; ``python -m drillvib.cli_stability ...`` runs it
+on its own.  :func:`stability_summary` assembles the JSON-ready output from the
+library functions (no algorithm here).
+"""
+
+from __future__ import annotations
+
+import json
+import sys
+
+import click
+
+from .campbell import critical_speed_table
+from .cli import BadInput, _base_config, _source_options
+from .floquet import SPEED_RANGE, instability_intervals, lateral_system
+from .params import Config
+from .torsional_stability import critical_bit_slope, torsional_stability
+
+__all__ = ["stability", "stability_summary", "main"]
+
+
+def stability_summary(cfg: Config, bit_factor: int | None = None, speed_range=SPEED_RANGE) -> dict:
+    """Floquet intervals for one bit factor, the critical-speed table and the torsional verdict (SI, rad/s)."""
+    n = cfg.wob.bit_factor if bit_factor is None else int(bit_factor)
+    if n < 1:
+        raise BadInput(f"bit factor {n}: must be an integer >= 1 (0 has no parametric excitation); give --bit-factor N")
+    lo, hi = float(speed_range[0]), float(speed_range[1])
+    if not 0.0 < lo < hi:
+        raise BadInput(f"--range {lo:g} {hi:g}: must satisfy 0 < LOW < HIGH [rad/s]")
+    ivs = instability_intervals(lateral_system(cfg), n, (lo, hi))
+    tor = torsional_stability(cfg)
+    return {
+        "bit_factor": n,
+        "speed_range_rad_s": [lo, hi],
+        "fluctuation_n": cfg.wob.fluctuation,
+        "instability_intervals_rad_s": [[iv.low, iv.high] for iv in ivs],
+        "max_multipliers": [iv.max_multiplier for iv in ivs],
+        "intervals": [
+            {
+                "low_rad_s": iv.low,
+                "high_rad_s": iv.high,
+                "max_multiplier": iv.max_multiplier,
+                "speed_at_max_rad_s": iv.speed_at_max,
+                "at_range_edge": iv.at_range_edge,
+            }
+            for iv in ivs
+        ],
+        "critical_speeds": critical_speed_table(cfg),
+        "torsional_stability": tor.as_dict() | {"critical_bit_slope_n_m_s_per_rad": critical_bit_slope(cfg)},
+        "notes": "lateral: axial-lateral linearisation about the straight span, P(t) G_l only; "
+        "torsion: linearised about steady rotation at operation.rotary_speed under W = -P0",
+    }
+
+
+@click.command("stability")
+@_source_options
+@click.option("--bit-factor", "-n", "bit_factor", type=int, default=None,
+              help="bit factor n of P(t) = P0 + Pf sin(n Omega t) (default: the config's wob.bit_factor)")
+@click.option("--range", "speed_range", type=(float, float), default=SPEED_RANGE, show_default=True,
+              metavar="LOW HIGH", help="rotary speeds searched for instability [rad/s]")
+@click.option("--json", "as_json", is_flag=True, help="print JSON")
+def stability(config, preset, sets, bit_factor, speed_range, as_json):
+    """Parametric instability intervals (Floquet), critical speeds and torsional stability."""  # fmt: skip
+    cfg = _base_config(config, preset, sets)
+    out = stability_summary(cfg, bit_factor, speed_range)
+    if as_json:
+        click.echo(json.dumps(out, indent=2))
+        return
+    n = out["bit_factor"]
+    click.echo(f"parametric instability, bit factor {n}, Pf = {out['fluctuation_n']:g} N, "
+               f"Omega in {out['speed_range_rad_s'][0]:g}..{out['speed_range_rad_s'][1]:g} rad/s:")  # fmt: skip
+    if not out["intervals"]:
+        click.echo("  none")
+    for iv in out["intervals"]:
+        click.echo(f"  {iv['low_rad_s']:.5f} .. {iv['high_rad_s']:.5f} rad/s   |mu|max {iv['max_multiplier']:.5f} "
+                   f"at {iv['speed_at_max_rad_s']:.4f} rad/s")  # fmt: skip
+    click.echo("critical speeds [rad/s]:")
+    for r in out["critical_speeds"]:
+        click.echo(f"  {r['rotary_speed']:10.5f}  {r['kind']:10s} {r['condition']}")
+    t = out["torsional_stability"]
+    click.echo(f"torsion at {t['rotary_speed_rad_s']:g} rad/s: {t['verdict']} (growth rate {t['growth_rate_per_s']:.4g} 1/s, "
+               f"bit slope {t['bit_slope_n_m_s_per_rad']:.4g} vs critical {t['critical_bit_slope_n_m_s_per_rad']:.4g} N m s/rad)")  # fmt: skip
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Run ``stability`` through :func:`drillvib.cli.main` (registering it if needed)."""
+    from .cli import app
+    from .cli import main as cli_main
+
+    if "stability" not in app.commands:
+        app.add_command(stability)
+    return cli_main(["stability", *(sys.argv[1:] if argv is None else argv)])
+
+
+if __name__ == "__main__":
+    sys.exit(main())
