@@ -13,7 +13,7 @@ scipy needs so as not to step over a contact; (a) checks its interpolant instead
 Cases: the paper preset at Omega = 5.725 rad/s, fully coupled and axial-lateral, 100 s.
 Also: cold start (fresh Numba cache: import, compile, 1 s run) and warm overhead.
 
-    python benchmarks/bench_integrators.py [--duration 100] [--repeats 3] [--skip-python]
+    python benchmarks/bench_integrators.py [--duration 100] [--repeats 3] [--python-repeats 1] [--skip-python]
 
 The machine is shared and noisy: medians of --repeats runs are reported, and the ratios
 are measured side by side in the same run.
@@ -69,6 +69,7 @@ def main(argv=None) -> dict:
     ap.add_argument("--duration", type=float, default=100.0)
     ap.add_argument("--repeats", type=int, default=3)
     ap.add_argument("--skip-python", action="store_true", help="skip path (c), the slow one")
+    ap.add_argument("--python-repeats", type=int, default=1, help="repeats of path (c) (minutes each)")
     ap.add_argument("--skip-cold", action="store_true")
     a = ap.parse_args(argv)
     rtol, atol, fs = 1e-6, 1e-9, 200.0
@@ -88,7 +89,7 @@ def main(argv=None) -> dict:
             )
         row = {}
         for name, fn in paths.items():
-            med, walls, integ = _time(fn, a.repeats if name != "python" else max(1, min(a.repeats, 3)))
+            med, walls, integ = _time(fn, a.repeats if name != "python" else a.python_repeats)
             row[name] = {
                 "median_wall_s": med,
                 "walls_s": walls,
