@@ -148,3 +148,14 @@ def test_simulated_torsional_free_vibration():
     res = integrate(m, y0, 10.0, 2000.0, method="DOP853", rtol=1e-10, atol=1e-14)
     per = _period(res.t, res.y[:, lay.bha])
     assert per == pytest.approx(2 * math.pi / math.sqrt(w2[1]), rel=1e-5)  # as above
+
+
+def test_axial_slope_near_the_bit_is_the_same_function():
+    # cos(k (l - s)) = (-1)^(i+1) sin(k s): the two forms agree to the direct form's
+    # cancellation error, eps * l / s ~ 2e-16 * 1000 / 0.1 ~ 2e-12 relative
+    from drillvib import shapes
+
+    s = np.linspace(0.1, 20.0, 50)
+    for i in (1, 2, 7):
+        direct = shapes.axial_shape_dx(1000.0 - s, i, 1000.0)
+        np.testing.assert_allclose(shapes.axial_shape_dx_above_bit(s, i, 1000.0), direct, rtol=5e-12)

@@ -218,7 +218,7 @@ def assemble(cfg: Config) -> Model:
     # linear non-rotating lateral stiffness under P0, for the modal damping
     cl = _modal_damping(ml, kl + p0 * gl, cfg.damping.lateral_ratio)
     eR = (Z.T @ w) * rhoA * cfg.unbalance.eccentricity
-    Fs = np.array([shapes.axial_shape_dx(L - s, i + 1, L) for i in range(M)]).T  # (nq, M)
+    Fs = np.array([shapes.axial_shape_dx_above_bit(s, i + 1, L) for i in range(M)]).T  # (nq, M)
 
     st = default_stations(N, l1, cfg.contact.stations)
     Zc = np.array([shapes.lateral_shape(st, k + 1, l1) for k in range(N)]).T.reshape(len(st), N)

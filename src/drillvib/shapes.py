@@ -28,6 +28,16 @@ def axial_shape_dx(x: np.ndarray, i: int, length: float) -> np.ndarray:
     return k * np.cos(k * np.asarray(x))
 
 
+def axial_shape_dx_above_bit(s: np.ndarray, i: int, length: float) -> np.ndarray:
+    """d/dx of :func:`axial_shape` at x = l - s, written without cancellation [1/m].
+
+    cos(k (l - s)) = (-1)^(i+1) sin(k s) for k = (2i-1) pi / (2l): near the bit the
+    direct form evaluates the cosine next to its zero and loses ~eps l / s relative.
+    """
+    k = (2 * i - 1) * np.pi / (2.0 * length)
+    return (-1.0) ** (i + 1) * k * np.sin(k * np.asarray(s))
+
+
 def lateral_shape(s: np.ndarray, k: int, span: float) -> np.ndarray:
     """Simply supported beam mode ``sin(k pi s / l1)`` (eq. 17, k >= 1) [-]."""
     return np.sin(k * np.pi * np.asarray(s) / span)
