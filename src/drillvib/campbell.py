@@ -170,18 +170,36 @@ def campbell(model: Model | Config, speeds=None, *, excitation_orders=None) -> x
     dofs = [f"beta_{k}" for k in modes]
     ds = xr.Dataset(
         {
-            "frequency": (("rotary_speed", "direction", "mode"), tr["frequency"],
-                          {"units": "rad/s", "long_name": "whirl frequency (magnitude)"}),
-            "split": (("rotary_speed", "mode"), tr["frequency"][:, 0] - tr["frequency"][:, 1],
-                      {"units": "rad/s", "long_name": "gyroscopic split, forward - backward"}),
-            "shape": (("rotary_speed", "direction", "dof", "mode"), tr["shape"],
-                      {"units": "1/sqrt(kg)", "long_name": "whirl mode vector, a^T M a = 1"}),
-            "mac": (("rotary_speed", "direction", "mode"), tr["mac"],
-                    {"units": "1", "long_name": "MAC with the same branch at the previous speed"}),
-            "excitation": (("order", "rotary_speed"), orders[:, None] * speeds[None, :],
-                           {"units": "rad/s", "long_name": "excitation line r Omega"}),
-            "parametric_line": (("rotary_speed",), 0.5 * max(nbit, 1) * speeds,
-                                {"units": "rad/s", "long_name": "n Omega / 2 (principal parametric resonance)"}),
+            "frequency": (
+                ("rotary_speed", "direction", "mode"),
+                tr["frequency"],
+                {"units": "rad/s", "long_name": "whirl frequency (magnitude)"},
+            ),
+            "split": (
+                ("rotary_speed", "mode"),
+                tr["frequency"][:, 0] - tr["frequency"][:, 1],
+                {"units": "rad/s", "long_name": "gyroscopic split, forward - backward"},
+            ),
+            "shape": (
+                ("rotary_speed", "direction", "dof", "mode"),
+                tr["shape"],
+                {"units": "1/sqrt(kg)", "long_name": "whirl mode vector, a^T M a = 1"},
+            ),
+            "mac": (
+                ("rotary_speed", "direction", "mode"),
+                tr["mac"],
+                {"units": "1", "long_name": "MAC with the same branch at the previous speed"},
+            ),
+            "excitation": (
+                ("order", "rotary_speed"),
+                orders[:, None] * speeds[None, :],
+                {"units": "rad/s", "long_name": "excitation line r Omega"},
+            ),
+            "parametric_line": (
+                ("rotary_speed",),
+                0.5 * max(nbit, 1) * speeds,
+                {"units": "rad/s", "long_name": "n Omega / 2 (principal parametric resonance)"},
+            ),
         },
         coords={
             "rotary_speed": ("rotary_speed", speeds, {"units": "rad/s", "long_name": "rotary speed Omega"}),
@@ -190,14 +208,19 @@ def campbell(model: Model | Config, speeds=None, *, excitation_orders=None) -> x
             "dof": ("dof", dofs),
             "order": ("order", orders),
         },
-        attrs={"bit_factor": int(nbit), "static_weight_on_bit_n": m.config.wob.static,
-               "equation": "(K0 - w^2 Ml + 2 Omega w Gr) a = 0 (docs/analysis-linear.md §1)"},
-    )  # fmt: skip
+        attrs={
+            "bit_factor": int(nbit),
+            "static_weight_on_bit_n": m.config.wob.static,
+            "equation": "(K0 - w^2 Ml + 2 Omega w Gr) a = 0 (docs/analysis-linear.md §1)",
+        },
+    )
     return ds
 
 
 def lateral_mode_shapes(model: Model | Config, rotary_speed: float = 0.0, positions=None) -> xr.Dataset:
     """Whirl mode shapes along the span, ``sum_k a_k zeta_k(s)``, scaled to a largest |value| of 1.
+
+    The sign is that of the mode vector ``a`` (its largest component positive).
 
     Parameters
     ----------
@@ -211,9 +234,7 @@ def lateral_mode_shapes(model: Model | Config, rotary_speed: float = 0.0, positi
     N = freq.shape[1]
     Z = np.array([shapes.lateral_shape(s, k + 1, l1) for k in range(N)])  # (N, ns)
     defl = np.einsum("dkj,ks->djs", vec, Z)
-    mag = np.abs(defl)
-    first = np.argmax(mag >= (1.0 - 1e-9) * mag.max(axis=2, keepdims=True), axis=2)  # first of equal peaks
-    defl = defl / np.take_along_axis(defl, first[..., None], axis=2)
+    defl = defl / np.abs(defl).max(axis=2, keepdims=True)  # sign: that of the mode vector (whirl_modes)
     return xr.Dataset(
         {
             "deflection": (("direction", "mode", "position"), defl, {"units": "1", "long_name": "mode shape"}),
@@ -279,16 +300,29 @@ def critical_speeds(model: Model | Config, bit_factors=(1, 2, 3)) -> tuple[Criti
         for branch, sign in (("forward", +1.0), ("backward", -1.0)):
             tag = "w_f" if sign > 0 else "w_b"
             for k, w in enumerate(_gyro_speeds(K, M, G, float(n), sign)):
-                rows.append(CriticalSpeed("bit", n, k + 1, branch, float(w / n), float(w), f"{n} Omega = {tag},{k + 1}(Omega)"))
+                rows.append(
+                    CriticalSpeed("bit", n, k + 1, branch, float(w / n), float(w), f"{n} Omega = {tag},{k + 1}(Omega)")
+                )
         for k in range(K.shape[0]):
             om = _parametric_speed(K, M, G, n, k)
-            rows.append(CriticalSpeed("parametric", n, k + 1, "forward+backward", om, 0.5 * n * om,
-                                      f"{n} Omega = w_f,{k + 1} + w_b,{k + 1} (= 2 w without gyroscopics)"))  # fmt: skip
+            rows.append(
+                CriticalSpeed(
+                    "parametric",
+                    n,
+                    k + 1,
+                    "forward+backward",
+                    om,
+                    0.5 * n * om,
+                    f"{n} Omega = w_f,{k + 1} + w_b,{k + 1} (= 2 w without gyroscopics)",
+                )
+            )
         for k, w in enumerate(axial_natural_frequencies(m)):
             rows.append(CriticalSpeed("axial", n, k + 1, "", float(w / n), float(w), f"{n} Omega = w_axial,{k + 1}"))
         tor = [w for w in torsional_natural_frequencies(m) if w > 1e-9]
         for k, w in enumerate(tor):
-            rows.append(CriticalSpeed("torsional", n, k + 1, "", float(w / n), float(w), f"{n} Omega = w_torsional,{k + 1}"))
+            rows.append(
+                CriticalSpeed("torsional", n, k + 1, "", float(w / n), float(w), f"{n} Omega = w_torsional,{k + 1}")
+            )
     return tuple(sorted(rows, key=lambda r: (r.rotary_speed, r.kind)))
 
 

@@ -225,5 +225,15 @@ def main(argv: list[str] | None = None) -> int:
     return int(rc) if isinstance(rc, int) else 0
 
 
+
+# commands defined in their own modules (they import the helpers above)
+from .cli_post import metrics_command, plot_command  # noqa: E402
+from .cli_stability import stability  # noqa: E402
+
+app.add_command(metrics_command)
+app.add_command(plot_command)
+app.add_command(stability)
+
+
 if __name__ == "__main__":
     sys.exit(main())

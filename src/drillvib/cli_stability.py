@@ -57,32 +57,51 @@ def stability_summary(cfg: Config, bit_factor: int | None = None, speed_range=SP
 
 @click.command("stability")
 @_source_options
-@click.option("--bit-factor", "-n", "bit_factor", type=int, default=None,
-              help="bit factor n of P(t) = P0 + Pf sin(n Omega t) (default: the config's wob.bit_factor)")
-@click.option("--range", "speed_range", type=(float, float), default=SPEED_RANGE, show_default=True,
-              metavar="LOW HIGH", help="rotary speeds searched for instability [rad/s]")
+@click.option(
+    "--bit-factor",
+    "-n",
+    "bit_factor",
+    type=int,
+    default=None,
+    help="bit factor n of P(t) = P0 + Pf sin(n Omega t) (default: the config's wob.bit_factor)",
+)
+@click.option(
+    "--range",
+    "speed_range",
+    type=(float, float),
+    default=SPEED_RANGE,
+    show_default=True,
+    metavar="LOW HIGH",
+    help="rotary speeds searched for instability [rad/s]",
+)
 @click.option("--json", "as_json", is_flag=True, help="print JSON")
 def stability(config, preset, sets, bit_factor, speed_range, as_json):
-    """Parametric instability intervals (Floquet), critical speeds and torsional stability."""  # fmt: skip
+    """Parametric instability intervals (Floquet), critical speeds and torsional stability."""
     cfg = _base_config(config, preset, sets)
     out = stability_summary(cfg, bit_factor, speed_range)
     if as_json:
         click.echo(json.dumps(out, indent=2))
         return
     n = out["bit_factor"]
-    click.echo(f"parametric instability, bit factor {n}, Pf = {out['fluctuation_n']:g} N, "
-               f"Omega in {out['speed_range_rad_s'][0]:g}..{out['speed_range_rad_s'][1]:g} rad/s:")  # fmt: skip
+    click.echo(
+        f"parametric instability, bit factor {n}, Pf = {out['fluctuation_n']:g} N, "
+        f"Omega in {out['speed_range_rad_s'][0]:g}..{out['speed_range_rad_s'][1]:g} rad/s:"
+    )
     if not out["intervals"]:
         click.echo("  none")
     for iv in out["intervals"]:
-        click.echo(f"  {iv['low_rad_s']:.5f} .. {iv['high_rad_s']:.5f} rad/s   |mu|max {iv['max_multiplier']:.5f} "
-                   f"at {iv['speed_at_max_rad_s']:.4f} rad/s")  # fmt: skip
+        click.echo(
+            f"  {iv['low_rad_s']:.5f} .. {iv['high_rad_s']:.5f} rad/s   |mu|max {iv['max_multiplier']:.5f} "
+            f"at {iv['speed_at_max_rad_s']:.4f} rad/s"
+        )
     click.echo("critical speeds [rad/s]:")
     for r in out["critical_speeds"]:
         click.echo(f"  {r['rotary_speed']:10.5f}  {r['kind']:10s} {r['condition']}")
     t = out["torsional_stability"]
-    click.echo(f"torsion at {t['rotary_speed_rad_s']:g} rad/s: {t['verdict']} (growth rate {t['growth_rate_per_s']:.4g} 1/s, "
-               f"bit slope {t['bit_slope_n_m_s_per_rad']:.4g} vs critical {t['critical_bit_slope_n_m_s_per_rad']:.4g} N m s/rad)")  # fmt: skip
+    click.echo(
+        f"torsion at {t['rotary_speed_rad_s']:g} rad/s: {t['verdict']} (growth rate {t['growth_rate_per_s']:.4g} 1/s, "
+        f"bit slope {t['bit_slope_n_m_s_per_rad']:.4g} vs critical {t['critical_bit_slope_n_m_s_per_rad']:.4g} N m s/rad)"
+    )
 
 
 def main(argv: list[str] | None = None) -> int:

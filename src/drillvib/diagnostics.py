@@ -301,7 +301,9 @@ def bifurcation_diagram(
             progress(i, float(om))
         period = forcing_period(float(om), per_revolution)
         m = samples_per_period or math.ceil(config.solver.sample_rate * period)
-        cfg = override(config, {"operation.rotary_speed": float(om), "solver.duration": dur, "solver.sample_rate": m / period})
+        cfg = override(
+            config, {"operation.rotary_speed": float(om), "solver.duration": dur, "solver.sample_rate": m / period}
+        )
         ds = simulate(cfg)
         sec = poincare_section(ds, per_revolution=per_revolution, discard=disc, variables=list(variables))
         rows.append(sec)
@@ -320,8 +322,16 @@ def bifurcation_diagram(
         tk[i, : r.sizes["section"]] = r["section_time"].values
     data["section_time"] = (("rotary_speed", "section"), tk, {"units": "s", "long_name": "section time t_k"})
     data["status"] = (("rotary_speed",), np.array(status, dtype=np.int32), {"long_name": "run status (0 finished)"})
-    data["n_impacts"] = (("rotary_speed",), np.array(n_imp, dtype=np.int64), {"units": "1", "long_name": "located impacts"})
-    data["max_radial_deflection"] = (("rotary_speed",), np.array(rmax), {"units": "m", "long_name": "largest radial deflection"})
+    data["n_impacts"] = (
+        ("rotary_speed",),
+        np.array(n_imp, dtype=np.int64),
+        {"units": "1", "long_name": "located impacts"},
+    )
+    data["max_radial_deflection"] = (
+        ("rotary_speed",),
+        np.array(rmax),
+        {"units": "m", "long_name": "largest radial deflection"},
+    )
     out = xr.Dataset(
         data, coords={"rotary_speed": ("rotary_speed", speeds, {"units": "rad/s", "long_name": "rotary speed Omega"})}
     )
@@ -459,6 +469,11 @@ def largest_lyapunov(
         d = float(np.linalg.norm(sep))
         if not (np.isfinite(d) and d > 0):
             raise FloatingPointError(f"separation {d} after interval {k}: lost the neighbour trajectory")
+        if perturbation < 1e-12 * float(np.linalg.norm(ya / s)):
+            raise FloatingPointError(
+                f"interval {k}: the separation {perturbation:g} is below the floating-point resolution "
+                "of the scaled state; increase perturbation or scale"
+            )
         rates[k] = math.log(d / perturbation) / interval
         y = ya
         yb = ya + (perturbation / d) * sep * s

@@ -74,6 +74,17 @@ D8_D = np.ascontiguousarray(_d8.D, dtype=np.float64)  # (4, 16)
 
 SAFETY, MIN_FACTOR, MAX_FACTOR = 0.9, 0.2, 10.0
 
+# the same tableau as arrays (row 6 = the 5th-order weights B: the FSAL stage point is y_new)
+RK45_A = np.zeros((7, 7))
+RK45_A[1, :1] = [A21]
+RK45_A[2, :2] = [A31, A32]
+RK45_A[3, :3] = [A41, A42, A43]
+RK45_A[4, :4] = [A51, A52, A53, A54]
+RK45_A[5, :5] = [A61, A62, A63, A64, A65]
+RK45_A[6, :6] = [B1, 0.0, B3, B4, B5, B6]
+RK45_C = np.array([0.0, C2, C3, C4, C5, 1.0, 1.0])
+RK45_E = np.array([E1, 0.0, E3, E4, E5, E6, E7])
+
 #: method codes of run_chunk
 RK45 = 0
 DOP853 = 1
@@ -161,35 +172,33 @@ def _station(rc, theta, zc, b0, g0, nq, N):
 
 @numba.njit(cache=True, fastmath=False)
 def _step_rk45(t, y, f, h, data, K, ynew, rtol, atol):
-    """One Dormand-Prince 5(4) step: K[0..6] = stages (K[6] = f(t+h, ynew)); returns the error norm."""
+    """One Dormand-Prince 5(4) step: K[0..6] = stages (K[6] = f(t+h, ynew)); returns the error norm.
+
+    Written as a loop over the tableau rows (one call site of the right-hand side keeps the
+    compiled code, and the Numba compile time, small).
+    """
     n = y.shape[0]
     yt = np.empty(n)
     for i in range(n):
         K[0, i] = f[i]
-        yt[i] = y[i] + h * A21 * f[i]
-    K[1] = rhs_numba(t + C2 * h, yt, data)
+    for s_ in range(1, 7):
+        for i in range(n):
+            acc = 0.0
+            for j in range(s_):
+                acc += K[j, i] * RK45_A[s_, j]
+            yt[i] = y[i] + h * acc
+        K[s_] = rhs_numba(t + RK45_C[s_] * h, yt, data)
     for i in range(n):
-        yt[i] = y[i] + h * (A31 * K[0, i] + A32 * K[1, i])
-    K[2] = rhs_numba(t + C3 * h, yt, data)
-    for i in range(n):
-        yt[i] = y[i] + h * (A41 * K[0, i] + A42 * K[1, i] + A43 * K[2, i])
-    K[3] = rhs_numba(t + C4 * h, yt, data)
-    for i in range(n):
-        yt[i] = y[i] + h * (A51 * K[0, i] + A52 * K[1, i] + A53 * K[2, i] + A54 * K[3, i])
-    K[4] = rhs_numba(t + C5 * h, yt, data)
-    for i in range(n):
-        yt[i] = y[i] + h * (A61 * K[0, i] + A62 * K[1, i] + A63 * K[2, i] + A64 * K[3, i] + A65 * K[4, i])
-    K[5] = rhs_numba(t + h, yt, data)
-    for i in range(n):
-        ynew[i] = y[i] + h * (B1 * K[0, i] + B3 * K[2, i] + B4 * K[3, i] + B5 * K[4, i] + B6 * K[5, i])
-    K[6] = rhs_numba(t + h, ynew, data)
+        ynew[i] = yt[i]  # row 6 of A is B: the last stage point is y_new and K[6] = f(t + h, y_new)
     s = 0.0
     for i in range(n):
-        e = h * (E1 * K[0, i] + E3 * K[2, i] + E4 * K[3, i] + E5 * K[4, i] + E6 * K[5, i] + E7 * K[6, i])
         if not (math.isfinite(ynew[i]) and math.isfinite(K[6, i])):
             return math.inf
+        e = 0.0
+        for j in range(7):
+            e += K[j, i] * RK45_E[j]
         sc = atol + rtol * max(abs(y[i]), abs(ynew[i]))
-        s += (e / sc) ** 2
+        s += (h * e / sc) ** 2
     return math.sqrt(s / n)
 
 

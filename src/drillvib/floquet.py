@@ -55,6 +55,7 @@ __all__ = [
     "LateralSystem",
     "Interval",
     "lateral_system",
+    "parametric_stiffness",
     "state_matrices",
     "monodromy",
     "floquet_multipliers",
@@ -126,7 +127,13 @@ def _model(x: Model | Config) -> Model:
     return assemble(x) if isinstance(x, Config) else x
 
 
-def lateral_system(model: Model | Config, *, fluctuation: float | None = None, axial_response: bool = False) -> LateralSystem:
+def _system(x: LateralSystem | Model | Config) -> LateralSystem:
+    return x if isinstance(x, LateralSystem) else lateral_system(x)
+
+
+def lateral_system(
+    model: Model | Config, *, fluctuation: float | None = None, axial_response: bool = False
+) -> LateralSystem:
     """The linearised lateral system of ``model`` (eq. floquet-lateral).
 
     Parameters
@@ -287,7 +294,11 @@ def monodromy(
 
 
 def floquet_multipliers(system: LateralSystem, rotary_speed: float, bit_factor: int, **kw) -> np.ndarray:
-    """Eigenvalues mu of the monodromy matrix, by decreasing modulus [-]."""
+    """Eigenvalues mu of the monodromy matrix, by decreasing modulus [-].
+
+    A multiplier is mu = exp(s T) for a Floquet exponent s: the growth rate of that
+    solution is ln|mu| / T [1/s], T = 2 pi / (n Omega).  ``**kw`` as :func:`monodromy`.
+    """
     mu = np.linalg.eigvals(monodromy(system, rotary_speed, bit_factor, **kw))
     return mu[np.argsort(-np.abs(mu))]
 
@@ -333,7 +344,7 @@ def predicted_resonances(system: LateralSystem, bit_factor: int, orders=(1, 2, 3
 
 
 def instability_intervals(
-    system: LateralSystem,
+    system: LateralSystem | Model | Config,
     bit_factor: int,
     speed_range: tuple[float, float] = SPEED_RANGE,
     *,
@@ -344,21 +355,38 @@ def instability_intervals(
 ) -> tuple[Interval, ...]:
     """Intervals of rotary speed where |mu|max > 1 + threshold, for bit factor n.
 
-    A uniform scan of ``n_scan`` speeds, refined by 61-point grids within ±3 % of each
-    :func:`predicted_resonances` speed (narrow higher-order tongues), then each
+    A uniform scan of ``n_scan`` speeds, refined by 241-point grids within ±3 % of each
+    :func:`predicted_resonances` speed (spacing 0.025 % there, for the narrow higher-order
+    tongues; a tongue narrower than the local spacing can be missed), then each
     boundary is refined by Brent's method on |mu|max(Omega) - 1 - threshold to ``xtol``
     [rad/s], and the largest multiplier inside is found by a bounded scalar search.
     ``threshold`` (default 1e-6) keeps round-off of an undamped system, whose
     multipliers are exactly on the unit circle outside the tongues, from counting as
     instability; it moves a boundary by about threshold / (d|mu|/dOmega).
+
+    Parameters
+    ----------
+    system : the linearised span (:func:`lateral_system`), or a model or config
+    bit_factor : n of P(t) = P0 + P_f sin(n Omega t), integer >= 1
+    speed_range : (low, high) rotary speeds searched [rad/s], 0 < low < high
+    n_scan : number of uniformly spaced scan speeds
+    threshold : |mu|max above 1 + threshold counts as unstable [-]
+    xtol : absolute tolerance of the boundaries [rad/s]
+    **kw : passed to :func:`monodromy` (``method``, ``step_radians``)
+
+    Returns
+    -------
+    The intervals, ascending in speed (an empty tuple if none); ``at_range_edge``
+    marks one that is cut by an end of ``speed_range``.
     """
+    system = _system(system)
     lo, hi = float(speed_range[0]), float(speed_range[1])
     if not 0.0 < lo < hi:
         raise ValueError(f"speed range ({lo}, {hi}): must satisfy 0 < low < high [rad/s]")
     grid = [np.linspace(lo, hi, n_scan)]
     for om in predicted_resonances(system, bit_factor):
         if lo <= om * 1.03 and om * 0.97 <= hi:
-            grid.append(np.linspace(max(lo, 0.97 * om), min(hi, 1.03 * om), 61))
+            grid.append(np.linspace(max(lo, 0.97 * om), min(hi, 1.03 * om), 241))
     speeds = np.unique(np.concatenate(grid))
     mus = np.array([max_multiplier(system, om, bit_factor, **kw) for om in speeds])
     level = 1.0 + threshold
@@ -384,7 +412,7 @@ def instability_intervals(
         if b > a:
             res = scipy.optimize.minimize_scalar(
                 lambda om: -max_multiplier(system, om, bit_factor, **kw),
-                bounds=(max(a, speeds[max(k - 1, i)]), min(b, speeds[min(k + 1, j)])),
+                bounds=(a if k == i else speeds[k - 1], b if k == j else speeds[k + 1]),
                 method="bounded",
                 options={"xatol": 1e-7},
             )
@@ -396,7 +424,7 @@ def instability_intervals(
 
 
 def stability_chart(
-    system: LateralSystem,
+    system: LateralSystem | Model | Config,
     bit_factor: int,
     speeds: np.ndarray,
     fluctuations: np.ndarray,
@@ -416,6 +444,7 @@ def stability_chart(
     Dataset with ``max_multiplier(fluctuation, rotary_speed)`` and
     ``unstable = max_multiplier > 1 + threshold``.
     """
+    system = _system(system)
     speeds = np.asarray(speeds, dtype=float)
     fluctuations = np.asarray(fluctuations, dtype=float)
     mu = np.empty((fluctuations.size, speeds.size))
@@ -425,8 +454,16 @@ def stability_chart(
             mu[i, j] = max_multiplier(s, om, bit_factor, **kw)
     ds = xr.Dataset(
         {
-            "max_multiplier": (("fluctuation", "rotary_speed"), mu, {"units": "1", "long_name": "largest Floquet multiplier |mu|"}),
-            "unstable": (("fluctuation", "rotary_speed"), mu > 1.0 + threshold, {"long_name": f"|mu| > 1 + {threshold:g}"}),
+            "max_multiplier": (
+                ("fluctuation", "rotary_speed"),
+                mu,
+                {"units": "1", "long_name": "largest Floquet multiplier |mu|"},
+            ),
+            "unstable": (
+                ("fluctuation", "rotary_speed"),
+                mu > 1.0 + threshold,
+                {"long_name": f"|mu| > 1 + {threshold:g}"},
+            ),
         },
         coords={
             "fluctuation": ("fluctuation", fluctuations, {"units": "N", "long_name": "WOB fluctuation amplitude P_f"}),

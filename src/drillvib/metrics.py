@@ -77,7 +77,10 @@ METRICS: dict[str, tuple[str, str]] = {
     "stick_slip_severity": ("1", "(max - min) / mean of the bit speed"),
     "stick_time_fraction": ("1", "share of time with |bit speed| < stick_threshold"),
     "stick_phase_count": ("1", "located entries into the stick band in the window (NaN: no located stick events)"),
-    "located_stick_time_fraction": ("1", "share of the window inside located stick phases (NaN: no located stick events)"),
+    "located_stick_time_fraction": (
+        "1",
+        "share of the window inside located stick phases (NaN: no located stick events)",
+    ),
     "wob_loss_fraction": ("1", "share of time with weight on bit <= 0 (bit bounce)"),
     "weight_on_bit_min_n": ("N", "smallest weight on bit"),
     "weight_on_bit_mean_n": ("N", "mean weight on bit"),
@@ -358,7 +361,9 @@ def metrics_dataset(
     out = out.assign_coords(
         force_bin=("force_bin", 0.5 * (edges[1:] + edges[:-1]), {"units": "N", "long_name": "peak-force bin centre"})
     )
-    out["force_bin_edges"] = xr.DataArray(edges, dims="force_bin_edge", attrs={"units": "N", "long_name": "peak-force bin edges"})
+    out["force_bin_edges"] = xr.DataArray(
+        edges, dims="force_bin_edge", attrs={"units": "N", "long_name": "peak-force bin edges"}
+    )
     out.attrs.update(
         title="drillvib response metrics",
         discard_s=float(discard),

@@ -215,10 +215,13 @@ def assemble(cfg: Config) -> Model:
     gl = (Zs.T * w) @ Zs
     gr = rhoI * gl
     p0 = cfg.wob.static
-    # linear non-rotating lateral stiffness under P0, for the modal damping
-    cl = _modal_damping(ml, kl + p0 * gl, cfg.damping.lateral_ratio)
     eR = (Z.T @ w) * rhoA * cfg.unbalance.eccentricity
     Fs = np.array([shapes.axial_shape_dx_above_bit(s, i + 1, L) for i in range(M)]).T  # (nq, M)
+    # linear non-rotating lateral stiffness about the static state under P0 (as
+    # linear.lateral_stiffness), for the modal damping: K_l + P0 G_l + int EA eps_st z' z'
+    alpha_st = np.linalg.solve(ka, (p0 - (p0 if cfg.model.static_axial_equilibrium else 0.0)) * bphi)
+    k_static = kl + p0 * gl + (Zs.T * (w * EA * (Fs @ alpha_st))) @ Zs
+    cl = _modal_damping(ml, k_static, cfg.damping.lateral_ratio)
 
     st = default_stations(N, l1, cfg.contact.stations)
     Zc = np.array([shapes.lateral_shape(st, k + 1, l1) for k in range(N)]).T.reshape(len(st), N)

@@ -98,7 +98,14 @@ def _draw_speeds(ax, ds: xr.Dataset) -> None:
 def _draw_contact(ax, ds: xr.Dataset) -> None:
     ax.plot(ds["time"].values, ds["contact_force"].values / 1e3, lw=0.6, color=C_WALL)
     if int(ds.sizes.get("impact", 0)):
-        ax.plot(ds["impact_peak_time"].values, ds["impact_peak_force"].values / 1e3, ".", ms=3, color="k", label="located peaks")
+        ax.plot(
+            ds["impact_peak_time"].values,
+            ds["impact_peak_force"].values / 1e3,
+            ".",
+            ms=3,
+            color="k",
+            label="located peaks",
+        )
         ax.legend(loc="upper right")
     ax.set_ylabel("contact force [kN]")
     ax.set_title("Wall contact normal force")
@@ -134,7 +141,9 @@ def plot_run(ds: xr.Dataset, path: str | os.PathLike | None = None, *, title: st
             f"forward whirl: {100 * s['forward_whirl_fraction']:.0f} % of the time",
             f"status: {s['message']}",
         ]
-        ax_txt.text(0.0, 1.0, "\n".join(lines), va="top", ha="left", family="monospace", fontsize=8, transform=ax_txt.transAxes)
+        ax_txt.text(
+            0.0, 1.0, "\n".join(lines), va="top", ha="left", family="monospace", fontsize=8, transform=ax_txt.transAxes
+        )
         fig.suptitle(title or f"drillvib {ds.attrs.get('drillvib_version', '')}: {s['model']} model", fontsize=12)
         return _finish(fig, path)
 
@@ -180,7 +189,14 @@ def plot_deflection(ds: xr.Dataset, path: str | os.PathLike | None = None):
         dc = _clearance(ds)
         if int(ds.sizes.get("impact", 0)) and np.isfinite(dc):
             pen = ds["impact_peak_penetration"].values
-            ax.plot(ds["impact_peak_time"].values, (dc + pen) * 1e3, "v", ms=3, color=C_WALL, label="impacts (deepest point)")
+            ax.plot(
+                ds["impact_peak_time"].values,
+                (dc + pen) * 1e3,
+                "v",
+                ms=3,
+                color=C_WALL,
+                label="impacts (deepest point)",
+            )
             ax.legend(loc="lower right")
         ax.set_xlabel("time [s]")
         fig.suptitle(_title(ds, "Radial deflection"), fontsize=11)
@@ -251,7 +267,9 @@ def _harmonic_marks(ax, ds: xr.Dataset, fmax: float) -> None:
         ax.axvline(k * om, color=C_GREY, lw=0.6, ls=":", label="multiples of Omega" if k == 1 else None)
 
 
-def plot_spectrum(ds: xr.Dataset, path: str | os.PathLike | None = None, *, discard: float = 0.0, fmax: float | None = None):
+def plot_spectrum(
+    ds: xr.Dataset, path: str | os.PathLike | None = None, *, discard: float = 0.0, fmax: float | None = None
+):
     """Welch PSDs of radial deflection and bit speed against angular frequency."""
     from .diagnostics import power_spectrum
 
@@ -290,7 +308,13 @@ def plot_spectrogram(ds: xr.Dataset, path: str | os.PathLike | None = None, *, v
         fig, ax = plt.subplots(figsize=(10, 4.5), layout="constrained")
         v = s.values
         floor = np.nanmax(v) * 1e-8 if np.nanmax(v) > 0 else 1.0
-        m = ax.pcolormesh(s["time"].values, 2 * np.pi * s["frequency"].values, np.log10(np.maximum(v, floor)), shading="auto", cmap="viridis")
+        m = ax.pcolormesh(
+            s["time"].values,
+            2 * np.pi * s["frequency"].values,
+            np.log10(np.maximum(v, floor)),
+            shading="auto",
+            cmap="viridis",
+        )
         fig.colorbar(m, ax=ax, label=f"log10 PSD [{s.attrs['units']}]")
         om = float(ds.attrs.get("rotary_speed", 0.0) or 0.0)
         if om > 0:
@@ -302,7 +326,9 @@ def plot_spectrogram(ds: xr.Dataset, path: str | os.PathLike | None = None, *, v
         return _finish(fig, path)
 
 
-def plot_poincare(ds: xr.Dataset, path: str | os.PathLike | None = None, *, discard: float | None = None, per_revolution: int = 1):
+def plot_poincare(
+    ds: xr.Dataset, path: str | os.PathLike | None = None, *, discard: float | None = None, per_revolution: int = 1
+):
     """Stroboscopic Poincare section: lateral (X, Y) and (radial deflection, bit speed)."""
     from .diagnostics import poincare_section
 
@@ -338,7 +364,9 @@ def plot_bifurcation(bd: xr.Dataset, path: str | os.PathLike | None = None):
     om = bd["rotary_speed"].values
     panels = [v for v in ("radial_deflection", "bit_speed") if v in bd]
     with plt.rc_context(STYLE):
-        fig, axs = plt.subplots(len(panels), 1, figsize=(10, 3.5 * len(panels)), sharex=True, layout="constrained", squeeze=False)
+        fig, axs = plt.subplots(
+            len(panels), 1, figsize=(10, 3.5 * len(panels)), sharex=True, layout="constrained", squeeze=False
+        )
         for ax, var in zip(axs[:, 0], panels):
             v = bd[var].values
             scale, unit = (1e3, "mm") if var == "radial_deflection" else (1.0, "rad/s")

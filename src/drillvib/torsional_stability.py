@@ -105,7 +105,9 @@ def torsional_matrices(model: Model | Config, bit_slope: float) -> tuple[np.ndar
     return J, C, K
 
 
-def torsional_eigenvalues(model: Model | Config, rotary_speed: float | None = None, bit_slope: float | None = None) -> np.ndarray:
+def torsional_eigenvalues(
+    model: Model | Config, rotary_speed: float | None = None, bit_slope: float | None = None
+) -> np.ndarray:
     """Eigenvalues [1/s] of eq. (torsional-linear), by decreasing real part.
 
     ``bit_slope`` [N m s/rad] defaults to :func:`bit_torque_slope` at ``rotary_speed``
@@ -161,7 +163,9 @@ def _leading(m: Model, ev: np.ndarray) -> np.ndarray:
     return ev
 
 
-def torsional_stability(model: Model | Config, rotary_speed: float | None = None, bit_slope: float | None = None) -> TorsionalStability:
+def torsional_stability(
+    model: Model | Config, rotary_speed: float | None = None, bit_slope: float | None = None
+) -> TorsionalStability:
     """Stable / unstable / marginal, growth rate and frequency of steady rotation at Omega."""
     m = _model(model)
     om = m.config.operation.rotary_speed if rotary_speed is None else float(rotary_speed)
