@@ -171,6 +171,21 @@ def _station(rc, theta, zc, b0, g0, nq, N):
 
 
 @numba.njit(cache=True, fastmath=False)
+def _stages(t, y, h, data, K, A, C, first, last):
+    """Runge-Kutta stages K[first..last-1] = f(t + C_s h, y + h sum_j A_sj K_j)."""
+    n = y.shape[0]
+    yt = np.empty(n)
+    for s_ in range(first, last):
+        for i in range(n):
+            acc = 0.0
+            for j in range(s_):
+                acc += K[j, i] * A[s_, j]
+            yt[i] = y[i] + h * acc
+        K[s_] = rhs_numba(t + C[s_] * h, yt, data)
+    return yt
+
+
+@numba.njit(cache=True, fastmath=False)
 def _step_rk45(t, y, f, h, data, K, ynew, rtol, atol):
     """One Dormand-Prince 5(4) step: K[0..6] = stages (K[6] = f(t+h, ynew)); returns the error norm.
 
@@ -178,16 +193,9 @@ def _step_rk45(t, y, f, h, data, K, ynew, rtol, atol):
     compiled code, and the Numba compile time, small).
     """
     n = y.shape[0]
-    yt = np.empty(n)
     for i in range(n):
         K[0, i] = f[i]
-    for s_ in range(1, 7):
-        for i in range(n):
-            acc = 0.0
-            for j in range(s_):
-                acc += K[j, i] * RK45_A[s_, j]
-            yt[i] = y[i] + h * acc
-        K[s_] = rhs_numba(t + RK45_C[s_] * h, yt, data)
+    yt = _stages(t, y, h, data, K, RK45_A, RK45_C, 1, 7)
     for i in range(n):
         ynew[i] = yt[i]  # row 6 of A is B: the last stage point is y_new and K[6] = f(t + h, y_new)
     s = 0.0
@@ -219,16 +227,9 @@ def _dense_rk45(y, ynew, h, K, rc):
 def _step_dop853(t, y, f, h, data, K, ynew, rtol, atol):
     """One DOP853 step (scipy's rk_step + _estimate_error_norm): K[0..12]; returns the error norm."""
     n = y.shape[0]
-    yt = np.empty(n)
     for i in range(n):
         K[0, i] = f[i]
-    for s_ in range(1, 12):
-        for i in range(n):
-            acc = 0.0
-            for j in range(s_):
-                acc += K[j, i] * D8_A[s_, j]
-            yt[i] = y[i] + h * acc
-        K[s_] = rhs_numba(t + D8_C[s_] * h, yt, data)
+    _stages(t, y, h, data, K, D8_A, D8_C, 1, 12)
     for i in range(n):
         acc = 0.0
         for j in range(12):
@@ -257,14 +258,7 @@ def _step_dop853(t, y, f, h, data, K, ynew, rtol, atol):
 def _dense_dop853(t, y, ynew, h, data, K, rc):
     """DOP853's 7th-order dense output: 3 extra stages, then scipy's F rows (rc[1..7])."""
     n = y.shape[0]
-    yt = np.empty(n)
-    for s_ in range(13, 16):
-        for i in range(n):
-            acc = 0.0
-            for j in range(s_):
-                acc += K[j, i] * D8_A[s_, j]
-            yt[i] = y[i] + h * acc
-        K[s_] = rhs_numba(t + D8_C[s_] * h, yt, data)
+    _stages(t, y, h, data, K, D8_A, D8_C, 13, 16)
     for i in range(n):
         dy = ynew[i] - y[i]
         rc[0, i] = y[i]

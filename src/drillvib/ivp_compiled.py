@@ -15,7 +15,7 @@ import time
 import numpy as np
 
 from . import dopri5
-from .integration import Integration, hertz_contact_duration
+from .integration import Integration, auto_max_step
 from .kernels import rhs_numba
 from .model import Model
 
@@ -23,18 +23,12 @@ from .model import Model
 def check_interval(model: Model) -> float:
     """Spacing of the interpolant checks for contact entries [s].
 
-    Half the shortest Hertz contact of the model (approach speed bound
-    10 m/s, :func:`drillvib.integration.auto_max_step`): a contact cannot
-    begin and end between two checks.
+    Half the shortest Hertz contact of the model
+    (:func:`drillvib.integration.auto_max_step`): a contact cannot begin and
+    end between two checks.  Infinite (one check per step) without contact
+    stiffness.
     """
-    from .integration import APPROACH_SPEED_BOUND
-
-    d = model.data
-    kh = model.config.contact.hertz_stiffness
-    if kh == 0.0:
-        return 0.0
-    m_eff = min(1.0 / float(z @ d.Ml_inv @ z) for z in d.Zc)
-    return 0.5 * hertz_contact_duration(m_eff, kh, APPROACH_SPEED_BOUND)
+    return 0.5 * auto_max_step(model)
 
 
 def integrate(
