@@ -228,11 +228,13 @@ def main(argv: list[str] | None = None) -> int:
 
 # commands defined in their own modules (they import the helpers above)
 from .cli_post import metrics_command, plot_command  # noqa: E402
+from .cli_reproduce import reproduce  # noqa: E402
 from .cli_stability import stability  # noqa: E402
 
 app.add_command(metrics_command)
 app.add_command(plot_command)
 app.add_command(stability)
+app.add_command(reproduce)
 
 
 if __name__ == "__main__":
