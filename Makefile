@@ -27,5 +27,9 @@ test: $(STAMP)
 lint: $(STAMP)
 	$(BIN)/ruff check src tests benchmarks
 
+bench: $(STAMP)
+	$(BIN)/python benchmarks/bench_integrators.py --duration 100 --repeats 3
+	$(BIN)/python benchmarks/bench_sweep.py --speeds 20
+
 clean:
 	rm -rf $(VENV) out .pytest_cache

@@ -230,11 +230,13 @@ def main(argv: list[str] | None = None) -> int:
 from .cli_post import metrics_command, plot_command  # noqa: E402
 from .cli_reproduce import reproduce  # noqa: E402
 from .cli_stability import stability  # noqa: E402
+from .cli_sweep import sweep  # noqa: E402
 
 app.add_command(metrics_command)
 app.add_command(plot_command)
 app.add_command(stability)
 app.add_command(reproduce)
+app.add_command(sweep)
 
 
 if __name__ == "__main__":
