@@ -81,7 +81,7 @@ def _fixed_step(m, y0, T, n, method=dopri5.RK45):
     code, _, _ = dopri5.run_chunk(
         method, m.data, y, f, st, T, T, 1e30, 1e30, h, 0.0, np.array([0.0]), out, 1,
         np.zeros(m.data.Zc.shape[0]), np.zeros((m.data.Zc.shape[0], 3)), np.zeros((8, 5)), 0,
-        np.zeros(3), np.zeros((8, 2)),
+        np.zeros(3), np.zeros((8, 2)), 1e12,
     )  # fmt: skip
     # n steps, or n + 1 when the sum of n rounded steps falls an ulp short of T
     assert code == dopri5.OK and st[dopri5.ST_NACC] in (n, n + 1)

@@ -157,3 +157,23 @@ def test_invalid_path():
 def test_config_error_is_valueerror():
     with pytest.raises(ConfigError):
         cfg(**{"contact.clearance": -1.0})
+
+
+def test_step_budget_stops_a_runaway_case():
+    # the budget is max(1000, rate * duration) steps: 1000 cannot cover 20 s of the preset,
+    # which takes 974 accepted + 356 rejected steps: the run must stop with status -1 and
+    # say why, keeping its samples
+    ds = simulate(cfg(**{"solver.duration": 20.0, "solver.max_steps_per_second": 1.0}))
+    assert ds.attrs["status"] == -1
+    assert "step budget" in ds.attrs["message"]
+    assert np.all(np.isfinite(ds.q.values))
+
+
+def test_result_file_is_readable_by_others(tmp_path):
+    import os
+    import stat
+
+    p = write_netcdf(simulate(cfg(**{"solver.duration": 0.1})), tmp_path / "r.nc")
+    umask = os.umask(0)
+    os.umask(umask)
+    assert stat.S_IMODE(os.stat(p).st_mode) == 0o666 & ~umask

@@ -98,6 +98,7 @@ OK = 0
 FAIL_NONFINITE = 1
 FAIL_STEP = 2
 FULL = 3  # event buffer full: grow it and re-run the chunk
+FAIL_BUDGET = 4  # step budget of the run spent
 
 # layout of the carried integrator state (float array)
 ST_T, ST_H, ST_NFEV, ST_NACC, ST_NREJ, ST_NCUT = 0, 1, 2, 3, 4, 5
@@ -331,6 +332,7 @@ def run_chunk(
     n_imp_start,
     stick,
     stk,
+    max_steps,
 ):
     """Integrate from st[ST_T] in place until the first step end >= ``t_soft``,
     never past ``t_end`` (the end of the run); see the module docstring.
@@ -352,6 +354,7 @@ def run_chunk(
     stick : (3,) Karnopp bit stick state carried: in the band (1/0), start of the stick,
         number of rows of ``stk`` used
     stk : (cap, 2) located stick intervals (start, end) of the bit (Karnopp model only)
+    max_steps : the run gives up (FAIL_BUDGET) once accepted + rejected steps reach it
 
     Returns (status, number of impact rows, number of samples written).
     """
@@ -405,6 +408,10 @@ def run_chunk(
         if t + h >= t_end:
             h = t_end - t
             last = True
+        if st[ST_NACC] + st[ST_NREJ] >= max_steps:
+            st[ST_T] = t
+            st[ST_H] = h
+            return FAIL_BUDGET, n_imp, i_s
         # ---- one step
         if method == RK45:
             en = _step_rk45(t, y, f, h, data, K, ynew, rtol, atol)

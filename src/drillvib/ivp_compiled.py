@@ -41,6 +41,7 @@ def integrate(
     rtol: float = 1e-6,
     atol: float = 1e-9,
     max_step: float = 0.0,
+    max_steps_per_second: float = 2e5,
     chunk: float = 1.0,
     progress=None,
 ) -> Integration:
@@ -49,7 +50,8 @@ def integrate(
     ``method`` is ``"RK45"`` (Dormand-Prince 5(4), as scipy's RK45) or
     ``"DOP853"`` (Dormand-Prince 8(5,3), as scipy's DOP853).  ``max_step`` [s]
     bounds the step (0: no bound; contacts are found by the interpolant
-    checks, see :mod:`drillvib.dopri5`).
+    checks, see :mod:`drillvib.dopri5`).  The run gives up with status -1 after
+    ``max_steps_per_second * duration`` steps (a runaway case cannot hang a sweep).
     """
     if method not in dopri5.METHODS:
         raise ValueError(f"method = {method!r}: the compiled path offers {', '.join(dopri5.METHODS)}")
@@ -89,6 +91,7 @@ def integrate(
     if lay.coupled and abs(y[2 * lay.nq - 1]) < model.config.bit.stick_band and model.config.bit.stick_model == "karnopp":
         stick[:2] = (1.0, 0.0)
     stk = np.empty((4096, 2))
+    max_steps = max(1000.0, max_steps_per_second * duration)
     status, message = 0, "finished"
     t0 = 0.0
     start = time.perf_counter()
@@ -100,7 +103,7 @@ def integrate(
                 imp = np.empty((cap, 5))
                 code, n_imp, i_new = dopri5.run_chunk(
                     code_m, d, y, f, st, t_soft, duration, rtol, atol, hmax, dt_check, t_all, out, i_s,
-                    in_contact, open_imp, imp, 0, stick, stk,
+                    in_contact, open_imp, imp, 0, stick, stk, max_steps,
                 )  # fmt: skip
                 if code != dopri5.FULL:
                     break
@@ -114,7 +117,11 @@ def integrate(
             t0 = float(st[dopri5.ST_T])
             if code != dopri5.OK:
                 status = -1
-                what = "non-finite state" if code == dopri5.FAIL_NONFINITE else "step size too small"
+                what = {
+                    dopri5.FAIL_NONFINITE: "non-finite state",
+                    dopri5.FAIL_STEP: "step size too small",
+                    dopri5.FAIL_BUDGET: f"step budget of {max_steps:.3g} steps spent (solver.max_steps_per_second)",
+                }[code]
                 message = f"solver failed at t = {t0:.6g} s: {what}"
                 break
             if progress is not None:

@@ -576,6 +576,15 @@ class SolverOptions(_Group):
             ge=0.0,
         ),
     )
+    max_steps_per_second: float = field(
+        default=2e5,
+        metadata=_p(
+            "1/s",
+            "compiled path: give up (status -1) after this many steps per simulated second",
+            "chosen, docs/solver.md: the preset needs 50-500; dense contact chatter ~2e4",
+            gt=0.0,
+        ),
+    )
     _path = "solver"
 
 

@@ -228,6 +228,11 @@ def write_netcdf(ds: xr.Dataset, path: str | os.PathLike) -> Path:
     try:
         enc = {"dof": {"dtype": str}} if "dof" in ds.coords else {}
         ds.to_netcdf(tmp, engine="h5netcdf", encoding=enc)
+        umask = os.umask(0)
+        os.umask(umask)
+        os.chmod(tmp, 0o666 & ~umask)  # mkstemp makes 0600; a result is an ordinary file
+        with open(tmp, "rb") as fh:  # on disk before it takes the final name
+            os.fsync(fh.fileno())
         os.replace(tmp, path)
     finally:
         if os.path.exists(tmp):

@@ -64,7 +64,16 @@ def simulate(
                 "use path='scipy' for the others"
             )
         integ = ivp_compiled.integrate(
-            model, y0, s.duration, s.sample_rate, method=s.method, rtol=s.rtol, atol=s.atol, max_step=s.max_step, progress=progress
+            model,
+            y0,
+            s.duration,
+            s.sample_rate,
+            method=s.method,
+            rtol=s.rtol,
+            atol=s.atol,
+            max_step=s.max_step,
+            max_steps_per_second=s.max_steps_per_second,
+            progress=progress,
         )
         return build_dataset(model, integ, y0)
     integ = ivp_scipy.integrate(
