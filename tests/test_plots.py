@@ -140,3 +140,18 @@ def test_cli_rejects_a_foreign_netcdf(capsys, tmp_path):
     xr.Dataset({"a": ("t", np.arange(3.0))}, attrs={"title": "someone else's"}).to_netcdf(p, engine="h5netcdf")
     rc, _, err = run(capsys, "metrics", p)
     assert rc == 2 and "not a drillvib result" in err
+
+
+def test_campbell_and_stability_chart_plots(tmp_path, capsys):
+    # produced without error from the linear analysis, and through the CLI's --plot
+    from drillvib.cli import main
+
+    p = tmp_path / "campbell.png"
+    rc = main(["stability", "--bit-factor", "3", "--range", "3", "5", "--plot", str(p), "--json"])
+    capsys.readouterr()
+    assert rc == 0
+    assert p.stat().st_size > 10_000
+    assert (tmp_path / "campbell-chart.png").stat().st_size > 10_000
+    rc = main(["stability", "--plot", str(tmp_path / "no" / "such.png")])
+    _, err = capsys.readouterr()
+    assert rc == 2 and err.count("\n") == 1

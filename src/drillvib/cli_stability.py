@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import json
 import sys
+from pathlib import Path
 
 import click
 
@@ -75,10 +76,21 @@ def stability_summary(cfg: Config, bit_factor: int | None = None, speed_range=SP
     help="rotary speeds searched for instability [rad/s]",
 )
 @click.option("--json", "as_json", is_flag=True, help="print JSON")
-def stability(config, preset, sets, bit_factor, speed_range, as_json):
+@click.option(
+    "--plot",
+    "plot_path",
+    type=click.Path(path_type=Path),
+    default=None,
+    help="also write the Campbell diagram (PATH) and the (Omega, Pf) stability chart (PATH with -chart)",
+)
+def stability(config, preset, sets, bit_factor, speed_range, as_json, plot_path):
     """Parametric instability intervals (Floquet), critical speeds and torsional stability."""
     cfg = _base_config(config, preset, sets)
+    if plot_path is not None and not (plot_path.parent if str(plot_path.parent) else Path(".")).is_dir():
+        raise BadInput(f"--plot {plot_path}: folder {plot_path.parent} does not exist")
     out = stability_summary(cfg, bit_factor, speed_range)
+    if plot_path is not None:
+        _plots(cfg, out["bit_factor"], speed_range, plot_path)
     if as_json:
         click.echo(json.dumps(out, indent=2))
         return
@@ -102,6 +114,22 @@ def stability(config, preset, sets, bit_factor, speed_range, as_json):
         f"torsion at {t['rotary_speed_rad_s']:g} rad/s: {t['verdict']} (growth rate {t['growth_rate_per_s']:.4g} 1/s, "
         f"bit slope {t['bit_slope_n_m_s_per_rad']:.4g} vs critical {t['critical_bit_slope_n_m_s_per_rad']:.4g} N m s/rad)"
     )
+
+
+def _plots(cfg: Config, bit_factor: int, speed_range, path: Path) -> None:
+    """Campbell diagram and (Omega, Pf) stability chart of ``cfg``."""
+    import numpy as np
+
+    from . import campbell, floquet, plots
+    from .config import override
+    from .model import assemble
+
+    lo, hi = speed_range
+    cfg_n = override(cfg, {"wob.bit_factor": bit_factor})
+    plots.plot_campbell(campbell.campbell(assemble(cfg_n), np.linspace(0.0, hi, 151)), path)
+    pf = abs(cfg.wob.fluctuation) or 5e4
+    chart = floquet.stability_chart(cfg, bit_factor, np.linspace(lo, hi, 181), -np.linspace(0.0, 2.0 * pf, 41))
+    plots.plot_stability_chart(chart, path.with_name(path.stem + "-chart" + path.suffix))
 
 
 def main(argv: list[str] | None = None) -> int:

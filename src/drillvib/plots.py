@@ -383,6 +383,50 @@ def plot_bifurcation(bd: xr.Dataset, path: str | os.PathLike | None = None):
         return _finish(fig, path)
 
 
+def plot_campbell(cd: xr.Dataset, path: str | os.PathLike | None = None):
+    """Campbell diagram of :func:`drillvib.campbell.campbell`: whirl branches and excitation lines."""
+    if "direction" not in cd.dims or "frequency" not in cd:
+        raise ValueError("plot_campbell needs the Dataset of drillvib.campbell.campbell")
+    om = cd["rotary_speed"].values
+    n = int(cd.attrs.get("bit_factor", 1))
+    with plt.rc_context(STYLE):
+        fig, ax = plt.subplots(figsize=(8, 5.5), layout="constrained")
+        for d, color in (("forward", C_MAIN), ("backward", C_ALT)):
+            for k, mode in enumerate(cd["mode"].values):
+                ax.plot(om, cd["frequency"].sel(direction=d, mode=mode).values, color=color, lw=1.6,
+                        label=f"{d} whirl" if k == 0 else None)  # fmt: skip
+        ax.plot(om, om, color="k", lw=1, ls="--", label="1x (unbalance)")
+        if n != 1:
+            ax.plot(om, n * om, color="k", lw=1, ls=":", label=f"{n}x (bit)")
+        ax.plot(om, n * om / 2.0, color=C_WALL, lw=1, ls="-.", label=f"{n}x/2 (parametric)")
+        top = float(np.nanmax(cd["frequency"].values)) * 1.3
+        ax.set_ylim(0, top)
+        ax.set_xlim(om[0], om[-1])
+        ax.set_xlabel("rotary speed Omega [rad/s]")
+        ax.set_ylabel("whirl frequency [rad/s]")
+        ax.set_title("Campbell diagram of the lateral span (crossings with the lines: critical speeds)")
+        ax.legend(loc="upper left", fontsize=8)
+        return _finish(fig, path)
+
+
+def plot_stability_chart(sc: xr.Dataset, path: str | os.PathLike | None = None):
+    """Floquet stability chart of :func:`drillvib.floquet.stability_chart` over (Omega, Pf)."""
+    if "max_multiplier" not in sc:
+        raise ValueError("plot_stability_chart needs the Dataset of drillvib.floquet.stability_chart")
+    om = sc["rotary_speed"].values
+    pf = np.abs(sc["fluctuation"].values) / 1e3
+    mu = sc["max_multiplier"].values
+    with plt.rc_context(STYLE):
+        fig, ax = plt.subplots(figsize=(8, 5), layout="constrained")
+        mesh = ax.pcolormesh(om, pf, mu, shading="auto", cmap="viridis")
+        ax.contour(om, pf, mu, levels=[1.0], colors=C_WALL, linewidths=1.5)
+        fig.colorbar(mesh, ax=ax, label="largest Floquet multiplier |mu| [-]")
+        ax.set_xlabel("rotary speed Omega [rad/s]")
+        ax.set_ylabel("WOB fluctuation |Pf| [kN]")
+        ax.set_title(f"Parametric stability, bit factor n = {sc.attrs.get('bit_factor', '?')} (red: |mu| = 1)")
+        return _finish(fig, path)
+
+
 #: kind -> plotting function; every function takes (ds, path=None).
 KINDS = {
     "overview": plot_run,
