@@ -57,6 +57,7 @@ def simulate(
     if y0.shape != (2 * model.layout.nq,):
         raise ValueError(f"y0 has shape {y0.shape}: must be ({2 * model.layout.nq},) for {model.layout.names()}")
     s = config.solver
+    common = dict(method=s.method, rtol=s.rtol, atol=s.atol, max_step=s.max_step, progress=progress)
     if path == "compiled":
         if s.method not in COMPILED_METHODS:
             raise ValueError(
@@ -64,28 +65,8 @@ def simulate(
                 "use path='scipy' for the others"
             )
         integ = ivp_compiled.integrate(
-            model,
-            y0,
-            s.duration,
-            s.sample_rate,
-            method=s.method,
-            rtol=s.rtol,
-            atol=s.atol,
-            max_step=s.max_step,
-            max_steps_per_second=s.max_steps_per_second,
-            progress=progress,
+            model, y0, s.duration, s.sample_rate, max_steps_per_second=s.max_steps_per_second, **common
         )
-        return build_dataset(model, integ, y0)
-    integ = ivp_scipy.integrate(
-        model,
-        y0,
-        s.duration,
-        s.sample_rate,
-        method=s.method,
-        rtol=s.rtol,
-        atol=s.atol,
-        max_step=s.max_step,
-        compiled=compiled,
-        progress=progress,
-    )
+    else:
+        integ = ivp_scipy.integrate(model, y0, s.duration, s.sample_rate, compiled=compiled, **common)
     return build_dataset(model, integ, y0)
