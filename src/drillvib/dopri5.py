@@ -40,6 +40,8 @@ import math
 
 import numba
 import numpy as np
+from numba import types
+from numba.extending import overload
 from scipy.integrate._ivp import dop853_coefficients as _d8
 
 from .kernels import rhs_numba
@@ -103,35 +105,6 @@ FAIL_BUDGET = 4  # step budget of the run spent
 # layout of the carried integrator state (float array)
 ST_T, ST_H, ST_NFEV, ST_NACC, ST_NREJ, ST_NCUT = 0, 1, 2, 3, 4, 5
 N_ST = 6
-
-
-@numba.njit(cache=True, fastmath=False)
-def initial_step(t0, y0, f0, data, rtol, atol, t_end, max_step, order):
-    """SciPy's ``select_initial_step`` (Hairer, Norsett & Wanner II.4); ``order`` is the
-    error estimator's (4 for RK45, 7 for DOP853)."""
-    n = y0.shape[0]
-    d0 = 0.0
-    d1 = 0.0
-    for i in range(n):
-        sc = atol + abs(y0[i]) * rtol
-        d0 += (y0[i] / sc) ** 2
-        d1 += (f0[i] / sc) ** 2
-    d0 = math.sqrt(d0 / n)
-    d1 = math.sqrt(d1 / n)
-    h0 = 1e-6 if (d0 < 1e-5 or d1 < 1e-5) else 0.01 * d0 / d1
-    h0 = min(h0, t_end - t0)
-    y1 = y0 + h0 * f0
-    f1 = rhs_numba(t0 + h0, y1, data)
-    d2 = 0.0
-    for i in range(n):
-        sc = atol + abs(y0[i]) * rtol
-        d2 += ((f1[i] - f0[i]) / sc) ** 2
-    d2 = math.sqrt(d2 / n) / h0
-    if d1 <= 1e-15 and d2 <= 1e-15:
-        h1 = max(1e-6, h0 * 1e-3)
-    else:
-        h1 = (0.01 / max(d1, d2)) ** (1.0 / (order + 1.0))
-    return min(100.0 * h0, h1, t_end - t0, max_step)
 
 
 @numba.njit(cache=True, fastmath=False)
@@ -310,6 +283,37 @@ def _root(rc, a, b, ga, gb, zc, b0, g0, nq, N, dc, which):
     return b if abs(gb) < abs(ga) else a
 
 
+def _step(method, t, y, f, h, data, K, ynew, rtol, atol):
+    """One step of ``method`` (compiled code only: see the overload below)."""
+    raise NotImplementedError
+
+
+def _dense_coeffs(method, t, y, ynew, h, data, K, rc):
+    """Dense-output coefficients of the last step of ``method`` (compiled code only)."""
+    raise NotImplementedError
+
+
+# ``method`` reaches _step and _dense_coeffs as a literal (numba.literally in run_chunk), so each run loop is
+# typed and compiled with its own method only: an RK45 run never compiles DOP853 (its stages
+# would add ~2.4 s to a cold start; docs/solver.md).
+@overload(_step)
+def _ol_step(method, t, y, f, h, data, K, ynew, rtol, atol):
+    if not isinstance(method, types.Literal):
+        return None
+    if method.literal_value == RK45:
+        return lambda method, t, y, f, h, data, K, ynew, rtol, atol: _step_rk45(t, y, f, h, data, K, ynew, rtol, atol)
+    return lambda method, t, y, f, h, data, K, ynew, rtol, atol: _step_dop853(t, y, f, h, data, K, ynew, rtol, atol)
+
+
+@overload(_dense_coeffs)
+def _ol_dense_coeffs(method, t, y, ynew, h, data, K, rc):
+    if not isinstance(method, types.Literal):
+        return None
+    if method.literal_value == RK45:
+        return lambda method, t, y, ynew, h, data, K, rc: _dense_rk45(y, ynew, h, K, rc)
+    return lambda method, t, y, ynew, h, data, K, rc: _dense_dop853(t, y, ynew, h, data, K, rc)
+
+
 @numba.njit(cache=True, fastmath=False)
 def run_chunk(
     method,
@@ -358,6 +362,7 @@ def run_chunk(
 
     Returns (status, number of impact rows, number of samples written).
     """
+    numba.literally(method)  # one compiled loop per method (see _step, _dense_coeffs)
     n = y.shape[0]
     sc = data.sc
     M = data.Ka.shape[0]
@@ -413,12 +418,8 @@ def run_chunk(
             st[ST_H] = h
             return FAIL_BUDGET, n_imp, i_s
         # ---- one step
-        if method == RK45:
-            en = _step_rk45(t, y, f, h, data, K, ynew, rtol, atol)
-            st[ST_NFEV] += 6.0
-        else:
-            en = _step_dop853(t, y, f, h, data, K, ynew, rtol, atol)
-            st[ST_NFEV] += 12.0
+        en = _step(method, t, y, f, h, data, K, ynew, rtol, atol)
+        st[ST_NFEV] += 6.0 if method == RK45 else 12.0
         finite = math.isfinite(en)
         if not (en <= 1.0):
             st[ST_NREJ] += 1.0
@@ -431,11 +432,9 @@ def run_chunk(
             h *= fac
             continue
         # ---- accepted: dense output coefficients
-        if method == RK45:
-            _dense_rk45(y, ynew, h, K, rc)
-        else:
-            _dense_dop853(t, y, ynew, h, data, K, rc)
-            st[ST_NFEV] += 3.0
+        _dense_coeffs(method, t, y, ynew, h, data, K, rc)
+        if method == DOP853:
+            st[ST_NFEV] += 3.0  # its three extra dense-output stages
         # ---- contact events on the interpolant
         m = int(math.ceil(h / check_dt)) if check_dt > 0.0 else 1
         if m < 1:

@@ -13,6 +13,7 @@ import math
 import time
 
 import numpy as np
+from scipy.integrate._ivp.common import select_initial_step
 
 from . import dopri5
 from .integration import Integration, auto_max_step
@@ -81,9 +82,13 @@ def integrate(
     f = rhs_numba(0.0, y, d)
     st = np.zeros(dopri5.N_ST)
     st[dopri5.ST_NFEV] = 1.0
-    st[dopri5.ST_H] = dopri5.initial_step(
-        0.0, y, f, d, rtol, atol, duration, hmax, 4.0 if code_m == dopri5.RK45 else 7.0
-    )
+    # scipy's own first-step rule (Hairer, Norsett & Wanner II.4), as solve_ivp uses it;
+    # the error estimator's order is 4 for RK45 and 7 for DOP853
+    with np.errstate(over="ignore", invalid="ignore"):  # a non-finite start fails in the loop, with a message
+        st[dopri5.ST_H] = select_initial_step(
+            lambda t, yy: rhs_numba(t, yy, d), 0.0, y, duration, hmax, f, 1.0,
+            4 if code_m == dopri5.RK45 else 7, rtol, atol,
+        )  # fmt: skip
     st[dopri5.ST_NFEV] += 1.0
     rows = []
     cap = 4096
