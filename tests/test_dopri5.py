@@ -78,8 +78,8 @@ def _fixed_step(m, y0, T, n, method=dopri5.RK45):
     st = np.zeros(dopri5.N_ST)
     st[dopri5.ST_H] = h
     out = np.empty((1, y.size))
-    code, _, _ = dopri5.run_chunk(
-        method, m.data, y, f, st, T, T, 1e30, 1e30, h, 0.0, np.array([0.0]), out, 1,
+    code, _, _ = dopri5.RUNNERS[method](
+        m.data, y, f, st, T, T, 1e30, 1e30, h, 0.0, np.array([0.0]), out, 1,
         np.zeros(m.data.Zc.shape[0]), np.zeros((m.data.Zc.shape[0], 3)), np.zeros((8, 5)), 0,
         np.zeros(3), np.zeros((8, 2)), 1e12,
     )  # fmt: skip

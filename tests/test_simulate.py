@@ -106,7 +106,7 @@ def test_interrupt_keeps_finished_chunks_scipy(monkeypatch):
 
 
 def test_interrupt_keeps_finished_chunks_compiled(monkeypatch):
-    real = dopri5.run_chunk
+    real = dopri5.run_chunk_rk45
     calls = []
 
     def interrupted(*args):
@@ -115,7 +115,7 @@ def test_interrupt_keeps_finished_chunks_compiled(monkeypatch):
             raise KeyboardInterrupt
         return real(*args)
 
-    monkeypatch.setattr(dopri5, "run_chunk", interrupted)
+    monkeypatch.setitem(dopri5.RUNNERS, dopri5.RK45, interrupted)
     ds = simulate(cfg(**{"solver.duration": 5.0, "solver.sample_rate": 10.0}))
     assert ds.attrs["status"] == -2
     assert ds.time.values[-1] == pytest.approx(2.0)

@@ -40,8 +40,6 @@ import math
 
 import numba
 import numpy as np
-from numba import types
-from numba.extending import overload
 from scipy.integrate._ivp import dop853_coefficients as _d8
 
 from .kernels import rhs_numba
@@ -283,263 +281,250 @@ def _root(rc, a, b, ga, gb, zc, b0, g0, nq, N, dc, which):
     return b if abs(gb) < abs(ga) else a
 
 
-def _step(method, t, y, f, h, data, K, ynew, rtol, atol):
-    """One step of ``method`` (compiled code only: see the overload below)."""
-    raise NotImplementedError
+def _make_run_chunk(method: int):
+    """The compiled chunk loop of one method (RK45 or DOP853).
 
-
-def _dense_coeffs(method, t, y, ynew, h, data, K, rc):
-    """Dense-output coefficients of the last step of ``method`` (compiled code only)."""
-    raise NotImplementedError
-
-
-# ``method`` reaches _step and _dense_coeffs as a literal (numba.literally in run_chunk), so each run loop is
-# typed and compiled with its own method only: an RK45 run never compiles DOP853 (its stages
-# would add ~2.4 s to a cold start; docs/solver.md).
-@overload(_step)
-def _ol_step(method, t, y, f, h, data, K, ynew, rtol, atol):
-    if not isinstance(method, types.Literal):
-        return None
-    if method.literal_value == RK45:
-        return lambda method, t, y, f, h, data, K, ynew, rtol, atol: _step_rk45(t, y, f, h, data, K, ynew, rtol, atol)
-    return lambda method, t, y, f, h, data, K, ynew, rtol, atol: _step_dop853(t, y, f, h, data, K, ynew, rtol, atol)
-
-
-@overload(_dense_coeffs)
-def _ol_dense_coeffs(method, t, y, ynew, h, data, K, rc):
-    if not isinstance(method, types.Literal):
-        return None
-    if method.literal_value == RK45:
-        return lambda method, t, y, ynew, h, data, K, rc: _dense_rk45(y, ynew, h, K, rc)
-    return lambda method, t, y, ynew, h, data, K, rc: _dense_dop853(t, y, ynew, h, data, K, rc)
-
-
-@numba.njit(cache=True, fastmath=False)
-def run_chunk(
-    method,
-    data,
-    y,
-    f,
-    st,
-    t_soft,
-    t_end,
-    rtol,
-    atol,
-    hmax,
-    check_dt,
-    sample_t,
-    out,
-    i_s_start,
-    in_contact,
-    open_imp,
-    imp,
-    n_imp_start,
-    stick,
-    stk,
-    max_steps,
-):
-    """Integrate from st[ST_T] in place until the first step end >= ``t_soft``,
-    never past ``t_end`` (the end of the run); see the module docstring.
-
-    Steps are not cut at ``t_soft``, so the step sequence does not depend on
-    how a run is chunked (it is the step sequence of scipy's RK45 over
-    [0, t_end]) -- except at contact entries, where steps are cut on purpose.
-
-    Parameters (arrays are modified in place)
-    ----------
-    method : RK45 (0) or DOP853 (1)
-    y, f : state and its derivative at st[ST_T] (FSAL)
-    st : carried scalars (ST_* indices): t, h, counters
-    sample_t : all output times of the run; out : (len(sample_t), n) samples;
-        samples from index ``i_s_start`` on are written as steps pass them
-    in_contact : (nst,) 1.0 where a station is in contact
-    open_imp : (nst, 3) of the open impact per station: start, peak time, peak gap
-    imp : (cap, 5) rows station, start, end, peak time, peak gap; n_imp_start rows used
-    stick : (3,) Karnopp bit stick state carried: in the band (1/0), start of the stick,
-        number of rows of ``stk`` used
-    stk : (cap, 2) located stick intervals (start, end) of the bit (Karnopp model only)
-    max_steps : the run gives up (FAIL_BUDGET) once accepted + rejected steps reach it
-
-    Returns (status, number of impact rows, number of samples written).
+    ``method`` is a closure constant, so Numba prunes the other method's branches before
+    typing them: an RK45 run never compiles the DOP853 stages (which would add ~2.4 s to
+    a cold start), and each loop is cached on its own.
     """
-    numba.literally(method)  # one compiled loop per method (see _step, _dense_coeffs)
-    n = y.shape[0]
-    sc = data.sc
-    M = data.Ka.shape[0]
-    N = data.Kl.shape[0]
-    nq = M + 2 * N + (2 if sc[S_KIND] == 0.0 else 0)
-    b0 = M
-    g0 = M + N
-    dc = sc[S_DC]
-    nst = data.Zc.shape[0]
-    cap = imp.shape[0]
-    n_imp = n_imp_start
-    K = np.empty((16, n))
-    yt = np.empty(n)
-    ynew = np.empty(n)
-    rc = np.empty((N_DENSE[method], n))
-    expo = _EXPONENT[method]
-    last_f = 6 if method == RK45 else 12
-    track_stick = sc[S_KIND] == 0.0 and sc[S_KARNOPP] == 1.0
-    band = sc[S_BAND]
-    n_stk = int(stick[2])
-    cap_stk = stk.shape[0]
-    zdum = data.Zc[0]
-    gprev = np.empty(nst)
-    gcur = np.empty(nst)
-    pprev = np.empty(nst)
-    pcur = np.empty(nst)
-    t = st[ST_T]
-    h = st[ST_H]
-    rejected = False  # scipy: no step growth right after a rejection
-    i_s = i_s_start
-    n_s = sample_t.shape[0]
-    while t < t_soft and t < t_end:
-        # step size as scipy's _step_impl: within [10 ulp(t), hmax], then land on t_end
-        hmin = 10.0 * abs(np.nextafter(t, np.inf) - t)
-        if not math.isfinite(h):
-            st[ST_T] = t
-            st[ST_H] = h
-            return FAIL_STEP, n_imp, i_s
-        if h > hmax:
-            h = hmax
-        elif h < hmin:
-            if rejected:  # shrunk below the floor by rejections: give up, as scipy does
+
+    def run_chunk(
+        data,
+        y,
+        f,
+        st,
+        t_soft,
+        t_end,
+        rtol,
+        atol,
+        hmax,
+        check_dt,
+        sample_t,
+        out,
+        i_s_start,
+        in_contact,
+        open_imp,
+        imp,
+        n_imp_start,
+        stick,
+        stk,
+        max_steps,
+    ):
+        """Integrate from st[ST_T] in place until the first step end >= ``t_soft``,
+        never past ``t_end`` (the end of the run); see the module docstring.
+
+        Steps are not cut at ``t_soft``, so the step sequence does not depend on
+        how a run is chunked (it is the step sequence of scipy's RK45 over
+        [0, t_end]) -- except at contact entries, where steps are cut on purpose.
+
+        Parameters (arrays are modified in place)
+        ----------
+        y, f : state and its derivative at st[ST_T] (FSAL)
+        st : carried scalars (ST_* indices): t, h, counters
+        sample_t : all output times of the run; out : (len(sample_t), n) samples;
+            samples from index ``i_s_start`` on are written as steps pass them
+        in_contact : (nst,) 1.0 where a station is in contact
+        open_imp : (nst, 3) of the open impact per station: start, peak time, peak gap
+        imp : (cap, 5) rows station, start, end, peak time, peak gap; n_imp_start rows used
+        stick : (3,) Karnopp bit stick state carried: in the band (1/0), start of the stick,
+            number of rows of ``stk`` used
+        stk : (cap, 2) located stick intervals (start, end) of the bit (Karnopp model only)
+        max_steps : the run gives up (FAIL_BUDGET) once accepted + rejected steps reach it
+
+        Returns (status, number of impact rows, number of samples written).
+        """
+        n = y.shape[0]
+        sc = data.sc
+        M = data.Ka.shape[0]
+        N = data.Kl.shape[0]
+        nq = M + 2 * N + (2 if sc[S_KIND] == 0.0 else 0)
+        b0 = M
+        g0 = M + N
+        dc = sc[S_DC]
+        nst = data.Zc.shape[0]
+        cap = imp.shape[0]
+        n_imp = n_imp_start
+        K = np.empty((16, n))
+        yt = np.empty(n)
+        ynew = np.empty(n)
+        rc = np.empty((N_DENSE[method], n))
+        expo = _EXPONENT[method]
+        last_f = 6 if method == RK45 else 12
+        track_stick = sc[S_KIND] == 0.0 and sc[S_KARNOPP] == 1.0
+        band = sc[S_BAND]
+        n_stk = int(stick[2])
+        cap_stk = stk.shape[0]
+        zdum = data.Zc[0]
+        gprev = np.empty(nst)
+        gcur = np.empty(nst)
+        pprev = np.empty(nst)
+        pcur = np.empty(nst)
+        t = st[ST_T]
+        h = st[ST_H]
+        rejected = False  # scipy: no step growth right after a rejection
+        i_s = i_s_start
+        n_s = sample_t.shape[0]
+        while t < t_soft and t < t_end:
+            # step size as scipy's _step_impl: within [10 ulp(t), hmax], then land on t_end
+            hmin = 10.0 * abs(np.nextafter(t, np.inf) - t)
+            if not math.isfinite(h):
                 st[ST_T] = t
                 st[ST_H] = h
                 return FAIL_STEP, n_imp, i_s
-            h = hmin
-        last = False
-        if t + h >= t_end:
-            h = t_end - t
-            last = True
-        if st[ST_NACC] + st[ST_NREJ] >= max_steps:
-            st[ST_T] = t
-            st[ST_H] = h
-            return FAIL_BUDGET, n_imp, i_s
-        # ---- one step
-        en = _step(method, t, y, f, h, data, K, ynew, rtol, atol)
-        st[ST_NFEV] += 6.0 if method == RK45 else 12.0
-        finite = math.isfinite(en)
-        if not (en <= 1.0):
-            st[ST_NREJ] += 1.0
-            rejected = True
-            if not finite and not (h > hmin * 10.0):
+            if h > hmax:
+                h = hmax
+            elif h < hmin:
+                if rejected:  # shrunk below the floor by rejections: give up, as scipy does
+                    st[ST_T] = t
+                    st[ST_H] = h
+                    return FAIL_STEP, n_imp, i_s
+                h = hmin
+            last = False
+            if t + h >= t_end:
+                h = t_end - t
+                last = True
+            if st[ST_NACC] + st[ST_NREJ] >= max_steps:
                 st[ST_T] = t
                 st[ST_H] = h
-                return FAIL_NONFINITE, n_imp, i_s
-            fac = MIN_FACTOR if not finite else max(MIN_FACTOR, SAFETY * en**expo)
-            h *= fac
-            continue
-        # ---- accepted: dense output coefficients
-        _dense_coeffs(method, t, y, ynew, h, data, K, rc)
-        if method == DOP853:
-            st[ST_NFEV] += 3.0  # its three extra dense-output stages
-        # ---- contact events on the interpolant
-        m = int(math.ceil(h / check_dt)) if check_dt > 0.0 else 1
-        if m < 1:
-            m = 1
-        theta_end = 1.0
-        cut = False
-        for j in range(nst):
-            gprev[j] = _gfun(rc, 0.0, data.Zc[j], b0, g0, nq, N, dc, 0)
-            pprev[j] = _gfun(rc, 0.0, data.Zc[j], b0, g0, nq, N, dc, 1)
-            pcur[j] = pprev[j]
-        th_prev = 0.0
-        sprev = _gfun(rc, 0.0, zdum, b0, g0, nq, N, band, 2) if track_stick else 0.0
-        for q in range(1, m + 1):
-            th = q / m
-            # earliest entry among stations out of contact in (th_prev, th]
-            best = 2.0
-            jbest = -1
+                return FAIL_BUDGET, n_imp, i_s
+            # ---- one step
+            if method == RK45:
+                en = _step_rk45(t, y, f, h, data, K, ynew, rtol, atol)
+                st[ST_NFEV] += 6.0
+            else:
+                en = _step_dop853(t, y, f, h, data, K, ynew, rtol, atol)
+                st[ST_NFEV] += 12.0
+            finite = math.isfinite(en)
+            if not (en <= 1.0):
+                st[ST_NREJ] += 1.0
+                rejected = True
+                if not finite and not (h > hmin * 10.0):
+                    st[ST_T] = t
+                    st[ST_H] = h
+                    return FAIL_NONFINITE, n_imp, i_s
+                fac = MIN_FACTOR if not finite else max(MIN_FACTOR, SAFETY * en**expo)
+                h *= fac
+                continue
+            # ---- accepted: dense output coefficients
+            if method == RK45:
+                _dense_rk45(y, ynew, h, K, rc)
+            else:
+                _dense_dop853(t, y, ynew, h, data, K, rc)
+                st[ST_NFEV] += 3.0
+            # ---- contact events on the interpolant
+            m = int(math.ceil(h / check_dt)) if check_dt > 0.0 else 1
+            if m < 1:
+                m = 1
+            theta_end = 1.0
+            cut = False
             for j in range(nst):
-                gcur[j] = _gfun(rc, th, data.Zc[j], b0, g0, nq, N, dc, 0)
-                if in_contact[j] == 0.0 and gprev[j] <= 0.0 and gcur[j] > 0.0:
-                    r = _root(rc, th_prev, th, gprev[j], gcur[j], data.Zc[j], b0, g0, nq, N, dc, 0)
-                    if r < best:
-                        best = r
-                        jbest = j
-            if jbest >= 0:
-                # cut the step at the entry (if not at its very end) and open the impact
-                theta_end = best
-                cut = best < 1.0 - 1e-12
-                # exits/peaks of other stations before the cut are handled below with th limited
-            for j in range(nst):
-                if in_contact[j] == 1.0:
-                    thj = theta_end if jbest >= 0 else th
-                    gj = gcur[j] if jbest < 0 else _gfun(rc, thj, data.Zc[j], b0, g0, nq, N, dc, 0)
-                    pj = _gfun(rc, thj, data.Zc[j], b0, g0, nq, N, dc, 1)
-                    # deepest penetration: r rdot crossing downwards
-                    if pprev[j] > 0.0 and pj <= 0.0:
-                        tp = _root(rc, th_prev, thj, pprev[j], pj, data.Zc[j], b0, g0, nq, N, dc, 1)
-                        gp = _gfun(rc, tp, data.Zc[j], b0, g0, nq, N, dc, 0)
-                        if gp > open_imp[j, 2]:
-                            open_imp[j, 1] = t + tp * h
-                            open_imp[j, 2] = gp
-                    # exit
-                    if gprev[j] > 0.0 and gj <= 0.0:
-                        te = _root(rc, th_prev, thj, gprev[j], gj, data.Zc[j], b0, g0, nq, N, dc, 0)
-                        if n_imp >= cap:
+                gprev[j] = _gfun(rc, 0.0, data.Zc[j], b0, g0, nq, N, dc, 0)
+                pprev[j] = _gfun(rc, 0.0, data.Zc[j], b0, g0, nq, N, dc, 1)
+                pcur[j] = pprev[j]
+            th_prev = 0.0
+            sprev = _gfun(rc, 0.0, zdum, b0, g0, nq, N, band, 2) if track_stick else 0.0
+            for q in range(1, m + 1):
+                th = q / m
+                # earliest entry among stations out of contact in (th_prev, th]
+                best = 2.0
+                jbest = -1
+                for j in range(nst):
+                    gcur[j] = _gfun(rc, th, data.Zc[j], b0, g0, nq, N, dc, 0)
+                    if in_contact[j] == 0.0 and gprev[j] <= 0.0 and gcur[j] > 0.0:
+                        r = _root(rc, th_prev, th, gprev[j], gcur[j], data.Zc[j], b0, g0, nq, N, dc, 0)
+                        if r < best:
+                            best = r
+                            jbest = j
+                if jbest >= 0:
+                    # cut the step at the entry (if not at its very end) and open the impact
+                    theta_end = best
+                    cut = best < 1.0 - 1e-12
+                    # exits/peaks of other stations before the cut are handled below with th limited
+                for j in range(nst):
+                    if in_contact[j] == 1.0:
+                        thj = theta_end if jbest >= 0 else th
+                        gj = gcur[j] if jbest < 0 else _gfun(rc, thj, data.Zc[j], b0, g0, nq, N, dc, 0)
+                        pj = _gfun(rc, thj, data.Zc[j], b0, g0, nq, N, dc, 1)
+                        # deepest penetration: r rdot crossing downwards
+                        if pprev[j] > 0.0 and pj <= 0.0:
+                            tp = _root(rc, th_prev, thj, pprev[j], pj, data.Zc[j], b0, g0, nq, N, dc, 1)
+                            gp = _gfun(rc, tp, data.Zc[j], b0, g0, nq, N, dc, 0)
+                            if gp > open_imp[j, 2]:
+                                open_imp[j, 1] = t + tp * h
+                                open_imp[j, 2] = gp
+                        # exit
+                        if gprev[j] > 0.0 and gj <= 0.0:
+                            te = _root(rc, th_prev, thj, gprev[j], gj, data.Zc[j], b0, g0, nq, N, dc, 0)
+                            if n_imp >= cap:
+                                return FULL, n_imp, i_s
+                            imp[n_imp, 0] = j
+                            imp[n_imp, 1] = open_imp[j, 0]
+                            imp[n_imp, 2] = t + te * h
+                            imp[n_imp, 3] = open_imp[j, 1]
+                            imp[n_imp, 4] = open_imp[j, 2]
+                            n_imp += 1
+                            in_contact[j] = 0.0
+                        gcur[j] = gj
+                        pcur[j] = pj
+                if track_stick:
+                    # bit stick/slip transitions: |bit speed| crossing the Karnopp band
+                    ths = theta_end if jbest >= 0 else th
+                    scur = _gfun(rc, ths, zdum, b0, g0, nq, N, band, 2)
+                    if stick[0] == 0.0 and sprev >= 0.0 and scur < 0.0:
+                        stick[0] = 1.0
+                        stick[1] = t + h * _root(rc, th_prev, ths, sprev, scur, zdum, b0, g0, nq, N, band, 2)
+                    elif stick[0] == 1.0 and sprev < 0.0 and scur >= 0.0:
+                        if n_stk >= cap_stk:
                             return FULL, n_imp, i_s
-                        imp[n_imp, 0] = j
-                        imp[n_imp, 1] = open_imp[j, 0]
-                        imp[n_imp, 2] = t + te * h
-                        imp[n_imp, 3] = open_imp[j, 1]
-                        imp[n_imp, 4] = open_imp[j, 2]
-                        n_imp += 1
-                        in_contact[j] = 0.0
-                    gcur[j] = gj
-                    pcur[j] = pj
-            if track_stick:
-                # bit stick/slip transitions: |bit speed| crossing the Karnopp band
-                ths = theta_end if jbest >= 0 else th
-                scur = _gfun(rc, ths, zdum, b0, g0, nq, N, band, 2)
-                if stick[0] == 0.0 and sprev >= 0.0 and scur < 0.0:
-                    stick[0] = 1.0
-                    stick[1] = t + h * _root(rc, th_prev, ths, sprev, scur, zdum, b0, g0, nq, N, band, 2)
-                elif stick[0] == 1.0 and sprev < 0.0 and scur >= 0.0:
-                    if n_stk >= cap_stk:
-                        return FULL, n_imp, i_s
-                    stk[n_stk, 0] = stick[1]
-                    stk[n_stk, 1] = t + h * _root(rc, th_prev, ths, sprev, scur, zdum, b0, g0, nq, N, band, 2)
-                    n_stk += 1
-                    stick[0] = 0.0
-                    stick[2] = n_stk
-                sprev = scur
-            if jbest >= 0:
-                in_contact[jbest] = 1.0
-                open_imp[jbest, 0] = t + best * h
-                open_imp[jbest, 1] = math.nan
-                open_imp[jbest, 2] = -math.inf
-                break
-            for j in range(nst):
-                gprev[j] = gcur[j]
-                pprev[j] = pcur[j]
-            th_prev = th
-        t_new = t + theta_end * h
-        # ---- samples in (t, t_new]
-        while i_s < n_s and sample_t[i_s] <= t_new:
-            _dense(rc, (sample_t[i_s] - t) / h, out[i_s])
-            i_s += 1
-        st[ST_NACC] += 1.0
-        fac = MAX_FACTOR if en == 0.0 else min(MAX_FACTOR, SAFETY * en**expo)
-        if rejected:
-            fac = min(1.0, fac)
-        rejected = False
-        if cut:
-            st[ST_NCUT] += 1.0
-            _dense(rc, theta_end, yt)
-            for i in range(n):
-                y[i] = yt[i]
-            f[:] = rhs_numba(t_new, y, data)
-            st[ST_NFEV] += 1.0
-            h = max(theta_end * h, h * 0.1)  # resume with a step of the same scale
-        else:
-            for i in range(n):
-                y[i] = ynew[i]
-                f[i] = K[last_f, i]
-            h = h * fac
-        t = t_end if (last and not cut) else t_new
-    st[ST_T] = t
-    st[ST_H] = h
-    return OK, n_imp, i_s
+                        stk[n_stk, 0] = stick[1]
+                        stk[n_stk, 1] = t + h * _root(rc, th_prev, ths, sprev, scur, zdum, b0, g0, nq, N, band, 2)
+                        n_stk += 1
+                        stick[0] = 0.0
+                        stick[2] = n_stk
+                    sprev = scur
+                if jbest >= 0:
+                    in_contact[jbest] = 1.0
+                    open_imp[jbest, 0] = t + best * h
+                    open_imp[jbest, 1] = math.nan
+                    open_imp[jbest, 2] = -math.inf
+                    break
+                for j in range(nst):
+                    gprev[j] = gcur[j]
+                    pprev[j] = pcur[j]
+                th_prev = th
+            t_new = t + theta_end * h
+            # ---- samples in (t, t_new]
+            while i_s < n_s and sample_t[i_s] <= t_new:
+                _dense(rc, (sample_t[i_s] - t) / h, out[i_s])
+                i_s += 1
+            st[ST_NACC] += 1.0
+            fac = MAX_FACTOR if en == 0.0 else min(MAX_FACTOR, SAFETY * en**expo)
+            if rejected:
+                fac = min(1.0, fac)
+            rejected = False
+            if cut:
+                st[ST_NCUT] += 1.0
+                _dense(rc, theta_end, yt)
+                for i in range(n):
+                    y[i] = yt[i]
+                f[:] = rhs_numba(t_new, y, data)
+                st[ST_NFEV] += 1.0
+                h = max(theta_end * h, h * 0.1)  # resume with a step of the same scale
+            else:
+                for i in range(n):
+                    y[i] = ynew[i]
+                    f[i] = K[last_f, i]
+                h = h * fac
+            t = t_end if (last and not cut) else t_new
+        st[ST_T] = t
+        st[ST_H] = h
+        return OK, n_imp, i_s
+
+    return numba.njit(cache=True, fastmath=False)(run_chunk)
+
+
+run_chunk_rk45 = _make_run_chunk(RK45)
+run_chunk_dop853 = _make_run_chunk(DOP853)
+#: method code -> compiled chunk runner (see ``run_chunk`` inside :func:`_make_run_chunk`)
+RUNNERS = {RK45: run_chunk_rk45, DOP853: run_chunk_dop853}

@@ -57,6 +57,7 @@ def integrate(
     if method not in dopri5.METHODS:
         raise ValueError(f"method = {method!r}: the compiled path offers {', '.join(dopri5.METHODS)}")
     code_m = dopri5.METHODS[method]
+    runner = dopri5.RUNNERS[code_m]
     d = model.data
     nst = d.Zc.shape[0]
     y = np.array(y0, dtype=float)
@@ -106,8 +107,8 @@ def integrate(
             snap = (y.copy(), f.copy(), st.copy(), in_contact.copy(), open_imp.copy(), stick.copy())
             while True:
                 imp = np.empty((cap, 5))
-                code, n_imp, i_new = dopri5.run_chunk(
-                    code_m, d, y, f, st, t_soft, duration, rtol, atol, hmax, dt_check, t_all, out, i_s,
+                code, n_imp, i_new = runner(
+                    d, y, f, st, t_soft, duration, rtol, atol, hmax, dt_check, t_all, out, i_s,
                     in_contact, open_imp, imp, 0, stick, stk, max_steps,
                 )  # fmt: skip
                 if code != dopri5.FULL:
