@@ -276,3 +276,16 @@ def test_metrics_of_a_short_real_run():
     assert m["window_duration_s"] == pytest.approx(2.0)
     assert 0.0 <= m["forward_whirl_fraction"] <= 1.0
     assert m["wob_loss_fraction"] == 0.0  # |Pf| < |P0| in the preset: W = -P(t) >= 50 kN
+
+
+def test_case_metrics_joins_summary_and_response_metrics():
+    # the per-case record of a sweep: every key of both, response_metrics winning on overlaps
+    from drillvib.config import override, preset
+    from drillvib.metrics import case_metrics, response_metrics, summary
+    from drillvib.simulate import simulate
+
+    ds = simulate(override(preset("paper"), {"solver.duration": 2.0}))
+    a, r, s = case_metrics(ds), response_metrics(ds), summary(ds)
+    assert set(a) == set(r) | set(s)
+    for k, v in r.items():
+        assert a[k] == v or (v != v and a[k] != a[k])  # equal, or both NaN

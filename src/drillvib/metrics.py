@@ -426,3 +426,15 @@ def _clearance(ds: xr.Dataset) -> float:
         return config_of(ds).contact.clearance
     except Exception:  # a dataset without its config: report NaN, not fail
         return float("nan")
+
+
+def case_metrics(ds: xr.Dataset, *, discard: float = 0.0) -> dict:
+    """Everything per run, for sweeps: :func:`summary` and :func:`response_metrics` together.
+
+    Where both define a key (whirl fractions, contact-time fraction, impact rate, maximum
+    deflection, stick-slip severity) the value of :func:`response_metrics` is kept: it
+    counts overlapping contacts at several stations once (docs/metrics.md).
+    """
+    out = dict(summary(ds, discard=discard))
+    out.update(response_metrics(ds, discard=discard))
+    return out

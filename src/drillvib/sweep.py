@@ -88,7 +88,7 @@ import xarray as xr
 
 from . import __version__
 from .config import describe, dumps, loads, override
-from .metrics import summary as case_summary
+from .metrics import case_metrics as case_summary
 from .params import MODEL_KINDS, Config, ConfigError
 from .results import read_netcdf, write_netcdf
 from .simulate import simulate
