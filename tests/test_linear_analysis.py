@@ -459,3 +459,21 @@ def test_cli_stability_bad_input(capsys, args, needle):
     assert rc == 2
     assert err.startswith("drillvib: error:") and needle in err
     assert len(err.strip().splitlines()) == 1
+
+
+def test_cli_axial_response_narrows_the_tongue(capsys):
+    # the forced axial modes add a strain in phase opposition to part of P(t) G_l at the
+    # principal tongue (docs/analysis-linear.md): the interval must change and stay inside
+    # the P(t) G_l one, and the JSON must say which linearisation was used
+    import json
+
+    from drillvib.cli import main
+
+    rc = main(["stability", "--json"])
+    base = json.loads(capsys.readouterr()[0])
+    rc2 = main(["stability", "--json", "--axial-response"])
+    full = json.loads(capsys.readouterr()[0])
+    assert rc == rc2 == 0
+    assert base["axial_response"] is False and full["axial_response"] is True
+    (lo, hi), (flo, fhi) = base["instability_intervals_rad_s"][0], full["instability_intervals_rad_s"][0]
+    assert lo < flo < fhi < hi

@@ -23,15 +23,21 @@ from .torsional_stability import critical_bit_slope, torsional_stability
 __all__ = ["stability", "stability_summary", "main"]
 
 
-def stability_summary(cfg: Config, bit_factor: int | None = None, speed_range=SPEED_RANGE) -> dict:
-    """Floquet intervals for one bit factor, the critical-speed table and the torsional verdict (SI, rad/s)."""
+def stability_summary(
+    cfg: Config, bit_factor: int | None = None, speed_range=SPEED_RANGE, *, axial_response: bool = False
+) -> dict:
+    """Floquet intervals for one bit factor, the critical-speed table and the torsional verdict (SI, rad/s).
+
+    ``axial_response``: include the dynamic axial strain of the forced axial modes in the
+    parametric stiffness (the full linearisation of the simulated model), not only P(t) G_l.
+    """
     n = cfg.wob.bit_factor if bit_factor is None else int(bit_factor)
     if n < 1:
         raise BadInput(f"bit factor {n}: must be an integer >= 1 (0 has no parametric excitation); give --bit-factor N")
     lo, hi = float(speed_range[0]), float(speed_range[1])
     if not 0.0 < lo < hi:
         raise BadInput(f"--range {lo:g} {hi:g}: must satisfy 0 < LOW < HIGH [rad/s]")
-    ivs = instability_intervals(lateral_system(cfg), n, (lo, hi))
+    ivs = instability_intervals(lateral_system(cfg, axial_response=axial_response), n, (lo, hi))
     tor = torsional_stability(cfg)
     return {
         "bit_factor": n,
@@ -51,8 +57,10 @@ def stability_summary(cfg: Config, bit_factor: int | None = None, speed_range=SP
         ],
         "critical_speeds": critical_speed_table(cfg),
         "torsional_stability": tor.as_dict() | {"critical_bit_slope_n_m_s_per_rad": critical_bit_slope(cfg)},
-        "notes": "lateral: axial-lateral linearisation about the straight span, P(t) G_l only; "
-        "torsion: linearised about steady rotation at operation.rotary_speed under W = -P0",
+        "axial_response": axial_response,
+        "notes": "lateral: axial-lateral linearisation about the straight span, "
+        + ("P(t) G_l plus the forced axial modes' strain; " if axial_response else "P(t) G_l only; ")
+        + "torsion: linearised about steady rotation at operation.rotary_speed under W = -P0",
     }
 
 
@@ -83,12 +91,17 @@ def stability_summary(cfg: Config, bit_factor: int | None = None, speed_range=SP
     default=None,
     help="also write the Campbell diagram (PATH) and the (Omega, Pf) stability chart (PATH with -chart)",
 )
-def stability(config, preset, sets, bit_factor, speed_range, as_json, plot_path):
+@click.option(
+    "--axial-response",
+    is_flag=True,
+    help="include the forced axial modes' strain in the parametric stiffness (full linearisation)",
+)
+def stability(config, preset, sets, bit_factor, speed_range, as_json, plot_path, axial_response):
     """Parametric instability intervals (Floquet), critical speeds and torsional stability."""
     cfg = _base_config(config, preset, sets)
     if plot_path is not None and not (plot_path.parent if str(plot_path.parent) else Path(".")).is_dir():
         raise BadInput(f"--plot {plot_path}: folder {plot_path.parent} does not exist")
-    out = stability_summary(cfg, bit_factor, speed_range)
+    out = stability_summary(cfg, bit_factor, speed_range, axial_response=axial_response)
     if plot_path is not None:
         _plots(cfg, out["bit_factor"], speed_range, plot_path)
     if as_json:
