@@ -462,9 +462,9 @@ def test_cli_stability_bad_input(capsys, args, needle):
 
 
 def test_cli_axial_response_narrows_the_tongue(capsys):
-    # the forced axial modes add a strain in phase opposition to part of P(t) G_l at the
-    # principal tongue (docs/analysis-linear.md): the interval must change and stay inside
-    # the P(t) G_l one, and the JSON must say which linearisation was used
+    # the forced axial modes add their own strain to the parametric stiffness; for the
+    # preset it partly offsets P(t) G_l (measured: [11.05, 11.85] inside [10.99, 11.90],
+    # docs/analysis-linear.md). The option must reach the analysis and be reported.
     import json
 
     from drillvib.cli import main
