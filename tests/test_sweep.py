@@ -312,6 +312,14 @@ def test_summary_dataset_round_trips_through_netcdf(tmp_path):
     assert one["peak_contact_force_n"].item() == direct["peak_contact_force_n"]
     figs = S.plot_all(on_disk, tmp_path / "plots")
     assert [p.name for p in figs] == ["metrics_vs_speed.png"] and figs[0].stat().st_size > 10_000
+    # bifurcation diagrams: the Poincare points of each case file, one row per speed
+    from drillvib.diagnostics import poincare_section
+
+    bd = S.bifurcation(tmp_path / "r", on_disk)
+    assert set(bd) == {"coupled", "axial-lateral"}
+    sec = poincare_section(read_netcdf(tmp_path / "r" / "cases" / f"{one['case'].item()}.nc"))
+    row = bd["axial-lateral"]["radial_deflection"].sel(rotary_speed=one["operation.rotary_speed"].item()).values
+    np.testing.assert_array_equal(row[: sec.sizes["section"]], sec["radial_deflection"].values)
 
 
 def test_contact_windows_are_runs_of_speeds_with_impacts():
@@ -372,6 +380,8 @@ def test_cli_sweep_runs_resumes_and_plots(cli, tmp_path):
     d = json.loads(out)
     assert d["n_cases"] == 6 and d["n_run"] == 6 and set(d["contact_windows"]) == {"coupled", "axial-lateral"}
     assert (tmp_path / "m" / "plots" / "metrics_vs_speed.png").exists()
+    for model in ("coupled", "axial-lateral"):
+        assert (tmp_path / "m" / "plots" / f"bifurcation_{model}.png").stat().st_size > 10_000
     rc, out, _ = cli(*args)
     assert rc == 0 and json.loads(out)["n_skipped"] == 6
 

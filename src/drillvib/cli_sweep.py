@@ -139,6 +139,14 @@ def sweep(
     for w in caught:
         click.echo(f"drillvib: warning: {w.message}", err=True)
     figures = sw.plot_all(result.summary, result.folder / "plots") if plots else []
+    speed_only = sw.SPEED in result.summary.dims and all(d in (sw.SPEED, sw.MODEL) for d in result.summary.dims)
+    if plots and speed_only:
+        from .plots import plot_bifurcation
+
+        for model, bd in sw.bifurcation(result.folder, result.summary).items():
+            p = result.folder / "plots" / f"bifurcation_{model}.png"
+            plot_bifurcation(bd, p)
+            figures.append(p)
     if as_json:
         out = result.as_dict()
         out["figures"] = [str(p) for p in figures]

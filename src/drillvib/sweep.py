@@ -112,6 +112,7 @@ __all__ = [
     "plot_vs_speed",
     "plot_heatmap",
     "plot_all",
+    "bifurcation",
 ]
 
 FORMAT = "drillvib-sweep"
@@ -1347,14 +1348,57 @@ def _slices(summary: xr.Dataset, keep: Sequence[str]) -> Iterator[tuple[str, xr.
         yield re.sub(r"[^\w.=+-]", "_", suffix), summary.sel(sel)
 
 
+def bifurcation(
+    folder: str | os.PathLike, summary: xr.Dataset | None = None, *, discard: float = 0.0
+) -> dict[str, xr.Dataset]:
+    """Bifurcation diagrams of a speed sweep, one per model: Poincare points against Omega.
+
+    Each finished case's time series is read back from ``cases/<key>.nc`` and cut
+    once per motor revolution by :func:`drillvib.diagnostics.poincare_section`
+    (after ``discard`` [s]); the points are padded with NaN to a common length.
+    Needs the rotary speed as the only numeric axis.  Returns ``{model: Dataset}``
+    in the form :func:`drillvib.plots.plot_bifurcation` draws.
+    """
+    from .diagnostics import poincare_section
+
+    folder = Path(folder)
+    summary = summarize(folder) if summary is None else summary
+    numeric = [d for d in summary.dims if d != MODEL and summary[d].dtype.kind in "fi"]
+    if numeric != [SPEED]:
+        raise SweepError(f"bifurcation diagrams need the rotary speed as the only numeric axis (axes: {list(summary.dims)})")
+    clearance = float(tomllib.loads(summary.attrs["base_config_toml"])["contact"]["clearance"])
+    out = {}
+    for label, sub in _groups(summary, MODEL):
+        speeds = sub[SPEED].values
+        rows: dict[str, list[np.ndarray]] = {"radial_deflection": [], "bit_speed": []}
+        for i in range(speeds.size):
+            one = sub.isel({SPEED: i})
+            sec = None
+            if str(one["outcome"].values) == "finished":
+                sec = poincare_section(read_netcdf(folder / _CASES / f"{one['case'].values}.nc"), discard=discard)
+            for v in rows:
+                rows[v].append(sec[v].values if sec is not None and v in sec else np.zeros(0))
+        width = max((len(a) for a in rows["radial_deflection"]), default=0)
+        data = {
+            v: (("rotary_speed", "section"), np.array([np.pad(a, (0, width - len(a)), constant_values=np.nan) for a in arrs]))
+            for v, arrs in rows.items()
+        }
+        out[label] = xr.Dataset(
+            data,
+            coords={"rotary_speed": speeds},
+            attrs={"model_kind": label, "clearance": clearance, "discard_s": float(discard)},
+        )
+    return out
+
+
 def plot_all(summary: xr.Dataset, folder: str | os.PathLike) -> list[Path]:
     """The figures that fit the sweep's axes, written as PNG into ``folder``.
 
     The rotary speed the only numeric axis: metrics against speed.  Two numeric
     axes: heat maps of impact rate, stick-slip severity and maximum radial
     deflection.  Both with one line or panel per model, and one figure per
-    value of any other (text) axis.  (Bifurcation diagrams need the time series
-    of every case, not the summary; not drawn yet.)
+    value of any other (text) axis.  Bifurcation diagrams need the time series
+    of every case, not the summary: :func:`bifurcation` (the CLI draws them).
     """
     folder = Path(folder)
     folder.mkdir(parents=True, exist_ok=True)
