@@ -143,7 +143,8 @@ def sweep(
     if plots and speed_only:
         from .plots import plot_bifurcation
 
-        for model, bd in sw.bifurcation(result.folder, result.summary).items():
+        # Poincare points of the second half of each run: the transient left out
+        for model, bd in sw.bifurcation(result.folder, result.summary, discard=0.5 * base.solver.duration).items():
             p = result.folder / "plots" / f"bifurcation_{model}.png"
             plot_bifurcation(bd, p)
             figures.append(p)
