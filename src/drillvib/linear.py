@@ -73,15 +73,12 @@ def whirl_frequencies(model: Model, rotary_speed: float) -> tuple[np.ndarray, np
     With beta = a cos(w t), gamma = a sin(w t) the linear span obeys
     (K - w^2 M_l + 2 Omega w G_r) a = 0: positive roots w are forward whirl,
     negative roots backward whirl (returned as magnitudes), both ascending.
+    Solved by :func:`drillvib.campbell.whirl_modes`.
     """
-    K = lateral_stiffness(model)
-    Ml, Gr = model.Ml, model.data.Gr
-    n = K.shape[0]
-    # linearised: w [[I, 0], [0, M]] z = [[0, I], [K, 2 Omega G]] z, z = [a, w a]
-    A = np.block([[np.zeros((n, n)), np.eye(n)], [K, 2.0 * rotary_speed * Gr]])
-    B = np.block([[np.eye(n), np.zeros((n, n))], [np.zeros((n, n)), Ml]])
-    ev = np.real(scipy.linalg.eigvals(A, B))
-    return np.sort(-ev[ev < 0]), np.sort(ev[ev > 0])
+    from .campbell import whirl_modes  # campbell builds on this module
+
+    freq, _ = whirl_modes(lateral_stiffness(model), model.Ml, model.data.Gr, rotary_speed)
+    return freq[1], freq[0]
 
 
 def critical_whirl_speeds(model: Model) -> np.ndarray:
