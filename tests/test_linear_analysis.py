@@ -21,15 +21,10 @@ from drillvib import campbell as cb
 from drillvib import floquet as fq
 from drillvib import forces, linear
 from drillvib import torsional_stability as ts
-from drillvib.cli import app, main
-from drillvib.cli_stability import stability
+from drillvib.cli import main
 from drillvib.kernels import rhs_numba
 from drillvib.model import S_JC, assemble
 from helpers import cfg
-
-if "stability" not in app.commands:  # cli.py may register it itself one day
-    app.add_command(stability)
-
 
 # --------------------------------------------------------------------------- helpers
 

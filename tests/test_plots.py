@@ -10,14 +10,9 @@ import numpy as np
 import pytest
 
 from drillvib import plots
-from drillvib.cli import app, main
-from drillvib.cli_post import metrics_command, plot_command
+from drillvib.cli import main
 from drillvib.results import write_netcdf
 from test_metrics import IMPACTS, circular_orbit, synthetic_run
-
-for _cmd in (metrics_command, plot_command):  # register once, whichever test module imports first
-    if _cmd.name not in app.commands:
-        app.add_command(_cmd)
 
 RUN_KINDS = [k for k in plots.KINDS if k != "bifurcation"]
 MIN_PNG = 10_000  # bytes: a blank 1000x500 figure is ~5 kB; drawn panels make it larger

@@ -75,13 +75,13 @@ def test_quick_reproduction_writes_everything(quick):
 
 
 def test_cli_reproduce(tmp_path):
-    from drillvib.cli_reproduce import main
+    from drillvib.cli import main
 
-    assert main(["--output", str(tmp_path / "r"), "--quick", "--quiet"]) == 0
+    assert main(["reproduce", "--output", str(tmp_path / "r"), "--quick", "--quiet"]) == 0
     assert (tmp_path / "r" / "comparison.json").is_file()
     bad = tmp_path / "file"
     bad.write_text("x")
-    assert main(["--output", str(bad), "--quick"]) == 2
+    assert main(["reproduce", "--output", str(bad), "--quick"]) == 2
 
 
 def test_contact_window_intervals():

@@ -359,10 +359,7 @@ def test_heat_maps_for_two_axes(tmp_path):
 
 @pytest.fixture
 def cli(capsys):
-    from drillvib.cli import app, main
-    from drillvib.cli_sweep import sweep
-
-    app.add_command(sweep)  # what drillvib.cli does once it registers the command
+    from drillvib.cli import main
 
     def call(*args):
         rc = main(list(args))

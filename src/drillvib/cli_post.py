@@ -1,11 +1,7 @@
 """Post-processing commands: ``drillvib metrics`` and ``drillvib plot``.
 
 They only read a result file, call one library function and print or write.
-Register them in the main group with::
-
-    from .cli_post import metrics_command, plot_command
-    app.add_command(metrics_command)
-    app.add_command(plot_command)
+Registered on the main group in :mod:`drillvib.cli`.
 
 Bad input (missing file, unknown kind, not a drillvib result) raises
 ``FileNotFoundError`` or :class:`drillvib.cli.BadInput`, which

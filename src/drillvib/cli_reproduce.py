@@ -1,20 +1,18 @@
 """``drillvib reproduce``: run every case of the paper, write figures and the comparison table.
 
-Register on the main group in :mod:`drillvib.cli` with ``app.add_command(reproduce)``;
-``python -m drillvib.cli_reproduce --output DIR`` runs it on its own.  The work is
+Registered on the main group in :mod:`drillvib.cli`.  The work is
 :func:`drillvib.reproduce.reproduce`; this module only parses and reports.
 """
 
 from __future__ import annotations
 
-import sys
 from pathlib import Path
 
 import click
 
 from .cli import BadInput
 
-__all__ = ["reproduce", "main"]
+__all__ = ["reproduce"]
 
 
 @click.command("reproduce")
@@ -48,17 +46,3 @@ def reproduce(output: Path, quick: bool, workers: int | None, quiet: bool) -> No
         f"{len(R['figures'])} figures, {agree}/{len(R['findings'])} findings agree (preset); "
         f"{R['wall_time_s']:.1f} s; see {output / 'comparison.md'}"
     )
-
-
-def main(argv: list[str] | None = None) -> int:
-    """Run ``reproduce`` through :func:`drillvib.cli.main` (registering it if needed)."""
-    from .cli import app
-    from .cli import main as cli_main
-
-    if "reproduce" not in app.commands:
-        app.add_command(reproduce)
-    return cli_main(["reproduce", *(sys.argv[1:] if argv is None else argv)])
-
-
-if __name__ == "__main__":
-    sys.exit(main())

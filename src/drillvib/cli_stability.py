@@ -1,15 +1,13 @@
 """``drillvib stability``: parametric instability intervals, critical speeds, torsional stability.
 
-The command is registered on the main group in :mod:`drillvib.cli` with
-``app.add_command(stability)``; ``python -m drillvib.cli_stability ...`` runs it
-on its own.  :func:`stability_summary` assembles the JSON-ready output from the
+The command is registered on the main group in :mod:`drillvib.cli`.
+:func:`stability_summary` assembles the JSON-ready output from the
 library functions (no algorithm here).
 """
 
 from __future__ import annotations
 
 import json
-import sys
 from pathlib import Path
 
 import click
@@ -20,7 +18,7 @@ from .floquet import SPEED_RANGE, instability_intervals, lateral_system
 from .params import Config
 from .torsional_stability import critical_bit_slope, torsional_stability
 
-__all__ = ["stability", "stability_summary", "main"]
+__all__ = ["stability", "stability_summary"]
 
 
 def stability_summary(
@@ -143,17 +141,3 @@ def _plots(cfg: Config, bit_factor: int, speed_range, path: Path) -> None:
     pf = abs(cfg.wob.fluctuation) or 5e4
     chart = floquet.stability_chart(cfg, bit_factor, np.linspace(lo, hi, 181), -np.linspace(0.0, 2.0 * pf, 41))
     plots.plot_stability_chart(chart, path.with_name(path.stem + "-chart" + path.suffix))
-
-
-def main(argv: list[str] | None = None) -> int:
-    """Run ``stability`` through :func:`drillvib.cli.main` (registering it if needed)."""
-    from .cli import app
-    from .cli import main as cli_main
-
-    if "stability" not in app.commands:
-        app.add_command(stability)
-    return cli_main(["stability", *(sys.argv[1:] if argv is None else argv)])
-
-
-if __name__ == "__main__":
-    sys.exit(main())

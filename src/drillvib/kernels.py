@@ -56,7 +56,7 @@ from .model import (
     KernelData,
 )
 
-__all__ = ["rhs_numba", "rhs_python", "contact_state_numba", "rhs", "bit_torque_series_numba", "bit_torque_of_state"]
+__all__ = ["rhs_numba", "rhs_python", "contact_state_numba", "bit_torque_series_numba", "bit_torque_of_state"]
 
 
 @numba.njit(cache=True, fastmath=False)
@@ -405,8 +405,3 @@ def applied_bit_torque(t, speed, P, d: KernelData, Mm: np.ndarray, f: np.ndarray
     return float(
         forces.karnopp_bit_torque(speed, t, pw, hold, f0=sc[S_F0], ft=sc[S_FT], decay=sc[S_GAMMA], law=law, band=sc[S_BAND])
     )
-
-
-def rhs(t: float, y: np.ndarray, d: KernelData, compiled: bool = True) -> np.ndarray:
-    """dy/dt with the compiled kernel (default) or the plain twin."""
-    return rhs_numba(t, y, d) if compiled else rhs_python(t, y, d)
