@@ -30,10 +30,11 @@ import sys
 import tempfile
 import time
 
-from drillvib import ivp_compiled, ivp_scipy
-from drillvib.config import override, preset
-from drillvib.initial import initial_state
-from drillvib.model import assemble
+from drillvib.integrate import compiled as ivp_compiled
+from drillvib.integrate import reference as ivp_scipy
+from drillvib.config.toml import override, preset
+from drillvib.model.initial import initial_state
+from drillvib.model.assembly import assemble
 
 
 def _time(fn, repeats):

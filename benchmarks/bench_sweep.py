@@ -30,9 +30,9 @@ from pathlib import Path
 import numpy as np
 import xarray as xr
 
-from drillvib import __version__
-from drillvib.config import override, preset
-from drillvib.sweep import define, run
+from drillvib._version import __version__
+from drillvib.config.toml import override, preset
+from drillvib.sweep.core import define, run
 
 
 def main(argv: list[str] | None = None) -> int:

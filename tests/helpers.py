@@ -4,8 +4,8 @@ from __future__ import annotations
 
 import dataclasses
 
-from drillvib import config as C
-from drillvib.params import Config
+from drillvib.config import toml as C
+from drillvib.config.schema import Config
 
 
 def cfg(**dotted) -> Config:

@@ -6,8 +6,8 @@ import sys
 
 import pytest
 
-from drillvib.cli import main
-from drillvib.results import read_netcdf
+from drillvib.cli.main import main
+from drillvib.results.dataset import read_netcdf
 
 
 def run(capsys, *args):

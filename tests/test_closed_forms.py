@@ -12,11 +12,12 @@ import math
 import numpy as np
 import pytest
 
-from drillvib import linear
-from drillvib.initial import initial_state
-from drillvib.ivp_scipy import integrate
-from drillvib.model import assemble
-from drillvib.params import Section, StringGeometry
+from drillvib.analysis import modal as linear
+from drillvib.analysis import whirl
+from drillvib.model.initial import initial_state
+from drillvib.integrate.reference import integrate
+from drillvib.model.assembly import assemble
+from drillvib.config.schema import Section, StringGeometry
 from helpers import cfg, conservative
 
 QUAD = 1e-10  # see the module docstring
@@ -58,11 +59,11 @@ def test_gyroscopic_whirl_branches():
     c = cfg()
     m = assemble(c)
     for spin in (0.0, 5.725, 50.0):
-        bwd, fwd = linear.whirl_frequencies(m, spin)
+        bwd, fwd = whirl.whirl_frequencies(m, spin)
         f_ref, b_ref = rayleigh_ss(1, c.collar, c.span.stabilizer_position, c.wob.static, spin)
         assert fwd[0] == pytest.approx(f_ref, rel=QUAD)
         assert bwd[0] == pytest.approx(b_ref, rel=QUAD)
-    b50, f50 = linear.whirl_frequencies(m, 50.0)
+    b50, f50 = whirl.whirl_frequencies(m, 50.0)
     assert f50[0] > b50[0]  # gyroscopic stiffening of forward whirl
 
 
@@ -153,7 +154,7 @@ def test_simulated_torsional_free_vibration():
 def test_axial_slope_near_the_bit_is_the_same_function():
     # cos(k (l - s)) = (-1)^(i+1) sin(k s): the two forms agree to the direct form's
     # cancellation error, eps * l / s ~ 2e-16 * 1000 / 0.1 ~ 2e-12 relative
-    from drillvib import shapes
+    from drillvib.physics import shapes
 
     s = np.linspace(0.1, 20.0, 50)
     for i in (1, 2, 7):

@@ -17,8 +17,8 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 import drillvib
-from drillvib import config as C
-from drillvib.params import Config, ConfigError, Section
+from drillvib.config import toml as C
+from drillvib.config.schema import Config, ConfigError, Section
 
 REL = 1e-12  # unit conversions: float round-off of pint's factors
 

@@ -12,8 +12,8 @@ import pytest
 import scipy.linalg
 from scipy.integrate import solve_ivp
 
-from drillvib import diagnostics as D
-from drillvib.config import override, preset
+from drillvib.analysis import diagnostics as D
+from drillvib.config.toml import override, preset
 from test_metrics import circular_orbit, synthetic_run
 
 # ---------------------------------------------------------------- Lyapunov: textbook systems
@@ -106,9 +106,9 @@ def test_batch_means_and_input_checks():
 
 def test_model_flow_in_segments_equals_one_integration():
     # the period shift (phi_T, lambda - 2 pi k) must reproduce the continuous run
-    from drillvib import ivp_compiled
-    from drillvib.initial import initial_state
-    from drillvib.model import assemble
+    from drillvib.integrate import compiled as ivp_compiled
+    from drillvib.model.initial import initial_state
+    from drillvib.model.assembly import assemble
 
     model = assemble(preset("paper"))
     y0 = initial_state(model)

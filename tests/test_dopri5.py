@@ -6,11 +6,12 @@ import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
 
-from drillvib import dopri5, ivp_compiled
-from drillvib.initial import initial_state
-from drillvib.kernels import rhs_numba
-from drillvib.metrics import summary
-from drillvib.model import assemble
+from drillvib.integrate import dopri5
+from drillvib.integrate import compiled as ivp_compiled
+from drillvib.model.initial import initial_state
+from drillvib.model.kernels import rhs_numba
+from drillvib.analysis.metrics import summary
+from drillvib.model.assembly import assemble
 from drillvib.simulate import simulate
 from helpers import cfg
 

@@ -16,10 +16,10 @@ import numpy as np
 import pytest
 from scipy.integrate import cumulative_simpson
 
-from drillvib import energy
-from drillvib.initial import initial_state
-from drillvib.ivp_scipy import integrate
-from drillvib.model import assemble
+from drillvib.model import energy
+from drillvib.model.initial import initial_state
+from drillvib.integrate.reference import integrate
+from drillvib.model.assembly import assemble
 from helpers import cfg, conservative
 
 

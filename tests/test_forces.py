@@ -7,7 +7,7 @@ import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
-from drillvib import forces
+from drillvib.physics import forces
 
 KH, DC = 6.71e11, 0.05
 

@@ -33,7 +33,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from drillvib.config import override, preset
+from drillvib.config.toml import override, preset
 
 DATA = Path(__file__).parent / "data"
 ASSEMBLY_RTOL = 1e-12  # see the module docstring
@@ -61,8 +61,8 @@ def _config(name: str):
 
 def assembled(name: str) -> dict[str, np.ndarray]:
     """The modal arrays and the default initial state of one case."""
-    from drillvib.initial import initial_state
-    from drillvib.model import assemble
+    from drillvib.model.initial import initial_state
+    from drillvib.model.assembly import assemble
 
     model = assemble(_config(name))
     out = {f"data_{k}": np.asarray(getattr(model.data, k)) for k in ARRAYS}
@@ -74,8 +74,9 @@ def trajectory(name: str, pinned) -> dict[str, np.ndarray]:
     """Integrate the case from the pinned arrays and initial state."""
     import dataclasses
 
-    from drillvib import ivp_compiled, ivp_scipy
-    from drillvib.model import assemble
+    from drillvib.integrate import compiled as ivp_compiled
+    from drillvib.integrate import reference as ivp_scipy
+    from drillvib.model.assembly import assemble
 
     cfg = _config(name)
     model = assemble(cfg)

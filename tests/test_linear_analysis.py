@@ -17,13 +17,15 @@ import scipy.linalg
 import scipy.optimize
 from scipy.special import mathieu_a, mathieu_b
 
-from drillvib import campbell as cb
-from drillvib import floquet as fq
-from drillvib import forces, linear
-from drillvib import torsional_stability as ts
-from drillvib.cli import main
-from drillvib.kernels import rhs_numba
-from drillvib.model import S_JC, assemble
+from drillvib.analysis import campbell as cb
+from drillvib.analysis import floquet as fq
+from drillvib.physics import forces
+from drillvib.analysis import modal as linear
+from drillvib.analysis import whirl
+from drillvib.analysis import torsion as ts
+from drillvib.cli.main import main
+from drillvib.model.kernels import rhs_numba
+from drillvib.model.assembly import S_JC, assemble
 from helpers import cfg
 
 # --------------------------------------------------------------------------- helpers
@@ -307,7 +309,7 @@ def test_mode_shapes_are_the_sine_modes():
 
 
 def test_critical_speed_rows_satisfy_their_conditions():
-    # Each row is checked against linear.whirl_frequencies at the row's speed (an independent
+    # Each row is checked against whirl.whirl_frequencies at the row's speed (an independent
     # eigen-solve): unbalance Omega = w_f, bit n Omega = w_f or w_b, parametric n Omega = w_f + w_b.
     # Both solve the same matrices: residual rtol 1e-9.  Axial/torsional rows are omega / n.
     m = assemble(cfg())
@@ -315,7 +317,7 @@ def test_critical_speed_rows_satisfy_their_conditions():
     kinds = {r.kind for r in rows}
     assert kinds == {"unbalance", "bit", "parametric", "axial", "torsional"}
     for r in rows:
-        bw, fw = linear.whirl_frequencies(m, r.rotary_speed)
+        bw, fw = whirl.whirl_frequencies(m, r.rotary_speed)
         n = r.order
         if r.kind == "unbalance" or (r.kind == "bit" and r.branch == "forward"):
             assert n * r.rotary_speed == pytest.approx(fw[r.mode - 1], rel=1e-9)
@@ -324,7 +326,7 @@ def test_critical_speed_rows_satisfy_their_conditions():
         elif r.kind == "parametric":
             assert n * r.rotary_speed == pytest.approx(fw[r.mode - 1] + bw[r.mode - 1], rel=1e-9)
     unb = [r for r in rows if r.kind == "unbalance"]
-    assert unb[0].rotary_speed == pytest.approx(linear.critical_whirl_speeds(m)[0], rel=1e-12)
+    assert unb[0].rotary_speed == pytest.approx(whirl.critical_whirl_speeds(m)[0], rel=1e-12)
     par3 = [r for r in rows if r.kind == "parametric" and r.order == 3][0]
     # the gyroscopic correction to 2 omega / n is (G/M Omega / omega)^2 ~ 1e-9: rel 1e-6
     assert par3.rotary_speed == pytest.approx(linear.parametric_resonance_speeds(m)["3"], rel=1e-6)
@@ -462,7 +464,7 @@ def test_cli_axial_response_narrows_the_tongue(capsys):
     # docs/analysis-linear.md). The option must reach the analysis and be reported.
     import json
 
-    from drillvib.cli import main
+    from drillvib.cli.main import main
 
     rc = main(["stability", "--json"])
     base = json.loads(capsys.readouterr()[0])

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 import xarray as xr
 
-from drillvib import metrics as M
+from drillvib.analysis import metrics as M
 
 DC = 0.05  # clearance of the synthetic runs [m]
 
@@ -280,8 +280,8 @@ def test_metrics_of_a_short_real_run():
 
 def test_case_metrics_joins_summary_and_response_metrics():
     # the per-case record of a sweep: every key of both, response_metrics winning on overlaps
-    from drillvib.config import override, preset
-    from drillvib.metrics import case_metrics, response_metrics, summary
+    from drillvib.config.toml import override, preset
+    from drillvib.analysis.metrics import case_metrics, response_metrics, summary
     from drillvib.simulate import simulate
 
     ds = simulate(override(preset("paper"), {"solver.duration": 2.0}))

@@ -9,9 +9,9 @@ import matplotlib.pyplot as plt
 import numpy as np
 import pytest
 
-from drillvib import plots
-from drillvib.cli import main
-from drillvib.results import write_netcdf
+from drillvib.plotting import figures as plots
+from drillvib.cli.main import main
+from drillvib.results.dataset import write_netcdf
 from test_metrics import IMPACTS, circular_orbit, synthetic_run
 
 RUN_KINDS = [k for k in plots.KINDS if k != "bifurcation"]
@@ -58,8 +58,8 @@ def test_each_kind_of_synthetic_data_returns_a_figure(synthetic, kind):
 
 
 def test_bifurcation_plot_and_kind_errors(tmp_path, real_run):
-    from drillvib.config import override, preset
-    from drillvib.diagnostics import bifurcation_diagram
+    from drillvib.config.toml import override, preset
+    from drillvib.analysis.diagnostics import bifurcation_diagram
 
     cfg = override(preset("paper"), {"model.kind": "axial-lateral"})
     bd = bifurcation_diagram(cfg, [4.0, 5.0], duration=6.0, discard=2.0)
@@ -139,7 +139,7 @@ def test_cli_rejects_a_foreign_netcdf(capsys, tmp_path):
 
 def test_campbell_and_stability_chart_plots(tmp_path, capsys):
     # produced without error from the linear analysis, and through the CLI's --plot
-    from drillvib.cli import main
+    from drillvib.cli.main import main
 
     p = tmp_path / "campbell.png"
     rc = main(["stability", "--bit-factor", "3", "--range", "3", "5", "--plot", str(p), "--json"])

@@ -18,10 +18,10 @@ import numpy as np
 import pytest
 import xarray as xr
 
-from drillvib.config import override, preset
-from drillvib.floquet import instability_intervals, lateral_system
-from drillvib.linear import modes_summary
-from drillvib.reproduce import MODELS, contact_window, impact_counts, reproduce
+from drillvib.config.toml import override, preset
+from drillvib.analysis.floquet import instability_intervals, lateral_system
+from drillvib.analysis.modal import modes_summary
+from drillvib.paper.reproduce import MODELS, contact_window, impact_counts, reproduce
 from drillvib.simulate import simulate
 
 FINDINGS = {
@@ -75,7 +75,7 @@ def test_quick_reproduction_writes_everything(quick):
 
 
 def test_cli_reproduce(tmp_path):
-    from drillvib.cli import main
+    from drillvib.cli.main import main
 
     assert main(["reproduce", "--output", str(tmp_path / "r"), "--quick", "--quiet"]) == 0
     assert (tmp_path / "r" / "comparison.json").is_file()

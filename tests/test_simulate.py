@@ -3,11 +3,12 @@
 import numpy as np
 import pytest
 
-from drillvib import dopri5, ivp_scipy
-from drillvib.initial import initial_state
-from drillvib.model import assemble
-from drillvib.params import ConfigError
-from drillvib.results import config_of, read_netcdf, write_netcdf
+from drillvib.integrate import dopri5
+from drillvib.integrate import reference as ivp_scipy
+from drillvib.model.initial import initial_state
+from drillvib.model.assembly import assemble
+from drillvib.config.schema import ConfigError
+from drillvib.results.dataset import config_of, read_netcdf, write_netcdf
 from drillvib.simulate import simulate
 from helpers import cfg
 from test_energy import _into_the_wall

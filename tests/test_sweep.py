@@ -23,10 +23,10 @@ import numpy as np
 import pytest
 import xarray as xr
 
-from drillvib import sweep as S
-from drillvib.config import dumps, override, preset
-from drillvib.params import ConfigError
-from drillvib.results import read_netcdf
+from drillvib.sweep import core as S
+from drillvib.config.toml import dumps, override, preset
+from drillvib.config.schema import ConfigError
+from drillvib.results.dataset import read_netcdf
 
 
 def _base(**extra):
@@ -140,8 +140,8 @@ KILL_BASE = {"solver.duration": 2.0, "solver.sample_rate": 100.0, "model.kind": 
 KILL_AXES = {"operation.rotary_speed": "3:9:0.2"}  # 31 cases
 CHILD = f"""
 import sys
-from drillvib.config import dumps, override, preset
-from drillvib.sweep import define, run
+from drillvib.config.toml import dumps, override, preset
+from drillvib.sweep.core import define, run
 sw = define(override(preset("paper"), {KILL_BASE!r}), {KILL_AXES!r})
 run(sw, sys.argv[1], workers=1, progress=False)
 """
@@ -305,7 +305,7 @@ def test_summary_dataset_round_trips_through_netcdf(tmp_path):
     assert on_disk["impacts"].dims == ("model.kind", "operation.rotary_speed")
     # the metrics are those of metrics.summary for each case file
     one = on_disk.isel({"model.kind": 1, "operation.rotary_speed": 0})
-    from drillvib.metrics import summary
+    from drillvib.analysis.metrics import summary
 
     direct = summary(read_netcdf(tmp_path / "r" / "cases" / f"{one['case'].item()}.nc"))
     assert one["impacts"].item() == direct["impacts"] > 0
@@ -313,7 +313,7 @@ def test_summary_dataset_round_trips_through_netcdf(tmp_path):
     figs = S.plot_all(on_disk, tmp_path / "plots")
     assert [p.name for p in figs] == ["metrics_vs_speed.png"] and figs[0].stat().st_size > 10_000
     # bifurcation diagrams: the Poincare points of each case file, one row per speed
-    from drillvib.diagnostics import poincare_section
+    from drillvib.analysis.diagnostics import poincare_section
 
     bd = S.bifurcation(tmp_path / "r", on_disk)
     assert set(bd) == {"coupled", "axial-lateral"}
@@ -359,7 +359,7 @@ def test_heat_maps_for_two_axes(tmp_path):
 
 @pytest.fixture
 def cli(capsys):
-    from drillvib.cli import main
+    from drillvib.cli.main import main
 
     def call(*args):
         rc = main(list(args))

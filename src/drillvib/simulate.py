@@ -7,11 +7,12 @@ from collections.abc import Callable
 import numpy as np
 import xarray as xr
 
-from . import ivp_compiled, ivp_scipy
-from .initial import initial_state
-from .model import assemble
-from .params import Config
-from .results import build_dataset
+from drillvib.integrate import compiled as ivp_compiled
+from drillvib.integrate import reference as ivp_scipy
+from drillvib.model.initial import initial_state
+from drillvib.model.assembly import assemble
+from drillvib.config.schema import Config
+from drillvib.results.dataset import build_dataset
 
 PATHS = ("compiled", "scipy")
 COMPILED_METHODS = ("RK45", "DOP853")

@@ -1,0 +1,119 @@
+"""Post-processing commands: ``drillvib metrics`` and ``drillvib plot``.
+
+They only read a result file, call one library function and print or write.
+Registered on the main group in :mod:`drillvib.cli`.
+
+Bad input (missing file, unknown kind, not a drillvib result) raises
+``FileNotFoundError`` or :class:`drillvib.cli.BadInput`, which
+:func:`drillvib.cli.main` reports in one line with exit status 2.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+
+import click
+import xarray as xr
+
+#: variables a simulation result must hold for metrics and plots
+_REQUIRED = ("radial_deflection", "whirl_speed", "bit_speed", "weight_on_bit", "x", "y")
+
+
+def _bad(msg: str) -> Exception:
+    from drillvib.cli.common import BadInput  # late import: cli registers this module's commands
+
+    return BadInput(msg)
+
+
+def read_result(path: Path, *, simulation: bool = True) -> xr.Dataset:
+    """A drillvib result file, checked: FileNotFoundError or BadInput otherwise."""
+    from drillvib.results.dataset import read_netcdf
+
+    path = Path(path)
+    if not path.exists():
+        raise FileNotFoundError(f"{path}: no such file")
+    if path.is_dir():
+        raise _bad(f"{path}: is a folder, not a result file")
+    try:
+        ds = read_netcdf(path)
+    except Exception as exc:  # h5netcdf/h5py raise several types for a non-netCDF file
+        raise _bad(f"{path}: not a netCDF file ({type(exc).__name__})") from None
+    if not str(ds.attrs.get("title", "")).startswith("drillvib"):
+        raise _bad(f"{path}: not a drillvib result (no 'drillvib' title attribute)")
+    if simulation:
+        missing = [v for v in ("time", *_REQUIRED) if v not in ds.variables]
+        if missing:
+            raise _bad(f"{path}: not a drillvib simulation result (missing {', '.join(missing)})")
+    return ds
+
+
+def _json_value(v: float):
+    return None if isinstance(v, float) and not math.isfinite(v) else v
+
+
+@click.command("metrics")
+@click.argument("run", type=click.Path(path_type=Path))
+@click.option("--discard", default=0.0, show_default=True, type=float, help="start of the analysis window [s]")
+@click.option(
+    "--stick-threshold", default=None, type=float, help="|bit speed| below which the bit is stuck [rad/s] (default 0.1)"
+)
+@click.option(
+    "--min-dwell", default=None, type=float, help="shortest whirl-direction run that counts [s] (default 0.05)"
+)
+@click.option("--json", "as_json", is_flag=True, help="print JSON (NaN as null)")
+def metrics_command(run, discard, stick_threshold, min_dwell, as_json):
+    """Response metrics of a result file RUN.nc (docs/metrics.md)."""
+    from drillvib.analysis.metrics import METRICS, MIN_DWELL, STICK_THRESHOLD, response_metrics
+
+    ds = read_result(run)
+    try:
+        m = response_metrics(
+            ds,
+            discard=discard,
+            stick_threshold=STICK_THRESHOLD if stick_threshold is None else stick_threshold,
+            min_dwell=MIN_DWELL if min_dwell is None else min_dwell,
+        )
+    except ValueError as exc:
+        raise _bad(str(exc)) from None
+    if as_json:
+        click.echo(json.dumps({k: _json_value(v) for k, v in m.items()}, indent=2))
+        return
+    click.echo(
+        f"# {run}: {ds.attrs.get('model_kind', '')} model, Omega = {ds.attrs.get('rotary_speed', float('nan')):.6g} rad/s, "
+        f"status {ds.attrs.get('status', '')} ({ds.attrs.get('message', '')})"
+    )
+    for k, v in m.items():
+        click.echo(f"{k:36s} {v:14.6g}  {METRICS[k][0]}")
+
+
+@click.command("plot")
+@click.argument("run", type=click.Path(path_type=Path))
+@click.option(
+    "--kind",
+    "-k",
+    required=True,
+    help="figure kind: overview, timeseries, orbit, deflection, whirl, contact, spectrum, spectrogram, poincare, bifurcation",
+)
+@click.option(
+    "--output", "-o", type=click.Path(path_type=Path), default=None, help="PNG to write (default RUN.<kind>.png)"
+)
+def plot_command(run, kind, output):
+    """Draw one figure of a result file RUN.nc."""
+    from drillvib.plotting.figures import KINDS, plot
+
+    if kind not in KINDS:
+        raise _bad(f"--kind {kind!r}: unknown (known: {', '.join(KINDS)})")
+    ds = read_result(run, simulation=kind != "bifurcation")
+    out = Path(output) if output is not None else Path(run).with_suffix(f".{kind}.png")
+    parent = out.parent if str(out.parent) else Path(".")
+    if not parent.is_dir():
+        raise _bad(f"--output {out}: folder {parent} does not exist")
+    if out.is_dir():
+        raise _bad(f"--output {out}: is a folder, not a file")
+    try:
+        plot(ds, kind, out)
+    except ValueError as exc:  # e.g. a bifurcation file asked for a time-series kind
+        raise _bad(f"{run}: {exc}") from None
+    click.echo(str(out))

@@ -1,0 +1,145 @@
+"""``drillvib stability``: parametric instability intervals, critical speeds, torsional stability.
+
+The command is registered on the main group in :mod:`drillvib.cli`.
+:func:`stability_summary` assembles the JSON-ready output from the
+library functions (no algorithm here).
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import click
+
+from drillvib.analysis.campbell import critical_speed_table
+from drillvib.cli.common import BadInput, base_config, source_options
+from drillvib.analysis.floquet import SPEED_RANGE, instability_intervals, lateral_system
+from drillvib.config.schema import Config
+from drillvib.analysis.torsion import critical_bit_slope, torsional_stability
+
+__all__ = ["stability", "stability_summary"]
+
+
+def stability_summary(
+    cfg: Config, bit_factor: int | None = None, speed_range=SPEED_RANGE, *, axial_response: bool = False
+) -> dict:
+    """Floquet intervals for one bit factor, the critical-speed table and the torsional verdict (SI, rad/s).
+
+    ``axial_response``: include the dynamic axial strain of the forced axial modes in the
+    parametric stiffness (the full linearisation of the simulated model), not only P(t) G_l.
+    """
+    n = cfg.wob.bit_factor if bit_factor is None else int(bit_factor)
+    if n < 1:
+        raise BadInput(f"bit factor {n}: must be an integer >= 1 (0 has no parametric excitation); give --bit-factor N")
+    lo, hi = float(speed_range[0]), float(speed_range[1])
+    if not 0.0 < lo < hi:
+        raise BadInput(f"--range {lo:g} {hi:g}: must satisfy 0 < LOW < HIGH [rad/s]")
+    ivs = instability_intervals(lateral_system(cfg, axial_response=axial_response), n, (lo, hi))
+    tor = torsional_stability(cfg)
+    return {
+        "bit_factor": n,
+        "speed_range_rad_s": [lo, hi],
+        "fluctuation_n": cfg.wob.fluctuation,
+        "instability_intervals_rad_s": [[iv.low, iv.high] for iv in ivs],
+        "max_multipliers": [iv.max_multiplier for iv in ivs],
+        "intervals": [
+            {
+                "low_rad_s": iv.low,
+                "high_rad_s": iv.high,
+                "max_multiplier": iv.max_multiplier,
+                "speed_at_max_rad_s": iv.speed_at_max,
+                "at_range_edge": iv.at_range_edge,
+            }
+            for iv in ivs
+        ],
+        "critical_speeds": critical_speed_table(cfg),
+        "torsional_stability": tor.as_dict() | {"critical_bit_slope_n_m_s_per_rad": critical_bit_slope(cfg)},
+        "axial_response": axial_response,
+        "notes": "lateral: axial-lateral linearisation about the straight span, "
+        + ("P(t) G_l plus the forced axial modes' strain; " if axial_response else "P(t) G_l only; ")
+        + "torsion: linearised about steady rotation at operation.rotary_speed under W = -P0",
+    }
+
+
+@click.command("stability")
+@source_options
+@click.option(
+    "--bit-factor",
+    "-n",
+    "bit_factor",
+    type=int,
+    default=None,
+    help="bit factor n of P(t) = P0 + Pf sin(n Omega t) (default: the config's wob.bit_factor)",
+)
+@click.option(
+    "--range",
+    "speed_range",
+    type=(float, float),
+    default=SPEED_RANGE,
+    show_default=True,
+    metavar="LOW HIGH",
+    help="rotary speeds searched for instability [rad/s]",
+)
+@click.option("--json", "as_json", is_flag=True, help="print JSON")
+@click.option(
+    "--plot",
+    "plot_path",
+    type=click.Path(path_type=Path),
+    default=None,
+    help="also write the Campbell diagram (PATH) and the (Omega, Pf) stability chart (PATH with -chart)",
+)
+@click.option(
+    "--axial-response",
+    is_flag=True,
+    help="include the forced axial modes' strain in the parametric stiffness (full linearisation)",
+)
+def stability(config, preset, sets, bit_factor, speed_range, as_json, plot_path, axial_response):
+    """Parametric instability intervals (Floquet), critical speeds and torsional stability."""
+    cfg = base_config(config, preset, sets)
+    if plot_path is not None and not (plot_path.parent if str(plot_path.parent) else Path(".")).is_dir():
+        raise BadInput(f"--plot {plot_path}: folder {plot_path.parent} does not exist")
+    out = stability_summary(cfg, bit_factor, speed_range, axial_response=axial_response)
+    if plot_path is not None:
+        _plots(cfg, out["bit_factor"], speed_range, plot_path)
+    if as_json:
+        click.echo(json.dumps(out, indent=2))
+        return
+    n = out["bit_factor"]
+    click.echo(
+        f"parametric instability, bit factor {n}, Pf = {out['fluctuation_n']:g} N, "
+        f"Omega in {out['speed_range_rad_s'][0]:g}..{out['speed_range_rad_s'][1]:g} rad/s:"
+    )
+    if not out["intervals"]:
+        click.echo("  none")
+    for iv in out["intervals"]:
+        click.echo(
+            f"  {iv['low_rad_s']:.5f} .. {iv['high_rad_s']:.5f} rad/s   |mu|max {iv['max_multiplier']:.5f} "
+            f"at {iv['speed_at_max_rad_s']:.4f} rad/s"
+        )
+    click.echo("critical speeds [rad/s]:")
+    for r in out["critical_speeds"]:
+        click.echo(f"  {r['rotary_speed']:10.5f}  {r['kind']:10s} {r['condition']}")
+    t = out["torsional_stability"]
+    click.echo(
+        f"torsion at {t['rotary_speed_rad_s']:g} rad/s: {t['verdict']} (growth rate {t['growth_rate_per_s']:.4g} 1/s, "
+        f"bit slope {t['bit_slope_n_m_s_per_rad']:.4g} vs critical {t['critical_bit_slope_n_m_s_per_rad']:.4g} N m s/rad)"
+    )
+
+
+def _plots(cfg: Config, bit_factor: int, speed_range, path: Path) -> None:
+    """Campbell diagram and (Omega, Pf) stability chart of ``cfg``."""
+    import numpy as np
+
+    from drillvib.analysis import campbell
+    from drillvib.analysis import floquet
+    from drillvib.plotting import figures as plots
+    from drillvib.config.toml import override
+    from drillvib.model.assembly import assemble
+
+    lo, hi = speed_range
+    cfg_n = override(cfg, {"wob.bit_factor": bit_factor})
+    plots.plot_campbell(campbell.campbell(assemble(cfg_n), np.linspace(0.0, hi, 151)), path)
+    pf = abs(cfg.wob.fluctuation) or 5e4
+    chart = floquet.stability_chart(cfg, bit_factor, np.linspace(lo, hi, 181), -np.linspace(0.0, 2.0 * pf, 41))
+    plots.plot_stability_chart(chart, path.with_name(path.stem + "-chart" + path.suffix))

@@ -1,0 +1,165 @@
+"""``drillvib sweep``: parse, call :func:`drillvib.sweep.run`, write the summary and the figures.
+
+Registered on the group by ``app.add_command(sweep)`` in :mod:`drillvib.cli`.
+"""
+
+from __future__ import annotations
+
+import json
+import sys
+import warnings
+from pathlib import Path
+
+import click
+
+from drillvib.cli.common import BadInput, base_config, parse_value, source_options
+
+
+def _axis_option(item: str) -> tuple[str, str]:
+    if "=" not in item:
+        raise BadInput(f"--axis {item!r}: must be FIELD=VALUES, e.g. wob.static=-2e5:-5e4:5e4 or bit.f0=0.02,0.04")
+    k, v = item.split("=", 1)
+    if not k.strip() or not v.strip():
+        raise BadInput(f"--axis {item!r}: must be FIELD=VALUES with both parts given")
+    return k.strip(), v.strip()
+
+
+@click.command("sweep")
+@source_options
+@click.option(
+    "--omega",
+    default=None,
+    help="rotary speeds [rad/s]: START:STOP:STEP (START included, STOP too when on the grid), "
+    "a list 4.8,5.725,8, or one value; a unit may follow ('30:90:5 rpm')",
+)
+@click.option("--model", "-m", default=None, help="coupled | axial-lateral | both (both: side by side, an axis)")
+@click.option("--duration", "-T", default=None, help="simulated time of each case [s]")
+@click.option("--sample-rate", default=None, help="output samples per second [Hz]")
+@click.option(
+    "--axis",
+    "axes",
+    multiple=True,
+    metavar="FIELD=VALUES",
+    help="another sweep axis (repeatable; Cartesian grid), e.g. --axis wob.static=-2e5:-5e4:5e4",
+)
+@click.option(
+    "--output",
+    "-o",
+    required=True,
+    type=click.Path(path_type=Path),
+    help="sweep folder (created; resumed if it exists)",
+)
+@click.option(
+    "--workers",
+    "-j",
+    type=click.IntRange(min=0),
+    default=None,
+    help="local workers (default: all cores; 0: this process)",
+)
+@click.option("--scheduler", default=None, help="Dask: tcp://HOST:PORT of a running scheduler, or local-cluster")
+@click.option(
+    "--write-on",
+    type=click.Choice(["auto", "worker", "driver"]),
+    default="auto",
+    show_default=True,
+    help="who writes the case files (worker: needs the folder on the workers' file system)",
+)
+@click.option(
+    "--if-changed",
+    type=click.Choice(["error", "new"]),
+    default="error",
+    show_default=True,
+    help="the folder holds another sweep: refuse, or use the next free folder OUTPUT.2, OUTPUT.3...",
+)
+@click.option("--retry-errors/--no-retry-errors", default=True, show_default=True, help="rerun cases that raised")
+@click.option("--plots/--no-plots", default=True, show_default=True, help="write the figures into OUTPUT/plots")
+@click.option("--json", "as_json", is_flag=True, help="print the outcome as JSON")
+@click.option("--quiet", "-q", is_flag=True, help="no progress bar")
+def sweep(
+    config,
+    preset,
+    sets,
+    omega,
+    model,
+    duration,
+    sample_rate,
+    axes,
+    output,
+    workers,
+    scheduler,
+    write_on,
+    if_changed,
+    retry_errors,
+    plots,
+    as_json,
+    quiet,
+):
+    """Run a sweep over rotary speed and any other field; resumable, one netCDF per case.
+
+    Example: drillvib sweep --preset paper --omega 3:9:0.05 --model both --duration 100 --output map/
+    """
+    from drillvib.sweep import core as sw
+
+    both = model is not None and ("," in model or model.strip() == "both")
+    base = base_config(
+        config,
+        preset,
+        sets,
+        **{
+            "model.kind": None if both else model,
+            "solver.duration": parse_value(duration) if duration else None,
+            "solver.sample_rate": parse_value(sample_rate) if sample_rate else None,
+        },
+    )
+    grid: dict[str, str] = {}
+    if both:
+        grid[sw.MODEL] = model
+    if omega is not None:
+        grid[sw.SPEED] = omega
+    for item in axes:
+        k, v = _axis_option(item)
+        if k in grid or (k == "model.kind" and both) or (k == sw.SPEED and omega is not None):
+            raise BadInput(f"--axis {k}: that field is already an axis")
+        grid[k] = v
+    if scheduler == "local":
+        scheduler = None
+    definition = sw.define(base, grid)
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always", sw.SourceChangedWarning)
+        result = sw.run(
+            definition,
+            output,
+            workers=workers,
+            scheduler=scheduler,
+            write_on=write_on,
+            progress=False if (quiet or as_json) else None,
+            if_changed=if_changed,
+            retry_errors=retry_errors,
+        )
+    for w in caught:
+        click.echo(f"drillvib: warning: {w.message}", err=True)
+    figures = sw.plot_all(result.summary, result.folder / "plots") if plots else []
+    speed_only = sw.SPEED in result.summary.dims and all(d in (sw.SPEED, sw.MODEL) for d in result.summary.dims)
+    if plots and speed_only:
+        from drillvib.plotting.figures import plot_bifurcation
+
+        # Poincare points of the second half of each run: the transient left out
+        for model, bd in sw.bifurcation(result.folder, result.summary, discard=0.5 * base.solver.duration).items():
+            p = result.folder / "plots" / f"bifurcation_{model}.png"
+            plot_bifurcation(bd, p)
+            figures.append(p)
+    if as_json:
+        out = result.as_dict()
+        out["figures"] = [str(p) for p in figures]
+        if sw.SPEED in result.summary.dims and all(d in (sw.SPEED, sw.MODEL) for d in result.summary.dims):
+            out["contact_windows"] = sw.contact_windows(result.summary)
+        click.echo(json.dumps(out, indent=2))
+    else:
+        from rich.console import Console
+
+        tab = sw.summary_table(result)
+        for p in figures:
+            tab.add_row("figure", str(p))
+        Console(file=sys.stdout).print(tab)
+    if result.n_failed or result.n_errors:
+        click.get_current_context().exit(1)

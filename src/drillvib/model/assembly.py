@@ -1,0 +1,297 @@
+"""Assembled model: modal coefficients by quadrature, DOF layout, kernel data.
+
+:func:`assemble` turns a :class:`~drillvib.params.Config` into a
+:class:`Model`: constant modal matrices computed by Gauss quadrature over the
+piecewise string (so more modes and other geometries need no new code), the
+shape values at the quadrature points of the lateral span and at the contact
+stations, and the scalar parameters, packed in the plain arrays that the
+compiled right-hand side (:mod:`drillvib.kernels`) takes.  The equations are in
+docs/model.md; the names of the matrices follow it.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import NamedTuple
+
+import numpy as np
+import scipy.linalg
+
+from drillvib.model import statics
+from drillvib.physics import shapes
+from drillvib.config.schema import Config
+
+# indices into KernelData.sc (scalar parameters of the kernel)
+S_KIND = 0  # 0 coupled, 1 axial-lateral
+S_OMEGA = 1
+S_P0 = 2
+S_PF = 3
+S_NBIT = 4
+S_PBAL = 5
+S_KH = 6
+S_DC = 7
+S_MU = 8
+S_VSLIP = 9
+S_R = 10
+S_LAW = 11  # 0 velocity-weakening, 1 time-decay
+S_F0 = 12
+S_FT = 13
+S_GAMMA = 14
+S_WREG = 15
+S_JT = 16
+S_KUP = 17
+S_CUP = 18
+S_KDP = 19
+S_CDP = 20
+S_JC = 21
+S_QUARTIC = 22
+S_WDYN = 23  # 1: W = -P(t) in the bit torque, 0: W = -P0
+S_KARNOPP = 24  # 1: Karnopp stick band, 0: regularised sign
+S_BAND = 25  # Karnopp stick band [rad/s]
+N_SCALARS = 26
+
+
+class KernelData(NamedTuple):
+    """Plain arrays handed to the right-hand side (names as in docs/model.md)."""
+
+    sc: np.ndarray  # scalars, see S_* indices
+    Ma_inv: np.ndarray  # (M, M) inverse axial mass
+    Ka: np.ndarray  # (M, M) axial stiffness  int EA phi' phi' dx
+    Ca: np.ndarray  # (M, M) axial modal damping
+    bphi: np.ndarray  # (M,) phi_i at the top of the span, s = l1
+    Ml_inv: np.ndarray  # (N, N) inverse lateral mass  int rhoA z z + rhoI z' z' ds
+    Kl: np.ndarray  # (N, N) bending stiffness  int EI z'' z'' ds
+    Gl: np.ndarray  # (N, N) geometric stiffness per unit axial force  int z' z' ds
+    Gr: np.ndarray  # (N, N) gyroscopic matrix  int rhoI z' z' ds
+    Cl: np.ndarray  # (N, N) lateral modal damping
+    eR: np.ndarray  # (N,) unbalance vector  int rhoA e0 z ds
+    Zq: np.ndarray  # (nq, N) lateral shapes at the span quadrature points
+    Zsq: np.ndarray  # (nq, N) their slopes d/ds
+    Fsq: np.ndarray  # (nq, M) axial shape slopes d/dx at the span points
+    wEA: np.ndarray  # (nq,) quadrature weight * EA
+    wdrag: np.ndarray  # (nq,) quadrature weight * rho_f C_D R
+    Zc: np.ndarray  # (nst, N) lateral shapes at the contact stations
+
+
+@dataclass(frozen=True)
+class Layout:
+    """Where each generalised coordinate sits in the state vector."""
+
+    kind: str
+    n_axial: int
+    n_lateral: int
+
+    @property
+    def coupled(self) -> bool:
+        return self.kind == "coupled"
+
+    @property
+    def nq(self) -> int:
+        """Number of generalised coordinates."""
+        return self.n_axial + 2 * self.n_lateral + (2 if self.coupled else 0)
+
+    @property
+    def alpha(self) -> slice:
+        return slice(0, self.n_axial)
+
+    @property
+    def beta(self) -> slice:
+        return slice(self.n_axial, self.n_axial + self.n_lateral)
+
+    @property
+    def gamma(self) -> slice:
+        a = self.n_axial + self.n_lateral
+        return slice(a, a + self.n_lateral)
+
+    @property
+    def table(self) -> int:
+        """Index of the rotary-table angle phi_T (coupled only)."""
+        return self.n_axial + 2 * self.n_lateral
+
+    @property
+    def bha(self) -> int:
+        """Index of the BHA angle lambda (coupled only)."""
+        return self.n_axial + 2 * self.n_lateral + 1
+
+    def names(self) -> list[str]:
+        """Names of the generalised coordinates, in state order."""
+        out = [f"alpha_{i + 1}" for i in range(self.n_axial)]
+        out += [f"beta_{k + 1}" for k in range(self.n_lateral)]
+        out += [f"gamma_{k + 1}" for k in range(self.n_lateral)]
+        if self.coupled:
+            out += ["phi_T", "lambda"]
+        return out
+
+
+@dataclass(frozen=True)
+class Model:
+    """Everything the integrators need, derived once from a Config."""
+
+    config: Config
+    layout: Layout
+    data: KernelData
+    # derived physical quantities [SI], reported and documented
+    collar_area: float
+    collar_second_moment: float
+    collar_radius: float
+    span_length: float
+    string_length: float
+    table_inertia_total: float  # J_T = table + 2/3 pipe [kg m^2]
+    bha_inertia: float  # J_C = collars + 1/3 pipe (+ extra) [kg m^2]
+    pipe_stiffness: float  # K_dp [N m/rad]
+    Ma: np.ndarray
+    Ml: np.ndarray
+    station_positions: np.ndarray  # [m] above the bit
+    monitor_station: float  # [m] above the bit, where x, y, r are reported
+    quad_s: np.ndarray  # [m] span quadrature points
+    quad_w: np.ndarray  # [m] span quadrature weights
+
+
+def _modal_damping(M: np.ndarray, K: np.ndarray, ratio: float) -> np.ndarray:
+    """C = M Phi diag(2 zeta omega) Phi^T M, with Phi mass-normalised modes of (K, M)."""
+    if ratio == 0.0:
+        return np.zeros_like(M)
+    w2, phi = scipy.linalg.eigh(K, M)
+    omega = np.sqrt(np.clip(w2, 0.0, None))
+    return M @ phi @ np.diag(2.0 * ratio * omega) @ phi.T @ M
+
+
+def default_stations(n_lateral: int, span: float, requested: int = 0) -> np.ndarray:
+    """Contact stations along the span [m]: mid-span for one mode, else 4N+1 interior points."""
+    n = requested if requested > 0 else (1 if n_lateral == 1 else 4 * n_lateral + 1)
+    return span * (np.arange(1, n + 1) / (n + 1))
+
+
+def torsional_properties(cfg: Config) -> tuple[float, float, float]:
+    """(J_T, J_C, K_dp) from the geometry (paper §2.2).
+
+    J_T = table inertia + 2/3 of the pipe's polar mass inertia; J_C = all
+    collars (sections whose name does not contain "pipe") + 1/3 of the pipe +
+    the extra BHA inertia; K_dp = 1 / sum(L / (G J)) over the pipe sections.
+    A string with no pipe section gets K_dp of all sections above the span.
+    """
+    pipe = [s for s in cfg.string.sections if "pipe" in s.name.lower()]
+    collars = [s for s in cfg.string.sections if "pipe" not in s.name.lower()]
+    if not pipe:
+        pipe, collars = list(cfg.string.sections[1:]), [cfg.string.sections[0]]
+    jp = sum(s.density * s.polar_moment * s.length for s in pipe)
+    jc = sum(s.density * s.polar_moment * s.length for s in collars)
+    flex = sum(s.length / (s.shear_modulus * s.polar_moment) for s in pipe)
+    kdp = 1.0 / flex if flex > 0 else math.inf
+    return cfg.drive.table_inertia + 2.0 * jp / 3.0, jc + jp / 3.0 + cfg.torsion.bha_extra_inertia, kdp
+
+
+def assemble(cfg: Config) -> Model:
+    """Build the :class:`Model` of ``cfg`` (modal matrices by quadrature)."""
+    M, N = cfg.model.axial_modes, cfg.model.lateral_modes
+    layout = Layout(cfg.model.kind, M, N)
+    L = cfg.string.length
+    l1 = cfg.span.stabilizer_position
+    col = cfg.collar
+
+    # ---- axial: integrals over the piecewise string, in x = L - s
+    nqa = max(24, 8 * M)
+    ma = np.zeros((M, M))
+    ka = np.zeros((M, M))
+    for bottom, top, sec in cfg.string.bounds():
+        x, w = shapes.gauss(L - top, L - bottom, nqa)
+        phi = np.array([shapes.axial_shape(x, i + 1, L) for i in range(M)])
+        dphi = np.array([shapes.axial_shape_dx(x, i + 1, L) for i in range(M)])
+        ma += (phi * (w * sec.density * sec.area)) @ phi.T
+        ka += (dphi * (w * sec.youngs_modulus * sec.area)) @ dphi.T
+    ca = _modal_damping(ma, ka, cfg.damping.axial_ratio)
+    bphi = np.array([float(shapes.axial_shape(L - l1, i + 1, L)) for i in range(M)])
+
+    # ---- lateral span 0 <= s <= l1 (uniform collar)
+    nql = max(32, 8 * N + 16)
+    s, w = shapes.gauss(0.0, l1, nql)
+    Z = np.array([shapes.lateral_shape(s, k + 1, l1) for k in range(N)]).T  # (nq, N)
+    Zs = np.array([shapes.lateral_shape_ds(s, k + 1, l1) for k in range(N)]).T
+    Zss = np.array([shapes.lateral_shape_dss(s, k + 1, l1) for k in range(N)]).T
+    rhoA, rhoI = col.density * col.area, col.density * col.second_moment
+    EI, EA = col.youngs_modulus * col.second_moment, col.youngs_modulus * col.area
+    ml = (Z.T * (w * rhoA)) @ Z + (Zs.T * (w * rhoI)) @ Zs
+    kl = (Zss.T * (w * EI)) @ Zss
+    gl = (Zs.T * w) @ Zs
+    gr = rhoI * gl
+    p0 = cfg.wob.static
+    eR = (Z.T @ w) * rhoA * cfg.unbalance.eccentricity
+    Fs = np.array([shapes.axial_shape_dx_above_bit(s, i + 1, L) for i in range(M)]).T  # (nq, M)
+    # the modal damping acts about the static state under P0
+    alpha_st = statics.static_axial_coordinates(ka, bphi, p0, p0 if cfg.model.static_axial_equilibrium else 0.0)
+    k_static = statics.static_lateral_stiffness(kl, gl, Zs, w * EA, Fs, alpha_st, p0)
+    cl = _modal_damping(ml, k_static, cfg.damping.lateral_ratio)
+
+    st = default_stations(N, l1, cfg.contact.stations)
+    Zc = np.array([shapes.lateral_shape(st, k + 1, l1) for k in range(N)]).T.reshape(len(st), N)
+
+    jt, jc, kdp = torsional_properties(cfg)
+    jc_total = jc + rhoA * l1 * cfg.unbalance.eccentricity**2
+
+    sc = np.zeros(N_SCALARS)
+    sc[S_KIND] = 0.0 if layout.coupled else 1.0
+    sc[S_OMEGA] = cfg.operation.rotary_speed
+    sc[S_P0] = p0
+    sc[S_PF] = cfg.wob.fluctuation
+    sc[S_NBIT] = cfg.wob.bit_factor
+    sc[S_PBAL] = p0 if cfg.model.static_axial_equilibrium else 0.0
+    sc[S_KH] = cfg.contact.hertz_stiffness
+    sc[S_DC] = cfg.contact.clearance
+    sc[S_MU] = cfg.contact.friction_coefficient
+    sc[S_VSLIP] = cfg.contact.slip_regularisation
+    sc[S_R] = col.outer_radius
+    sc[S_LAW] = 0.0 if cfg.bit.law == "velocity-weakening" else 1.0
+    sc[S_F0] = cfg.bit.f0
+    sc[S_FT] = cfg.bit.ft
+    sc[S_GAMMA] = cfg.bit.gamma
+    sc[S_WREG] = cfg.bit.regularisation_speed
+    sc[S_JT] = jt
+    sc[S_KUP] = cfg.drive.stiffness
+    sc[S_CUP] = cfg.drive.damping
+    sc[S_KDP] = kdp
+    sc[S_CDP] = cfg.torsion.pipe_damping
+    sc[S_JC] = jc_total
+    sc[S_QUARTIC] = 1.0 if cfg.model.cubic_stiffening else 0.0
+    sc[S_WDYN] = 1.0 if cfg.bit.weight == "dynamic" else 0.0
+    sc[S_KARNOPP] = 1.0 if cfg.bit.stick_model == "karnopp" else 0.0
+    sc[S_BAND] = cfg.bit.stick_band
+
+    data = KernelData(
+        sc=sc,
+        Ma_inv=np.ascontiguousarray(np.linalg.inv(ma)),
+        Ka=np.ascontiguousarray(ka),
+        Ca=np.ascontiguousarray(ca),
+        bphi=bphi,
+        Ml_inv=np.ascontiguousarray(np.linalg.inv(ml)),
+        Kl=np.ascontiguousarray(kl),
+        Gl=np.ascontiguousarray(gl),
+        Gr=np.ascontiguousarray(gr),
+        Cl=np.ascontiguousarray(cl),
+        eR=np.ascontiguousarray(eR),
+        Zq=np.ascontiguousarray(Z),
+        Zsq=np.ascontiguousarray(Zs),
+        Fsq=np.ascontiguousarray(Fs),
+        wEA=np.ascontiguousarray(w * EA),
+        wdrag=np.ascontiguousarray(w * cfg.mud.density * cfg.mud.drag_coefficient * col.outer_radius),
+        Zc=np.ascontiguousarray(Zc),
+    )
+    return Model(
+        config=cfg,
+        layout=layout,
+        data=data,
+        collar_area=col.area,
+        collar_second_moment=col.second_moment,
+        collar_radius=col.outer_radius,
+        span_length=l1,
+        string_length=L,
+        table_inertia_total=jt,
+        bha_inertia=jc,
+        pipe_stiffness=kdp,
+        Ma=ma,
+        Ml=ml,
+        station_positions=st,
+        monitor_station=0.5 * l1,
+        quad_s=s,
+        quad_w=w,
+    )

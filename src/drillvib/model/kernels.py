@@ -1,0 +1,407 @@
+"""Right-hand side of the equations of motion: compiled kernel and its plain twin.
+
+``rhs(t, y, data)`` returns dy/dt for the state ``y = [q, qdot]`` of the
+layout in :class:`drillvib.model.Layout`; ``data`` is a
+:class:`drillvib.model.KernelData`.  Two implementations of the same equations
+(docs/model.md §4):
+
+* :func:`rhs_numba`: explicit loops, compiled with Numba (``cache=True``,
+  ``fastmath=False``); it is what the integrators call.  One call is a few
+  hundred floating-point operations for one mode, so Python call overhead, not
+  arithmetic, dominates an uncompiled version (the benchmark in
+  ``benchmarks/`` measures both).
+* :func:`rhs_python`: the same equations written with NumPy matrix algebra,
+  independently of the loops.  The tests compare the two at random states.
+
+The equations themselves are checked against a SymPy derivation from the
+energies in ``tests/test_derivation.py``.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numba
+import numpy as np
+from scipy.linalg import block_diag
+
+from drillvib.physics import forces
+from drillvib.model.assembly import (
+    S_BAND,
+    S_CDP,
+    S_CUP,
+    S_DC,
+    S_F0,
+    S_FT,
+    S_GAMMA,
+    S_JC,
+    S_JT,
+    S_KARNOPP,
+    S_KDP,
+    S_KH,
+    S_KIND,
+    S_KUP,
+    S_LAW,
+    S_MU,
+    S_NBIT,
+    S_OMEGA,
+    S_P0,
+    S_PBAL,
+    S_PF,
+    S_QUARTIC,
+    S_R,
+    S_VSLIP,
+    S_WDYN,
+    S_WREG,
+    KernelData,
+)
+
+__all__ = ["rhs_numba", "rhs_python", "contact_state_numba", "bit_torque_series_numba", "bit_torque_of_state"]
+
+
+@numba.njit(cache=True, fastmath=False)
+def rhs_numba(t, y, d):
+    """dy/dt (compiled). See the module docstring and docs/model.md §4."""
+    return _rhs_impl(t, y, d)[0]
+
+
+@numba.njit(cache=True, fastmath=False)
+def bit_torque_series_numba(t, Y, d):
+    """The bit torque [N m] at each sample (t[i], Y[i]) (0 in the axial-lateral model)."""
+    out = np.empty(t.shape[0])
+    for i in range(t.shape[0]):
+        out[i] = _rhs_impl(t[i], Y[i], d)[1]
+    return out
+
+
+@numba.njit(cache=True, fastmath=False)
+def _rhs_impl(t, y, d):
+    """(dy/dt, bit torque)."""
+    sc = d.sc
+    M = d.Ka.shape[0]
+    N = d.Kl.shape[0]
+    nq = M + 2 * N + (2 if sc[S_KIND] == 0.0 else 0)
+    coupled = sc[S_KIND] == 0.0
+    out = np.empty(2 * nq)
+    for i in range(nq):
+        out[i] = y[nq + i]
+
+    if coupled:
+        th = y[nq - 1]
+        thd = y[2 * nq - 1]
+    else:
+        th = sc[S_OMEGA] * t
+        thd = sc[S_OMEGA]
+    sth = math.sin(th)
+    cth = math.cos(th)
+    P = sc[S_P0] + sc[S_PF] * math.sin(sc[S_NBIT] * th)
+
+    a0 = 0
+    b0 = M
+    g0 = M + N
+
+    # ---- generalised forces (everything but the mass matrix)
+    fa = np.zeros(M)
+    fb = np.zeros(N)
+    fg = np.zeros(N)
+    for i in range(M):
+        acc = (P - sc[S_PBAL]) * d.bphi[i]
+        for j in range(M):
+            acc -= d.Ka[i, j] * y[a0 + j] + d.Ca[i, j] * y[nq + a0 + j]
+        fa[i] = acc
+    for k in range(N):
+        acc_b = 0.0
+        acc_g = 0.0
+        for j in range(N):
+            kk = d.Kl[k, j] + P * d.Gl[k, j]
+            acc_b -= kk * y[b0 + j] + d.Cl[k, j] * y[nq + b0 + j] + 2.0 * thd * d.Gr[k, j] * y[nq + g0 + j]
+            acc_g -= kk * y[g0 + j] + d.Cl[k, j] * y[nq + g0 + j] - 2.0 * thd * d.Gr[k, j] * y[nq + b0 + j]
+        fb[k] = acc_b + thd * thd * cth * d.eR[k]
+        fg[k] = acc_g + thd * thd * sth * d.eR[k]
+
+    # ---- span quadrature: axial-lateral strain coupling and mud drag
+    quart = sc[S_QUARTIC]
+    for q in range(d.Zq.shape[0]):
+        vs = 0.0
+        ws = 0.0
+        vd = 0.0
+        wd = 0.0
+        for k in range(N):
+            vs += d.Zsq[q, k] * y[b0 + k]
+            ws += d.Zsq[q, k] * y[g0 + k]
+            vd += d.Zq[q, k] * y[nq + b0 + k]
+            wd += d.Zq[q, k] * y[nq + g0 + k]
+        eps = 0.0
+        for i in range(M):
+            eps += d.Fsq[q, i] * y[a0 + i]
+        lat2 = vs * vs + ws * ws
+        for i in range(M):
+            fa[i] -= d.wEA[q] * d.Fsq[q, i] * 0.5 * lat2
+        h = d.wEA[q] * (eps + quart * 0.5 * lat2)
+        spd = math.sqrt(vd * vd + wd * wd)
+        cd = d.wdrag[q] * spd
+        for k in range(N):
+            fb[k] -= h * vs * d.Zsq[q, k] + cd * vd * d.Zq[q, k]
+            fg[k] -= h * ws * d.Zsq[q, k] + cd * wd * d.Zq[q, k]
+
+    # ---- wall contact at the stations (eqs. 3-6, 21)
+    tcont = 0.0
+    R = sc[S_R]
+    for j in range(d.Zc.shape[0]):
+        v = 0.0
+        w = 0.0
+        vd = 0.0
+        wd = 0.0
+        for k in range(N):
+            v += d.Zc[j, k] * y[b0 + k]
+            w += d.Zc[j, k] * y[g0 + k]
+            vd += d.Zc[j, k] * y[nq + b0 + k]
+            wd += d.Zc[j, k] * y[nq + g0 + k]
+        r = math.sqrt(v * v + w * w)
+        pen = r - sc[S_DC]
+        if pen > 0.0:
+            fn = sc[S_KH] * pen * math.sqrt(pen)
+            vpc = (v * wd - w * vd) / r + R * thd
+            ft = -sc[S_MU] * fn * math.tanh(vpc / sc[S_VSLIP])
+            fx = (-fn * v - ft * w) / r
+            fy = (-fn * w + ft * v) / r
+            for k in range(N):
+                fb[k] += fx * d.Zc[j, k]
+                fg[k] += fy * d.Zc[j, k]
+            tcont += R * ft
+
+    # ---- axial accelerations
+    for i in range(M):
+        acc = 0.0
+        for j in range(M):
+            acc += d.Ma_inv[i, j] * fa[j]
+        out[nq + a0 + i] = acc
+
+    if not coupled:
+        for k in range(N):
+            ab = 0.0
+            ag = 0.0
+            for j in range(N):
+                ab += d.Ml_inv[k, j] * fb[j]
+                ag += d.Ml_inv[k, j] * fg[j]
+            out[nq + b0 + k] = ab
+            out[nq + g0 + k] = ag
+        return out, 0.0
+
+    # ---- torsion (eqs. 18-19) and the bordered lateral/BHA mass system
+    it = nq - 2
+    ib = nq - 1
+    phit = y[it]
+    lam = y[ib]
+    phitd = y[nq + it]
+    lamd = y[nq + ib]
+    om = sc[S_OMEGA]
+    twist = lam - phit
+    twistd = lamd - phitd
+    pw = P if sc[S_WDYN] == 1.0 else sc[S_P0]
+    wob = -pw if pw < 0.0 else 0.0
+    if sc[S_LAW] == 0.0:
+        arg = abs(lamd)
+    else:
+        arg = t
+    karnopp = sc[S_KARNOPP] == 1.0
+    if karnopp:
+        sgn = 1.0 if lamd > 0.0 else (-1.0 if lamd < 0.0 else 0.0)
+    else:
+        sgn = math.tanh(lamd / sc[S_WREG])
+    tbit = -wob * (sc[S_F0] + sc[S_FT] * math.exp(-sc[S_GAMMA] * arg)) * sgn
+    stuck = karnopp and abs(lamd) < sc[S_BAND]
+    if stuck:
+        tbit = 0.0  # replaced below by the holding torque
+    tdrive = sc[S_KUP] * (om * t - phit) + sc[S_CUP] * (om - phitd)
+    out[nq + it] = (sc[S_KDP] * twist + sc[S_CDP] * twistd + tdrive) / sc[S_JT]
+    flam = -sc[S_KDP] * twist - sc[S_CDP] * twistd + tbit + tcont
+
+    # border b = d(T)/d(qdot_lat d lambdadot): unbalance and gyroscopic terms
+    bb = np.empty(N)
+    bg = np.empty(N)
+    for k in range(N):
+        gb = 0.0
+        gg = 0.0
+        for j in range(N):
+            gb += d.Gr[k, j] * y[g0 + j]
+            gg += d.Gr[k, j] * y[b0 + j]
+        bb[k] = -sth * d.eR[k] + gb
+        bg[k] = cth * d.eR[k] - gg
+    # Schur complement: z = (f_lam - b^T A^-1 f) / (J - b^T A^-1 b)
+    xb = np.empty(N)
+    xg = np.empty(N)
+    ub = np.empty(N)
+    ug = np.empty(N)
+    for k in range(N):
+        s1 = 0.0
+        s2 = 0.0
+        s3 = 0.0
+        s4 = 0.0
+        for j in range(N):
+            s1 += d.Ml_inv[k, j] * fb[j]
+            s2 += d.Ml_inv[k, j] * fg[j]
+            s3 += d.Ml_inv[k, j] * bb[j]
+            s4 += d.Ml_inv[k, j] * bg[j]
+        xb[k] = s1
+        xg[k] = s2
+        ub[k] = s3
+        ug[k] = s4
+    num = flam
+    den = sc[S_JC]
+    for k in range(N):
+        num -= bb[k] * xb[k] + bg[k] * xg[k]
+        den -= bb[k] * ub[k] + bg[k] * ug[k]
+    if stuck:
+        # Karnopp: the bit holds the BHA (lambda_ddot = 0) up to the static torque
+        ts = wob * (sc[S_F0] + sc[S_FT] * (1.0 if sc[S_LAW] == 0.0 else math.exp(-sc[S_GAMMA] * t)))
+        hold = -num
+        hold = ts if hold > ts else (-ts if hold < -ts else hold)
+        num += hold
+        tbit = hold
+    lamdd = num / den
+    out[nq + ib] = lamdd
+    for k in range(N):
+        out[nq + b0 + k] = xb[k] - ub[k] * lamdd
+        out[nq + g0 + k] = xg[k] - ug[k] * lamdd
+    return out, tbit
+
+
+@numba.njit(cache=True, fastmath=False)
+def contact_state_numba(y, d):
+    """Per station (r - Dc, r * dr/dt) for event location: shape (2, nst)."""
+    M = d.Ka.shape[0]
+    N = d.Kl.shape[0]
+    nq = M + 2 * N + (2 if d.sc[S_KIND] == 0.0 else 0)
+    nst = d.Zc.shape[0]
+    out = np.empty((2, nst))
+    for j in range(nst):
+        v = 0.0
+        w = 0.0
+        vd = 0.0
+        wd = 0.0
+        for k in range(N):
+            v += d.Zc[j, k] * y[M + k]
+            w += d.Zc[j, k] * y[M + N + k]
+            vd += d.Zc[j, k] * y[nq + M + k]
+            wd += d.Zc[j, k] * y[nq + M + N + k]
+        out[0, j] = math.sqrt(v * v + w * w) - d.sc[S_DC]
+        out[1, j] = v * vd + w * wd
+    return out
+
+
+# ------------------------------------------------------------------ plain twin
+
+
+def rhs_python(t: float, y: np.ndarray, d: KernelData) -> np.ndarray:
+    """dy/dt written with NumPy matrix algebra (the twin of :func:`rhs_numba`).
+
+    Same equations as docs/model.md §4, built from the force laws of
+    :mod:`drillvib.forces`, assembled as ``M(q) qddot = f(t, q, qdot)`` and
+    solved with :func:`numpy.linalg.solve`.
+    """
+    qd, Mm, f, _ = _twin_system(t, y, d)
+    return np.concatenate([qd, np.linalg.solve(Mm, f)])
+
+
+def bit_torque_of_state(t: float, y: np.ndarray, d: KernelData) -> float:
+    """The bit torque acting at (t, y) [N m] (coupled model; 0 for axial-lateral).
+
+    Equals :func:`drillvib.forces.bit_torque` for the regularised sign; with
+    Karnopp's stick band it depends on the whole state (the holding torque).
+    """
+    return _twin_system(t, y, d)[3]
+
+
+def _twin_system(t: float, y: np.ndarray, d: KernelData):
+    """(qdot, M(q), f(t, q, qdot), bit torque) of the twin."""
+    sc = d.sc
+    M = d.Ka.shape[0]
+    N = d.Kl.shape[0]
+    coupled = sc[S_KIND] == 0.0
+    nq = M + 2 * N + (2 if coupled else 0)
+    q, qd = y[:nq], y[nq:]
+    al, be, ga = q[:M], q[M : M + N], q[M + N : M + 2 * N]
+    ald, bed, gad = qd[:M], qd[M : M + N], qd[M + N : M + 2 * N]
+    if coupled:
+        th, thd = q[-1], qd[-1]
+    else:
+        th, thd = sc[S_OMEGA] * t, sc[S_OMEGA]
+    P = forces.weight_on_bit(th, sc[S_P0], sc[S_PF], sc[S_NBIT])
+
+    # span fields at the quadrature points
+    vs, ws = d.Zsq @ be, d.Zsq @ ga
+    vdot, wdot = d.Zq @ bed, d.Zq @ gad
+    eps = d.Fsq @ al
+    lat2 = vs**2 + ws**2
+    h = d.wEA * (eps + sc[S_QUARTIC] * 0.5 * lat2)
+    # mud drag: wdrag = weight * rho_f C_D R, so pass unit density and drag with R = 1
+    dx, dy = forces.mud_drag_force_density(vdot, wdot, 1.0, 1.0, 1.0)
+
+    fa = (P - sc[S_PBAL]) * d.bphi - d.Ka @ al - d.Ca @ ald - d.Fsq.T @ (d.wEA * 0.5 * lat2)
+    K = d.Kl + P * d.Gl
+    fb = -K @ be - d.Cl @ bed - 2 * thd * d.Gr @ gad + thd**2 * np.cos(th) * d.eR
+    fg = -K @ ga - d.Cl @ gad + 2 * thd * d.Gr @ bed + thd**2 * np.sin(th) * d.eR
+    fb += -d.Zsq.T @ (h * vs) + d.Zq.T @ (d.wdrag * dx)
+    fg += -d.Zsq.T @ (h * ws) + d.Zq.T @ (d.wdrag * dy)
+
+    # wall contact at the stations
+    fx, fy, tq, _, _ = forces.wall_contact_forces(
+        d.Zc @ be,
+        d.Zc @ ga,
+        d.Zc @ bed,
+        d.Zc @ gad,
+        thd,
+        clearance=sc[S_DC],
+        stiffness=sc[S_KH],
+        friction=sc[S_MU],
+        radius=sc[S_R],
+        slip_scale=sc[S_VSLIP],
+    )
+    fb += d.Zc.T @ fx
+    fg += d.Zc.T @ fy
+
+    Ma = np.linalg.inv(d.Ma_inv)
+    Ml = np.linalg.inv(d.Ml_inv)
+    tbit = 0.0
+    if not coupled:
+        Mm = block_diag(Ma, Ml, Ml)
+        f = np.concatenate([fa, fb, fg])
+    else:
+        phit, lam = q[-2], q[-1]
+        phitd, lamd = qd[-2], qd[-1]
+        twist, twistd = lam - phit, lamd - phitd
+        tdrive = forces.drive_torque(t, phit, phitd, sc[S_OMEGA], sc[S_KUP], sc[S_CUP])
+        fT = sc[S_KDP] * twist + sc[S_CDP] * twistd + tdrive
+        fl = -sc[S_KDP] * twist - sc[S_CDP] * twistd + np.sum(tq)  # bit torque added below
+        Mm = block_diag(Ma, Ml, Ml, [[sc[S_JT]]], [[sc[S_JC]]])
+        bb = -np.sin(th) * d.eR + d.Gr @ ga
+        bg = np.cos(th) * d.eR - d.Gr @ be
+        Mm[M : M + N, -1] = Mm[-1, M : M + N] = bb
+        Mm[M + N : M + 2 * N, -1] = Mm[-1, M + N : M + 2 * N] = bg
+        f = np.concatenate([fa, fb, fg, [fT, fl]])
+        tbit = applied_bit_torque(t, lamd, P, d, Mm, f)
+        f[-1] += tbit
+    return qd, Mm, f, tbit
+
+
+def applied_bit_torque(t, speed, P, d: KernelData, Mm: np.ndarray, f: np.ndarray) -> float:
+    """Bit torque of the twin [N m] given the mass matrix and the other forces ``f``.
+
+    Karnopp's holding torque is the one that makes lambda_ddot = 0: with
+    qddot = Mm^-1 (f + T e_lambda), that is T = -(Mm^-1 f)_lambda / (Mm^-1)_lambda,lambda.
+    """
+    sc = d.sc
+    law = "velocity-weakening" if sc[S_LAW] == 0.0 else "time-decay"
+    pw = P if sc[S_WDYN] == 1.0 else sc[S_P0]
+    if sc[S_KARNOPP] == 0.0:
+        return float(
+            forces.bit_torque(speed, t, pw, f0=sc[S_F0], ft=sc[S_FT], decay=sc[S_GAMMA], law=law, speed_scale=sc[S_WREG])
+        )
+    acc0 = np.linalg.solve(Mm, f)[-1]
+    unit = np.zeros(f.size)
+    unit[-1] = 1.0
+    hold = -acc0 / np.linalg.solve(Mm, unit)[-1]
+    return float(
+        forces.karnopp_bit_torque(speed, t, pw, hold, f0=sc[S_F0], ft=sc[S_FT], decay=sc[S_GAMMA], law=law, band=sc[S_BAND])
+    )

@@ -1,0 +1,13 @@
+"""Physics: pure functions of state and parameters, in SI, that return what they compute.
+
+==========  ===============================================================
+module      holds
+==========  ===============================================================
+shapes      assumed-mode shape functions and Gauss quadrature
+forces      force laws: Hertz wall contact and Coulomb friction, mud drag,
+            weight on bit, bit torque (velocity-weakening, time-decay,
+            Karnopp), drive torque
+==========  ===============================================================
+
+Imports only :mod:`drillvib.config`.
+"""

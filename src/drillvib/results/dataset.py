@@ -1,0 +1,257 @@
+"""Result datasets: labelled, unit-annotated ``xarray.Dataset`` and netCDF I/O.
+
+A result is pure data: time series of the generalised coordinates and of the
+derived quantities at the monitor station (mid-span), the located wall-contact
+events (one row per impact), a status and message, and in ``attrs`` the full
+parameter set (TOML), the model options and the package version.
+
+**Impact** (docs/model.md §7): one entry of a contact station into contact,
+``r - Dc`` crossing zero upwards, located as an event on the solver's dense
+output, paired with the next exit (downward crossing).  Its peak force is
+``K_h (r - Dc)^{3/2}`` at the deepest penetration, itself located as the
+downward zero crossing of ``r dr/dt`` inside the contact.  Impact counts come
+from these events, never from counting samples.
+"""
+
+from __future__ import annotations
+
+import os
+import tempfile
+from pathlib import Path
+
+import numpy as np
+import xarray as xr
+
+from drillvib._version import __version__
+from drillvib.physics import forces
+from drillvib.physics import shapes
+from drillvib.integrate.common import Integration
+from drillvib.model.kernels import bit_torque_series_numba
+from drillvib.model.assembly import Model
+
+_VARS = {
+    # name: (units, long_name)
+    "q": ("SI (m or rad)", "generalised coordinates"),
+    "qdot": ("SI (m/s or rad/s)", "generalised velocities"),
+    "x": ("m", "lateral displacement X at the monitor station"),
+    "y": ("m", "lateral displacement Y at the monitor station"),
+    "radial_deflection": ("m", "radial deflection r at the monitor station"),
+    "whirl_angle": ("rad", "whirl angle atan2(y, x), unwrapped"),
+    "whirl_speed": ("rad/s", "whirl speed d(whirl_angle)/dt"),
+    "contact_force": ("N", "wall contact normal force, summed over stations"),
+    "friction_force": ("N", "wall friction force along the whirl tangent, summed over stations"),
+    "contact_torque": ("N m", "wall friction torque on the BHA, summed over stations"),
+    "bit_speed": ("rad/s", "bit (BHA) angular speed"),
+    "table_speed": ("rad/s", "rotary table angular speed"),
+    "bit_torque": ("N m", "bit-rock torque on the BHA (negative resists rotation)"),
+    "drive_torque": ("N m", "surface drive torque on the rotary table"),
+    "pipe_twist": ("rad", "drill pipe twist lambda - phi_T"),
+    "weight_on_bit": ("N", "weight on bit W = -P (compression positive)"),
+    "bit_axial_displacement": ("m", "axial displacement of the bit u(l) (downwards positive)"),
+}
+
+
+def _events_table(model: Model, integ: Integration) -> dict[str, np.ndarray]:
+    """Impact rows of an integration as named columns."""
+    arr = integ.impacts.reshape(-1, 5)
+    pen = arr[:, 4]
+    Kh = model.config.contact.hertz_stiffness
+    return {
+        "impact_station": arr[:, 0].astype(np.int32),
+        "impact_start": arr[:, 1],
+        "impact_end": arr[:, 2],
+        "impact_duration": arr[:, 2] - arr[:, 1],
+        "impact_peak_time": arr[:, 3],
+        "impact_peak_penetration": pen,
+        "impact_peak_force": np.where(np.isfinite(pen), Kh * np.clip(pen, 0, None) ** 1.5, np.nan),
+    }
+
+
+def derived_quantities(model: Model, t: np.ndarray, Y: np.ndarray) -> dict[str, np.ndarray]:
+    """Physical time series from sampled states ``Y`` (n, n_state), using :mod:`drillvib.forces`."""
+    cfg, lay, d = model.config, model.layout, model.data
+    nq = lay.nq
+    Q, Qd = Y[:, :nq], Y[:, nq:]
+    l1, N = model.span_length, lay.n_lateral
+    zm = np.array([shapes.lateral_shape(model.monitor_station, k + 1, l1) for k in range(N)])
+    x, yy = Q[:, lay.beta] @ zm, Q[:, lay.gamma] @ zm
+    xd, yd = Qd[:, lay.beta] @ zm, Qd[:, lay.gamma] @ zm
+    r = np.hypot(x, yy)
+    if lay.coupled:
+        theta, spin = Q[:, lay.bha], Qd[:, lay.bha]
+        table = Qd[:, lay.table]
+    else:
+        om = cfg.operation.rotary_speed
+        theta, spin, table = om * t, np.full_like(t, om), np.full_like(t, om)
+    c = cfg.contact
+    fn_tot = np.zeros_like(t)
+    ft_tot = np.zeros_like(t)
+    tq_tot = np.zeros_like(t)
+    for z in d.Zc:
+        _, _, tq, fn, ft = forces.wall_contact_forces(
+            Q[:, lay.beta] @ z,
+            Q[:, lay.gamma] @ z,
+            Qd[:, lay.beta] @ z,
+            Qd[:, lay.gamma] @ z,
+            spin,
+            clearance=c.clearance,
+            stiffness=c.hertz_stiffness,
+            friction=c.friction_coefficient,
+            radius=model.collar_radius,
+            slip_scale=c.slip_regularisation,
+        )
+        fn_tot += fn
+        ft_tot += ft
+        tq_tot += tq
+    P = forces.weight_on_bit(theta, cfg.wob.static, cfg.wob.fluctuation, cfg.wob.bit_factor)
+    b = cfg.bit
+    if lay.coupled and b.stick_model == "karnopp":
+        # the holding torque depends on the whole state: evaluate it per sample
+        tbit = bit_torque_series_numba(np.ascontiguousarray(t, dtype=float), np.ascontiguousarray(Y, dtype=float), d)
+    else:
+        tbit = forces.bit_torque(
+            spin,
+            t,
+            b.weight_force(P, cfg.wob.static),
+            f0=b.f0,
+            ft=b.ft,
+            decay=b.gamma,
+            law=b.law,
+            speed_scale=b.regularisation_speed,
+        )
+    phi_bit = np.array([shapes.axial_shape(model.string_length, i + 1, model.string_length) for i in range(lay.n_axial)])
+    u_bit = P * l1 / (cfg.collar.youngs_modulus * cfg.collar.area) + Q[:, lay.alpha] @ phi_bit
+    with np.errstate(invalid="ignore", divide="ignore"):
+        wspeed = np.where(r > 0, (x * yd - yy * xd) / r**2, 0.0)
+    out = {
+        "x": x,
+        "y": yy,
+        "radial_deflection": r,
+        "whirl_angle": np.unwrap(np.arctan2(yy, x)),
+        "whirl_speed": wspeed,
+        "contact_force": fn_tot,
+        "friction_force": ft_tot,
+        "contact_torque": tq_tot,
+        "bit_speed": spin,
+        "table_speed": table,
+        "bit_torque": tbit,
+        "weight_on_bit": -P,
+        "bit_axial_displacement": u_bit,
+    }
+    if lay.coupled:
+        out["pipe_twist"] = Q[:, lay.bha] - Q[:, lay.table]
+        out["drive_torque"] = forces.drive_torque(
+            t, Q[:, lay.table], table, cfg.operation.rotary_speed, cfg.drive.stiffness, cfg.drive.damping
+        )
+    return out
+
+
+def build_dataset(model: Model, integ: Integration, y0: np.ndarray) -> xr.Dataset:
+    """The labelled result of one run."""
+    from drillvib.config.toml import dumps  # late import: config imports params only
+
+    cfg, lay = model.config, model.layout
+    t = integ.t
+    data_vars = {
+        "q": (("time", "dof"), integ.y[:, : lay.nq]),
+        "qdot": (("time", "dof"), integ.y[:, lay.nq :]),
+    }
+    for k, v in derived_quantities(model, t, integ.y).items():
+        data_vars[k] = (("time",), np.asarray(v, dtype=float))
+    ev = _events_table(model, integ)
+    for k, v in ev.items():
+        data_vars[k] = (("impact",), v)
+    sticks = integ.sticks.reshape(-1, 2)
+    data_vars["stick_start"] = (("stick",), sticks[:, 0])
+    data_vars["stick_end"] = (("stick",), sticks[:, 1])
+    ds = xr.Dataset(
+        data_vars,
+        coords={
+            "time": ("time", t, {"units": "s", "long_name": "time"}),
+            "dof": ("dof", np.array(lay.names(), dtype=object)),
+            "station": ("station", model.station_positions, {"units": "m", "long_name": "contact station above the bit"}),
+        },
+    )
+    for k, (u, ln) in _VARS.items():
+        if k in ds:
+            ds[k].attrs.update(units=u, long_name=ln)
+    ev_attrs = {
+        "impact_station": ("1", "index of the contact station"),
+        "impact_start": ("s", "contact entry time (located event)"),
+        "impact_end": ("s", "contact exit time (located event; NaN if still in contact at the end)"),
+        "impact_duration": ("s", "contact duration"),
+        "impact_peak_time": ("s", "time of deepest penetration (located event)"),
+        "impact_peak_penetration": ("m", "deepest penetration r - Dc"),
+        "impact_peak_force": ("N", "peak normal contact force K_h pen^1.5"),
+    }
+    ev_attrs["stick_start"] = ("s", "bit enters the Karnopp stick band (located on the dense output)")
+    ev_attrs["stick_end"] = ("s", "bit leaves the stick band (NaN if still stuck at the end)")
+    for k, (u, ln) in ev_attrs.items():
+        ds[k].attrs.update(units=u, long_name=ln)
+    n_imp = int(ds.sizes.get("impact", 0))
+    ds.attrs.update(
+        title="drillvib simulation",
+        drillvib_version=__version__,
+        model_kind=cfg.model.kind,
+        axial_modes=cfg.model.axial_modes,
+        lateral_modes=cfg.model.lateral_modes,
+        cubic_stiffening=int(cfg.model.cubic_stiffening),
+        static_axial_equilibrium=int(cfg.model.static_axial_equilibrium),
+        bit_torque_law=cfg.bit.law,
+        friction_treatment="wall: regularised tanh(V/scale); bit: " + cfg.bit.stick_model,
+        rotary_speed=cfg.operation.rotary_speed,
+        solver=integ.method,
+        rtol=cfg.solver.rtol,
+        atol=cfg.solver.atol,
+        status=int(integ.status),
+        message=integ.message,
+        success=int(integ.status == 0),
+        t_reached=float(integ.t_reached),
+        nfev=int(integ.nfev),
+        n_steps=int(integ.n_steps),
+        n_rejected_steps=int(integ.n_rejected),
+        wall_time_s=float(integ.wall_time),
+        n_impacts=n_imp,
+        impact_definition=(
+            "one entry of a contact station into contact (r - Dc crossing zero upwards), "
+            "located as an event on the dense output, paired with the next exit"
+        ),
+        config_toml=dumps(cfg),
+    )
+    return ds
+
+
+def write_netcdf(ds: xr.Dataset, path: str | os.PathLike) -> Path:
+    """Write ``ds`` to ``path`` atomically (temporary file + rename) with h5netcdf."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(prefix=path.name + ".", suffix=".tmp", dir=path.parent)
+    os.close(fd)
+    try:
+        enc = {"dof": {"dtype": str}} if "dof" in ds.coords else {}
+        ds.to_netcdf(tmp, engine="h5netcdf", encoding=enc)
+        umask = os.umask(0)
+        os.umask(umask)
+        os.chmod(tmp, 0o666 & ~umask)  # mkstemp makes 0600; a result is an ordinary file
+        with open(tmp, "rb") as fh:  # on disk before it takes the final name
+            os.fsync(fh.fileno())
+        os.replace(tmp, path)
+    finally:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+    return path
+
+
+def read_netcdf(path: str | os.PathLike) -> xr.Dataset:
+    """Read a result written by :func:`write_netcdf` (fully loaded, file closed)."""
+    with xr.open_dataset(path, engine="h5netcdf") as ds:
+        return ds.load()
+
+
+def config_of(ds: xr.Dataset):
+    """The :class:`~drillvib.params.Config` a result was computed with."""
+    import tomllib
+
+    from drillvib.config.toml import from_dict
+
+    return from_dict(tomllib.loads(ds.attrs["config_toml"]))
