@@ -455,7 +455,7 @@ def test_consistency_errors_from_params():
 # --------------------------------------------------------------------------- presets
 
 
-PAPER_TOML = Path(drillvib.__file__).with_name("presets") / "paper.toml"
+PAPER_TOML = Path(drillvib.__file__).parent / "config" / "presets" / "paper.toml"
 
 
 def test_paper_preset_is_the_defaults():
