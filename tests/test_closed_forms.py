@@ -90,7 +90,7 @@ def test_uniform_fixed_free_bar():
 def test_two_dof_torsional_chain():
     c = cfg()
     m = assemble(c)
-    jt, jc, kdp, kup = m.table_inertia_total, m.data.sc[21], m.pipe_stiffness, c.drive.stiffness
+    jt, jc, kdp, kup = m.table_inertia_total, m.bha_inertia, m.pipe_stiffness, c.drive.stiffness
     # det(K - w^2 J) = 0: jt jc w^4 - ((kup + kdp) jc + kdp jt) w^2 + kup kdp = 0
     b = (kup + kdp) * jc + kdp * jt
     disc = math.sqrt(b * b - 4 * jt * jc * kup * kdp)
@@ -140,7 +140,7 @@ def test_simulated_torsional_free_vibration():
     # excite the higher mode: lambda and phi_T in opposite directions, zero mean speed
     y0[nq + lay.table], y0[nq + lay.bha] = 0.0, 0.0
     y0[lay.table], y0[lay.bha] = 0.0, 0.0
-    J = np.diag([m.table_inertia_total, m.data.sc[21]])
+    J = np.diag([m.table_inertia_total, m.bha_inertia])
     K = np.array([[90.0 + m.pipe_stiffness, -m.pipe_stiffness], [-m.pipe_stiffness, m.pipe_stiffness]])
     import scipy.linalg
 

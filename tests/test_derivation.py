@@ -29,7 +29,7 @@ import sympy as sp
 
 from drillvib.verification import derivation as D
 from drillvib.model import kernels
-from drillvib.model.assembly import S_JC, S_JT, S_KDP, S_PBAL, S_R, assemble
+from drillvib.model.assembly import assemble
 from drillvib.config.schema import Config, Section, Span, StringGeometry
 
 # (a) Gauss-Legendre quadrature with n nodes integrates an analytic integrand with
@@ -210,7 +210,7 @@ def _coded_coefficients(model) -> dict[str, float]:
         "k_3": 0.5 * float(np.sum(d.wEA * d.Zsq[:, 0] ** 4)),
         "d": float(np.sum(d.wdrag * np.abs(d.Zq[:, 0]) ** 3)),
         "zeta_c": float(d.Zc[0, 0]),
-        "J_C": float(d.sc[S_JC]),
+        "J_C": float(d.p.bha_inertia),
     }
 
 
@@ -261,13 +261,13 @@ def test_torsion_scalars_match_independent_formulas(built):
         jp = pipe.density * 2 * pipe.second_moment * pipe.length
         jc = col.density * 2 * col.second_moment * col.length
         # tolerance: a handful of roundings in either formula
-        assert model.data.sc[S_JT] == pytest.approx(cfg.drive.table_inertia + 2 * jp / 3, rel=1e-14)
+        assert model.data.p.table_inertia == pytest.approx(cfg.drive.table_inertia + 2 * jp / 3, rel=1e-14)
         j_u = col.density * col.area * cfg.span.stabilizer_position * cfg.unbalance.eccentricity**2
-        assert model.data.sc[S_JC] == pytest.approx(jc + jp / 3 + cfg.torsion.bha_extra_inertia + j_u, rel=1e-14)
+        assert model.data.p.bha_inertia == pytest.approx(jc + jp / 3 + cfg.torsion.bha_extra_inertia + j_u, rel=1e-14)
         kdp = pipe.youngs_modulus / (2 * (1 + pipe.poissons_ratio)) * 2 * pipe.second_moment / pipe.length
-        assert model.data.sc[S_KDP] == pytest.approx(kdp, rel=1e-14)
-        assert model.data.sc[S_R] == col.outer_diameter / 2
-        assert model.data.sc[S_PBAL] == (cfg.wob.static if cfg.model.static_axial_equilibrium else 0.0)
+        assert model.data.p.pipe_stiffness == pytest.approx(kdp, rel=1e-14)
+        assert model.data.p.collar_radius == col.outer_diameter / 2
+        assert model.data.p.wob_balance == (cfg.wob.static if cfg.model.static_axial_equilibrium else 0.0)
 
 
 # --------------------------------------------------------------------------- (b)

@@ -18,7 +18,7 @@ import numpy as np
 import scipy.linalg
 
 from drillvib.analysis import whirl
-from drillvib.model.assembly import S_JC, Model, assemble
+from drillvib.model.assembly import Model, assemble
 from drillvib.model.statics import lateral_stiffness, static_axial_state
 from drillvib.config.schema import Config
 
@@ -43,7 +43,7 @@ def torsional_natural_frequencies(model: Model) -> np.ndarray:
     rotation).
     """
     kup, kdp = model.config.drive.stiffness, model.pipe_stiffness
-    J = np.diag([model.table_inertia_total, model.data.sc[S_JC]])
+    J = np.diag([model.table_inertia_total, model.data.p.bha_inertia])
     K = np.array([[kup + kdp, -kdp], [-kdp, kdp]])
     w2 = scipy.linalg.eigh(K, J, eigvals_only=True)
     return np.sqrt(np.clip(w2, 0.0, None))

@@ -34,7 +34,7 @@ import numpy as np
 import scipy.optimize
 import xarray as xr
 
-from drillvib.model.assembly import S_JC, Model, assemble
+from drillvib.model.assembly import Model, assemble
 from drillvib.config.schema import BitTorque, Config
 
 __all__ = [
@@ -99,7 +99,7 @@ def torsional_matrices(model: Model | Config, bit_slope: float) -> tuple[np.ndar
     c = m.config
     kup, cup = c.drive.stiffness, c.drive.damping
     kdp, cdp = m.pipe_stiffness, c.torsion.pipe_damping
-    J = np.diag([m.table_inertia_total, m.data.sc[S_JC]])
+    J = np.diag([m.table_inertia_total, m.data.p.bha_inertia])
     K = np.array([[kup + kdp, -kdp], [-kdp, kdp]])
     C = np.array([[cup + cdp, -cdp], [-cdp, cdp - bit_slope]])
     return J, C, K

@@ -43,7 +43,7 @@ import numpy as np
 from scipy.integrate._ivp import dop853_coefficients as _d8
 
 from drillvib.model.kernels import rhs_numba
-from drillvib.model.assembly import S_BAND, S_DC, S_KARNOPP, S_KIND
+from drillvib.model.record import COUPLED, KARNOPP
 
 # Dormand-Prince 5(4) tableau
 C2, C3, C4, C5 = 1.0 / 5.0, 3.0 / 10.0, 4.0 / 5.0, 8.0 / 9.0
@@ -335,13 +335,13 @@ def _make_run_chunk(method: int):
         Returns (status, number of impact rows, number of samples written).
         """
         n = y.shape[0]
-        sc = data.sc
+        p = data.p
         M = data.Ka.shape[0]
         N = data.Kl.shape[0]
-        nq = M + 2 * N + (2 if sc[S_KIND] == 0.0 else 0)
+        nq = M + 2 * N + (2 if p.kind == COUPLED else 0)
         b0 = M
         g0 = M + N
-        dc = sc[S_DC]
+        dc = p.clearance
         nst = data.Zc.shape[0]
         cap = imp.shape[0]
         n_imp = n_imp_start
@@ -351,8 +351,8 @@ def _make_run_chunk(method: int):
         rc = np.empty((N_DENSE[method], n))
         expo = _EXPONENT[method]
         last_f = 6 if method == RK45 else 12
-        track_stick = sc[S_KIND] == 0.0 and sc[S_KARNOPP] == 1.0
-        band = sc[S_BAND]
+        track_stick = p.kind == COUPLED and p.stick_model == KARNOPP
+        band = p.stick_band
         n_stk = int(stick[2])
         cap_stk = stk.shape[0]
         zdum = data.Zc[0]

@@ -19,43 +19,14 @@ import numpy as np
 import scipy.linalg
 
 from drillvib.model import statics
+from drillvib.model.record import KernelParams, kernel_params
 from drillvib.physics import shapes
 from drillvib.config.schema import Config
-
-# indices into KernelData.sc (scalar parameters of the kernel)
-S_KIND = 0  # 0 coupled, 1 axial-lateral
-S_OMEGA = 1
-S_P0 = 2
-S_PF = 3
-S_NBIT = 4
-S_PBAL = 5
-S_KH = 6
-S_DC = 7
-S_MU = 8
-S_VSLIP = 9
-S_R = 10
-S_LAW = 11  # 0 velocity-weakening, 1 time-decay
-S_F0 = 12
-S_FT = 13
-S_GAMMA = 14
-S_WREG = 15
-S_JT = 16
-S_KUP = 17
-S_CUP = 18
-S_KDP = 19
-S_CDP = 20
-S_JC = 21
-S_QUARTIC = 22
-S_WDYN = 23  # 1: W = -P(t) in the bit torque, 0: W = -P0
-S_KARNOPP = 24  # 1: Karnopp stick band, 0: regularised sign
-S_BAND = 25  # Karnopp stick band [rad/s]
-N_SCALARS = 26
-
 
 class KernelData(NamedTuple):
     """Plain arrays handed to the right-hand side (names as in docs/model.md)."""
 
-    sc: np.ndarray  # scalars, see S_* indices
+    p: KernelParams  # the named scalar parameters (drillvib.model.record)
     Ma_inv: np.ndarray  # (M, M) inverse axial mass
     Ka: np.ndarray  # (M, M) axial stiffness  int EA phi' phi' dx
     Ca: np.ndarray  # (M, M) axial modal damping
@@ -138,7 +109,7 @@ class Model:
     span_length: float
     string_length: float
     table_inertia_total: float  # J_T = table + 2/3 pipe [kg m^2]
-    bha_inertia: float  # J_C = collars + 1/3 pipe (+ extra) [kg m^2]
+    bha_inertia: float  # J_C = collars + 1/3 pipe + extra + unbalance m e0^2, as the equations use it [kg m^2]
     pipe_stiffness: float  # K_dp [N m/rad]
     Ma: np.ndarray
     Ml: np.ndarray
@@ -229,36 +200,10 @@ def assemble(cfg: Config) -> Model:
     jt, jc, kdp = torsional_properties(cfg)
     jc_total = jc + rhoA * l1 * cfg.unbalance.eccentricity**2
 
-    sc = np.zeros(N_SCALARS)
-    sc[S_KIND] = 0.0 if layout.coupled else 1.0
-    sc[S_OMEGA] = cfg.operation.rotary_speed
-    sc[S_P0] = p0
-    sc[S_PF] = cfg.wob.fluctuation
-    sc[S_NBIT] = cfg.wob.bit_factor
-    sc[S_PBAL] = p0 if cfg.model.static_axial_equilibrium else 0.0
-    sc[S_KH] = cfg.contact.hertz_stiffness
-    sc[S_DC] = cfg.contact.clearance
-    sc[S_MU] = cfg.contact.friction_coefficient
-    sc[S_VSLIP] = cfg.contact.slip_regularisation
-    sc[S_R] = col.outer_radius
-    sc[S_LAW] = 0.0 if cfg.bit.law == "velocity-weakening" else 1.0
-    sc[S_F0] = cfg.bit.f0
-    sc[S_FT] = cfg.bit.ft
-    sc[S_GAMMA] = cfg.bit.gamma
-    sc[S_WREG] = cfg.bit.regularisation_speed
-    sc[S_JT] = jt
-    sc[S_KUP] = cfg.drive.stiffness
-    sc[S_CUP] = cfg.drive.damping
-    sc[S_KDP] = kdp
-    sc[S_CDP] = cfg.torsion.pipe_damping
-    sc[S_JC] = jc_total
-    sc[S_QUARTIC] = 1.0 if cfg.model.cubic_stiffening else 0.0
-    sc[S_WDYN] = 1.0 if cfg.bit.weight == "dynamic" else 0.0
-    sc[S_KARNOPP] = 1.0 if cfg.bit.stick_model == "karnopp" else 0.0
-    sc[S_BAND] = cfg.bit.stick_band
+    params = kernel_params(cfg, table_inertia=jt, bha_inertia=jc_total, pipe_stiffness=kdp, collar_radius=col.outer_radius)
 
     data = KernelData(
-        sc=sc,
+        p=params,
         Ma_inv=np.ascontiguousarray(np.linalg.inv(ma)),
         Ka=np.ascontiguousarray(ka),
         Ca=np.ascontiguousarray(ca),
@@ -286,7 +231,7 @@ def assemble(cfg: Config) -> Model:
         span_length=l1,
         string_length=L,
         table_inertia_total=jt,
-        bha_inertia=jc,
+        bha_inertia=jc_total,
         pipe_stiffness=kdp,
         Ma=ma,
         Ml=ml,

@@ -24,26 +24,8 @@ from scipy.linalg import block_diag
 
 from drillvib.physics import forces
 from drillvib.model.kernels import bit_torque_of_state
-from drillvib.model.assembly import (
-    S_CDP,
-    S_CUP,
-    S_DC,
-    S_JC,
-    S_JT,
-    S_KDP,
-    S_KH,
-    S_KUP,
-    S_MU,
-    S_NBIT,
-    S_OMEGA,
-    S_P0,
-    S_PBAL,
-    S_PF,
-    S_QUARTIC,
-    S_R,
-    S_VSLIP,
-    Model,
-)
+from drillvib.model.assembly import Model
+from drillvib.model.record import COUPLED
 
 
 def _split(model: Model, t: float, y: np.ndarray):
@@ -53,7 +35,7 @@ def _split(model: Model, t: float, y: np.ndarray):
     if lay.coupled:
         th, thd = q[lay.bha], qd[lay.bha]
     else:
-        th, thd = d.sc[S_OMEGA] * t, d.sc[S_OMEGA]
+        th, thd = d.p.rotary_speed * t, d.p.rotary_speed
     return q, qd, th, thd
 
 
@@ -63,7 +45,7 @@ def mass_matrix(model: Model, t: float, y: np.ndarray) -> np.ndarray:
     q, _, th, _ = _split(model, t, y)
     blocks = [model.Ma, model.Ml, model.Ml]
     if lay.coupled:
-        blocks += [[[d.sc[S_JT]]], [[d.sc[S_JC]]]]
+        blocks += [[[d.p.table_inertia]], [[d.p.bha_inertia]]]
     Mm = block_diag(*blocks)
     if lay.coupled:
         be, ga = q[lay.beta], q[lay.gamma]
@@ -103,11 +85,11 @@ def elastic_energy(model: Model, t: float, y: np.ndarray) -> float:
     vs, ws, eps = _span_fields(model, y)
     lat2 = vs**2 + ws**2
     e = 0.5 * al @ d.Ka @ al + 0.5 * be @ d.Kl @ be + 0.5 * ga @ d.Kl @ ga
-    e += float(np.sum(d.wEA * (0.5 * eps * lat2 + d.sc[S_QUARTIC] * lat2**2 / 8.0)))
+    e += float(np.sum(d.wEA * (0.5 * eps * lat2 + (1.0 if d.p.cubic_stiffening else 0.0) * lat2**2 / 8.0)))
     v, w, _, _ = _stations(model, y)
-    e += float(np.sum(forces.hertz_potential(np.hypot(v, w), d.sc[S_DC], d.sc[S_KH])))
+    e += float(np.sum(forces.hertz_potential(np.hypot(v, w), d.p.clearance, d.p.hertz_stiffness)))
     if lay.coupled:
-        e += 0.5 * d.sc[S_KDP] * (q[lay.bha] - q[lay.table]) ** 2
+        e += 0.5 * d.p.pipe_stiffness * (q[lay.bha] - q[lay.table]) ** 2
     return float(e)
 
 
@@ -115,9 +97,9 @@ def wob_potential(model: Model, t: float, y: np.ndarray) -> float:
     """V_P [J] of a constant bit force (meaningful only when Pf = 0)."""
     lay, d = model.layout, model.data
     q, _, th, _ = _split(model, t, y)
-    P = forces.weight_on_bit(th, d.sc[S_P0], d.sc[S_PF], d.sc[S_NBIT])
+    P = forces.weight_on_bit(th, d.p.wob_static, d.p.wob_fluctuation, d.p.bit_factor)
     be, ga = q[lay.beta], q[lay.gamma]
-    return float(0.5 * P * (be @ d.Gl @ be + ga @ d.Gl @ ga) - (P - d.sc[S_PBAL]) * d.bphi @ q[lay.alpha])
+    return float(0.5 * P * (be @ d.Gl @ be + ga @ d.Gl @ ga) - (P - d.p.wob_balance) * d.bphi @ q[lay.alpha])
 
 
 def mechanical_energy(model: Model, t: float, y: np.ndarray, *, include_wob: bool = True) -> float:
@@ -134,7 +116,7 @@ def powers(model: Model, t: float, y: np.ndarray) -> dict[str, float]:
     pipe_damping, wob.
     """
     lay, d = model.layout, model.data
-    sc = d.sc
+    p = d.p
     q, qd, th, thd = _split(model, t, y)
     ald, bed, gad = qd[lay.alpha], qd[lay.beta], qd[lay.gamma]
     out = {
@@ -144,22 +126,22 @@ def powers(model: Model, t: float, y: np.ndarray) -> dict[str, float]:
     out["drag"] = float(-np.sum(d.wdrag * np.hypot(vdot, wdot) ** 3))
     v, w, vd, wd = _stations(model, y)
     _, _, _, fn, ft = forces.wall_contact_forces(
-        v, w, vd, wd, thd, clearance=sc[S_DC], stiffness=sc[S_KH], friction=sc[S_MU], radius=sc[S_R], slip_scale=sc[S_VSLIP]
+        v, w, vd, wd, thd, clearance=p.clearance, stiffness=p.hertz_stiffness, friction=p.friction, radius=p.collar_radius, slip_scale=p.slip_speed
     )
-    vpc = forces.contact_slip_velocity(v, w, vd, wd, sc[S_R], thd)
+    vpc = forces.contact_slip_velocity(v, w, vd, wd, p.collar_radius, thd)
     out["friction"] = float(np.sum(ft * vpc))
-    P = float(forces.weight_on_bit(th, sc[S_P0], sc[S_PF], sc[S_NBIT]))
+    P = float(forces.weight_on_bit(th, p.wob_static, p.wob_fluctuation, p.bit_factor))
     be, ga = q[lay.beta], q[lay.gamma]
-    out["wob"] = float((P - sc[S_PBAL]) * d.bphi @ ald - P * (be @ d.Gl @ bed + ga @ d.Gl @ gad))
+    out["wob"] = float((P - p.wob_balance) * d.bphi @ ald - P * (be @ d.Gl @ bed + ga @ d.Gl @ gad))
     if lay.coupled:
         phitd, lamd = qd[lay.table], qd[lay.bha]
         tbit = bit_torque_of_state(t, y, d)
-        tdrv = forces.drive_torque(t, q[lay.table], phitd, sc[S_OMEGA], sc[S_KUP], sc[S_CUP])
+        tdrv = forces.drive_torque(t, q[lay.table], phitd, p.rotary_speed, p.drive_stiffness, p.drive_damping)
         out["bit"] = float(tbit * lamd)
         out["drive"] = float(tdrv * phitd)
-        out["pipe_damping"] = float(-sc[S_CDP] * (lamd - phitd) ** 2)
+        out["pipe_damping"] = float(-p.pipe_damping * (lamd - phitd) ** 2)
         # the friction torque's power R F_t lambdadot is inside "friction" (F_t V_pc)
     else:
-        out["friction"] = float(np.sum(ft * (vpc - sc[S_R] * thd)))  # spin is prescribed: its share goes to the motor
+        out["friction"] = float(np.sum(ft * (vpc - p.collar_radius * thd)))  # spin is prescribed: its share goes to the motor
         out["bit"] = out["drive"] = out["pipe_damping"] = 0.0
     return out

@@ -26,35 +26,8 @@ import numpy as np
 from scipy.linalg import block_diag
 
 from drillvib.physics import forces
-from drillvib.model.assembly import (
-    S_BAND,
-    S_CDP,
-    S_CUP,
-    S_DC,
-    S_F0,
-    S_FT,
-    S_GAMMA,
-    S_JC,
-    S_JT,
-    S_KARNOPP,
-    S_KDP,
-    S_KH,
-    S_KIND,
-    S_KUP,
-    S_LAW,
-    S_MU,
-    S_NBIT,
-    S_OMEGA,
-    S_P0,
-    S_PBAL,
-    S_PF,
-    S_QUARTIC,
-    S_R,
-    S_VSLIP,
-    S_WDYN,
-    S_WREG,
-    KernelData,
-)
+from drillvib.model.assembly import KernelData
+from drillvib.model.record import COUPLED, DYNAMIC_WEIGHT, KARNOPP, VELOCITY_WEAKENING
 
 __all__ = ["rhs_numba", "rhs_python", "contact_state_numba", "bit_torque_series_numba", "bit_torque_of_state"]
 
@@ -77,11 +50,11 @@ def bit_torque_series_numba(t, Y, d):
 @numba.njit(cache=True, fastmath=False)
 def _rhs_impl(t, y, d):
     """(dy/dt, bit torque)."""
-    sc = d.sc
+    p = d.p
     M = d.Ka.shape[0]
     N = d.Kl.shape[0]
-    nq = M + 2 * N + (2 if sc[S_KIND] == 0.0 else 0)
-    coupled = sc[S_KIND] == 0.0
+    nq = M + 2 * N + (2 if p.kind == COUPLED else 0)
+    coupled = p.kind == COUPLED
     out = np.empty(2 * nq)
     for i in range(nq):
         out[i] = y[nq + i]
@@ -90,11 +63,11 @@ def _rhs_impl(t, y, d):
         th = y[nq - 1]
         thd = y[2 * nq - 1]
     else:
-        th = sc[S_OMEGA] * t
-        thd = sc[S_OMEGA]
+        th = p.rotary_speed * t
+        thd = p.rotary_speed
     sth = math.sin(th)
     cth = math.cos(th)
-    P = sc[S_P0] + sc[S_PF] * math.sin(sc[S_NBIT] * th)
+    P = p.wob_static + p.wob_fluctuation * math.sin(p.bit_factor * th)
 
     a0 = 0
     b0 = M
@@ -105,7 +78,7 @@ def _rhs_impl(t, y, d):
     fb = np.zeros(N)
     fg = np.zeros(N)
     for i in range(M):
-        acc = (P - sc[S_PBAL]) * d.bphi[i]
+        acc = (P - p.wob_balance) * d.bphi[i]
         for j in range(M):
             acc -= d.Ka[i, j] * y[a0 + j] + d.Ca[i, j] * y[nq + a0 + j]
         fa[i] = acc
@@ -120,7 +93,7 @@ def _rhs_impl(t, y, d):
         fg[k] = acc_g + thd * thd * sth * d.eR[k]
 
     # ---- span quadrature: axial-lateral strain coupling and mud drag
-    quart = sc[S_QUARTIC]
+    quart = (1.0 if p.cubic_stiffening else 0.0)
     for q in range(d.Zq.shape[0]):
         vs = 0.0
         ws = 0.0
@@ -146,7 +119,7 @@ def _rhs_impl(t, y, d):
 
     # ---- wall contact at the stations (eqs. 3-6, 21)
     tcont = 0.0
-    R = sc[S_R]
+    R = p.collar_radius
     for j in range(d.Zc.shape[0]):
         v = 0.0
         w = 0.0
@@ -158,11 +131,11 @@ def _rhs_impl(t, y, d):
             vd += d.Zc[j, k] * y[nq + b0 + k]
             wd += d.Zc[j, k] * y[nq + g0 + k]
         r = math.sqrt(v * v + w * w)
-        pen = r - sc[S_DC]
+        pen = r - p.clearance
         if pen > 0.0:
-            fn = sc[S_KH] * pen * math.sqrt(pen)
+            fn = p.hertz_stiffness * pen * math.sqrt(pen)
             vpc = (v * wd - w * vd) / r + R * thd
-            ft = -sc[S_MU] * fn * math.tanh(vpc / sc[S_VSLIP])
+            ft = -p.friction * fn * math.tanh(vpc / p.slip_speed)
             fx = (-fn * v - ft * w) / r
             fy = (-fn * w + ft * v) / r
             for k in range(N):
@@ -195,27 +168,27 @@ def _rhs_impl(t, y, d):
     lam = y[ib]
     phitd = y[nq + it]
     lamd = y[nq + ib]
-    om = sc[S_OMEGA]
+    om = p.rotary_speed
     twist = lam - phit
     twistd = lamd - phitd
-    pw = P if sc[S_WDYN] == 1.0 else sc[S_P0]
+    pw = P if p.bit_weight == DYNAMIC_WEIGHT else p.wob_static
     wob = -pw if pw < 0.0 else 0.0
-    if sc[S_LAW] == 0.0:
+    if p.bit_law == VELOCITY_WEAKENING:
         arg = abs(lamd)
     else:
         arg = t
-    karnopp = sc[S_KARNOPP] == 1.0
+    karnopp = p.stick_model == KARNOPP
     if karnopp:
         sgn = 1.0 if lamd > 0.0 else (-1.0 if lamd < 0.0 else 0.0)
     else:
-        sgn = math.tanh(lamd / sc[S_WREG])
-    tbit = -wob * (sc[S_F0] + sc[S_FT] * math.exp(-sc[S_GAMMA] * arg)) * sgn
-    stuck = karnopp and abs(lamd) < sc[S_BAND]
+        sgn = math.tanh(lamd / p.regularisation_speed)
+    tbit = -wob * (p.f0 + p.ft * math.exp(-p.decay * arg)) * sgn
+    stuck = karnopp and abs(lamd) < p.stick_band
     if stuck:
         tbit = 0.0  # replaced below by the holding torque
-    tdrive = sc[S_KUP] * (om * t - phit) + sc[S_CUP] * (om - phitd)
-    out[nq + it] = (sc[S_KDP] * twist + sc[S_CDP] * twistd + tdrive) / sc[S_JT]
-    flam = -sc[S_KDP] * twist - sc[S_CDP] * twistd + tbit + tcont
+    tdrive = p.drive_stiffness * (om * t - phit) + p.drive_damping * (om - phitd)
+    out[nq + it] = (p.pipe_stiffness * twist + p.pipe_damping * twistd + tdrive) / p.table_inertia
+    flam = -p.pipe_stiffness * twist - p.pipe_damping * twistd + tbit + tcont
 
     # border b = d(T)/d(qdot_lat d lambdadot): unbalance and gyroscopic terms
     bb = np.empty(N)
@@ -248,13 +221,13 @@ def _rhs_impl(t, y, d):
         ub[k] = s3
         ug[k] = s4
     num = flam
-    den = sc[S_JC]
+    den = p.bha_inertia
     for k in range(N):
         num -= bb[k] * xb[k] + bg[k] * xg[k]
         den -= bb[k] * ub[k] + bg[k] * ug[k]
     if stuck:
         # Karnopp: the bit holds the BHA (lambda_ddot = 0) up to the static torque
-        ts = wob * (sc[S_F0] + sc[S_FT] * (1.0 if sc[S_LAW] == 0.0 else math.exp(-sc[S_GAMMA] * t)))
+        ts = wob * (p.f0 + p.ft * (1.0 if p.bit_law == VELOCITY_WEAKENING else math.exp(-p.decay * t)))
         hold = -num
         hold = ts if hold > ts else (-ts if hold < -ts else hold)
         num += hold
@@ -272,7 +245,7 @@ def contact_state_numba(y, d):
     """Per station (r - Dc, r * dr/dt) for event location: shape (2, nst)."""
     M = d.Ka.shape[0]
     N = d.Kl.shape[0]
-    nq = M + 2 * N + (2 if d.sc[S_KIND] == 0.0 else 0)
+    nq = M + 2 * N + (2 if d.p.kind == COUPLED else 0)
     nst = d.Zc.shape[0]
     out = np.empty((2, nst))
     for j in range(nst):
@@ -285,7 +258,7 @@ def contact_state_numba(y, d):
             w += d.Zc[j, k] * y[M + N + k]
             vd += d.Zc[j, k] * y[nq + M + k]
             wd += d.Zc[j, k] * y[nq + M + N + k]
-        out[0, j] = math.sqrt(v * v + w * w) - d.sc[S_DC]
+        out[0, j] = math.sqrt(v * v + w * w) - d.p.clearance
         out[1, j] = v * vd + w * wd
     return out
 
@@ -315,10 +288,10 @@ def bit_torque_of_state(t: float, y: np.ndarray, d: KernelData) -> float:
 
 def _twin_system(t: float, y: np.ndarray, d: KernelData):
     """(qdot, M(q), f(t, q, qdot), bit torque) of the twin."""
-    sc = d.sc
+    p = d.p
     M = d.Ka.shape[0]
     N = d.Kl.shape[0]
-    coupled = sc[S_KIND] == 0.0
+    coupled = p.kind == COUPLED
     nq = M + 2 * N + (2 if coupled else 0)
     q, qd = y[:nq], y[nq:]
     al, be, ga = q[:M], q[M : M + N], q[M + N : M + 2 * N]
@@ -326,19 +299,19 @@ def _twin_system(t: float, y: np.ndarray, d: KernelData):
     if coupled:
         th, thd = q[-1], qd[-1]
     else:
-        th, thd = sc[S_OMEGA] * t, sc[S_OMEGA]
-    P = forces.weight_on_bit(th, sc[S_P0], sc[S_PF], sc[S_NBIT])
+        th, thd = p.rotary_speed * t, p.rotary_speed
+    P = forces.weight_on_bit(th, p.wob_static, p.wob_fluctuation, p.bit_factor)
 
     # span fields at the quadrature points
     vs, ws = d.Zsq @ be, d.Zsq @ ga
     vdot, wdot = d.Zq @ bed, d.Zq @ gad
     eps = d.Fsq @ al
     lat2 = vs**2 + ws**2
-    h = d.wEA * (eps + sc[S_QUARTIC] * 0.5 * lat2)
+    h = d.wEA * (eps + (1.0 if p.cubic_stiffening else 0.0) * 0.5 * lat2)
     # mud drag: wdrag = weight * rho_f C_D R, so pass unit density and drag with R = 1
     dx, dy = forces.mud_drag_force_density(vdot, wdot, 1.0, 1.0, 1.0)
 
-    fa = (P - sc[S_PBAL]) * d.bphi - d.Ka @ al - d.Ca @ ald - d.Fsq.T @ (d.wEA * 0.5 * lat2)
+    fa = (P - p.wob_balance) * d.bphi - d.Ka @ al - d.Ca @ ald - d.Fsq.T @ (d.wEA * 0.5 * lat2)
     K = d.Kl + P * d.Gl
     fb = -K @ be - d.Cl @ bed - 2 * thd * d.Gr @ gad + thd**2 * np.cos(th) * d.eR
     fg = -K @ ga - d.Cl @ gad + 2 * thd * d.Gr @ bed + thd**2 * np.sin(th) * d.eR
@@ -352,11 +325,11 @@ def _twin_system(t: float, y: np.ndarray, d: KernelData):
         d.Zc @ bed,
         d.Zc @ gad,
         thd,
-        clearance=sc[S_DC],
-        stiffness=sc[S_KH],
-        friction=sc[S_MU],
-        radius=sc[S_R],
-        slip_scale=sc[S_VSLIP],
+        clearance=p.clearance,
+        stiffness=p.hertz_stiffness,
+        friction=p.friction,
+        radius=p.collar_radius,
+        slip_scale=p.slip_speed,
     )
     fb += d.Zc.T @ fx
     fg += d.Zc.T @ fy
@@ -371,10 +344,10 @@ def _twin_system(t: float, y: np.ndarray, d: KernelData):
         phit, lam = q[-2], q[-1]
         phitd, lamd = qd[-2], qd[-1]
         twist, twistd = lam - phit, lamd - phitd
-        tdrive = forces.drive_torque(t, phit, phitd, sc[S_OMEGA], sc[S_KUP], sc[S_CUP])
-        fT = sc[S_KDP] * twist + sc[S_CDP] * twistd + tdrive
-        fl = -sc[S_KDP] * twist - sc[S_CDP] * twistd + np.sum(tq)  # bit torque added below
-        Mm = block_diag(Ma, Ml, Ml, [[sc[S_JT]]], [[sc[S_JC]]])
+        tdrive = forces.drive_torque(t, phit, phitd, p.rotary_speed, p.drive_stiffness, p.drive_damping)
+        fT = p.pipe_stiffness * twist + p.pipe_damping * twistd + tdrive
+        fl = -p.pipe_stiffness * twist - p.pipe_damping * twistd + np.sum(tq)  # bit torque added below
+        Mm = block_diag(Ma, Ml, Ml, [[p.table_inertia]], [[p.bha_inertia]])
         bb = -np.sin(th) * d.eR + d.Gr @ ga
         bg = np.cos(th) * d.eR - d.Gr @ be
         Mm[M : M + N, -1] = Mm[-1, M : M + N] = bb
@@ -391,17 +364,17 @@ def applied_bit_torque(t, speed, P, d: KernelData, Mm: np.ndarray, f: np.ndarray
     Karnopp's holding torque is the one that makes lambda_ddot = 0: with
     qddot = Mm^-1 (f + T e_lambda), that is T = -(Mm^-1 f)_lambda / (Mm^-1)_lambda,lambda.
     """
-    sc = d.sc
-    law = "velocity-weakening" if sc[S_LAW] == 0.0 else "time-decay"
-    pw = P if sc[S_WDYN] == 1.0 else sc[S_P0]
-    if sc[S_KARNOPP] == 0.0:
+    p = d.p
+    law = "velocity-weakening" if p.bit_law == VELOCITY_WEAKENING else "time-decay"
+    pw = P if p.bit_weight == DYNAMIC_WEIGHT else p.wob_static
+    if p.stick_model != KARNOPP:
         return float(
-            forces.bit_torque(speed, t, pw, f0=sc[S_F0], ft=sc[S_FT], decay=sc[S_GAMMA], law=law, speed_scale=sc[S_WREG])
+            forces.bit_torque(speed, t, pw, f0=p.f0, ft=p.ft, decay=p.decay, law=law, speed_scale=p.regularisation_speed)
         )
     acc0 = np.linalg.solve(Mm, f)[-1]
     unit = np.zeros(f.size)
     unit[-1] = 1.0
     hold = -acc0 / np.linalg.solve(Mm, unit)[-1]
     return float(
-        forces.karnopp_bit_torque(speed, t, pw, hold, f0=sc[S_F0], ft=sc[S_FT], decay=sc[S_GAMMA], law=law, band=sc[S_BAND])
+        forces.karnopp_bit_torque(speed, t, pw, hold, f0=p.f0, ft=p.ft, decay=p.decay, law=law, band=p.stick_band)
     )

@@ -1,0 +1,159 @@
+"""The named, typed parameter record that the compiled kernels read.
+
+:class:`KernelParams` is a :class:`typing.NamedTuple`, so Numba types it as it
+types :class:`~drillvib.model.assembly.KernelData` (which carries it as
+``data.p``): every kernel reads ``p.clearance``, ``p.bha_inertia``... by name.
+It is built in one place, :func:`kernel_params`, called by
+:func:`drillvib.model.assembly.assemble`; nothing else reads the configuration
+for the kernels.  Choices that the configuration spells as strings arrive as
+the integer codes of the enums below, never as floats.
+"""
+
+from __future__ import annotations
+
+from enum import IntEnum
+from typing import NamedTuple
+
+from drillvib.config.schema import Config
+
+__all__ = [
+    "ModelKind",
+    "BitLaw",
+    "BitWeight",
+    "StickModel",
+    "KernelParams",
+    "kernel_params",
+    "COUPLED",
+    "AXIAL_LATERAL",
+    "VELOCITY_WEAKENING",
+    "TIME_DECAY",
+    "DYNAMIC_WEIGHT",
+    "STATIC_WEIGHT",
+    "REGULARISED",
+    "KARNOPP",
+]
+
+
+class _Named(IntEnum):
+    """An integer code with the configuration's spelling as ``label``."""
+
+    @classmethod
+    def of(cls, label: str) -> _Named:
+        """The member whose ``label`` is the configuration's string."""
+        for m in cls:
+            if m.label == label:
+                return m
+        raise ValueError(f"{label!r} is not one of {', '.join(m.label for m in cls)}")
+
+    @property
+    def label(self) -> str:
+        return self.name.lower().replace("_", "-")
+
+
+class ModelKind(_Named):
+    """``model.kind``: which equations (docs/model.md §4)."""
+
+    COUPLED = 0
+    AXIAL_LATERAL = 1
+
+
+class BitLaw(_Named):
+    """``bit.law``: the bit-torque law of eq. 20 (docs/model.md §3)."""
+
+    VELOCITY_WEAKENING = 0
+    TIME_DECAY = 1
+
+
+class BitWeight(_Named):
+    """``bit.weight``: the weight W in the bit torque, -P(t) (dynamic) or -P0 (static)."""
+
+    STATIC = 0
+    DYNAMIC = 1
+
+
+class StickModel(_Named):
+    """``bit.stick_model``: regularised sign or Karnopp's stick band (docs/solver.md)."""
+
+    REGULARISED = 0
+    KARNOPP = 1
+
+
+# plain integers for the compiled code (Numba freezes module globals as constants)
+COUPLED = int(ModelKind.COUPLED)
+AXIAL_LATERAL = int(ModelKind.AXIAL_LATERAL)
+VELOCITY_WEAKENING = int(BitLaw.VELOCITY_WEAKENING)
+TIME_DECAY = int(BitLaw.TIME_DECAY)
+STATIC_WEIGHT = int(BitWeight.STATIC)
+DYNAMIC_WEIGHT = int(BitWeight.DYNAMIC)
+REGULARISED = int(StickModel.REGULARISED)
+KARNOPP = int(StickModel.KARNOPP)
+
+
+class KernelParams(NamedTuple):
+    """Scalar parameters of the equations of motion, SI (names as in docs/model.md).
+
+    The derived ones (``table_inertia``, ``bha_inertia``, ``pipe_stiffness``)
+    come from :func:`drillvib.model.assembly.torsional_properties`.
+    """
+
+    kind: int  # ModelKind
+    rotary_speed: float  # Omega, motor speed [rad/s]
+    wob_static: float  # P0, static axial force at the bit (negative: compression) [N]
+    wob_fluctuation: float  # Pf, amplitude of the fluctuation [N]
+    bit_factor: float  # n, fluctuations per revolution [1]
+    wob_balance: float  # part of P0 balanced by the string's weight (P0 or 0) [N]
+    hertz_stiffness: float  # K_h [N/m^1.5]
+    clearance: float  # Dc [m]
+    friction: float  # mu, wall friction coefficient [1]
+    slip_speed: float  # regularisation speed of the wall friction sign [m/s]
+    collar_radius: float  # R [m]
+    bit_law: int  # BitLaw
+    f0: float  # bit torque coefficient, asymptotic [m]
+    ft: float  # bit torque coefficient, decaying part [m]
+    decay: float  # gamma, decay rate of the bit torque [s/rad] or [1/s]
+    regularisation_speed: float  # speed scale of the regularised bit sign [rad/s]
+    table_inertia: float  # J_T, table + 2/3 pipe [kg m^2]
+    drive_stiffness: float  # K_up, integral gain of the drive [N m/rad]
+    drive_damping: float  # C_up, proportional gain of the drive [N m s/rad]
+    pipe_stiffness: float  # K_dp [N m/rad]
+    pipe_damping: float  # c_dp [N m s/rad]
+    bha_inertia: float  # J_C, the BHA inertia the equations use [kg m^2]
+    cubic_stiffening: bool  # keep the quartic strain energy term (eq. 9)
+    bit_weight: int  # BitWeight
+    stick_model: int  # StickModel
+    stick_band: float  # Karnopp stick band [rad/s]
+
+
+def kernel_params(
+    cfg: Config, *, table_inertia: float, bha_inertia: float, pipe_stiffness: float, collar_radius: float
+) -> KernelParams:
+    """The record of ``cfg``; the derived inertias and stiffness are the assembly's."""
+    p0 = cfg.wob.static
+    return KernelParams(
+        kind=int(ModelKind.of(cfg.model.kind)),
+        rotary_speed=float(cfg.operation.rotary_speed),
+        wob_static=float(p0),
+        wob_fluctuation=float(cfg.wob.fluctuation),
+        bit_factor=float(cfg.wob.bit_factor),
+        wob_balance=float(p0 if cfg.model.static_axial_equilibrium else 0.0),
+        hertz_stiffness=float(cfg.contact.hertz_stiffness),
+        clearance=float(cfg.contact.clearance),
+        friction=float(cfg.contact.friction_coefficient),
+        slip_speed=float(cfg.contact.slip_regularisation),
+        collar_radius=float(collar_radius),
+        bit_law=int(BitLaw.of(cfg.bit.law)),
+        f0=float(cfg.bit.f0),
+        ft=float(cfg.bit.ft),
+        decay=float(cfg.bit.gamma),
+        regularisation_speed=float(cfg.bit.regularisation_speed),
+        table_inertia=float(table_inertia),
+        drive_stiffness=float(cfg.drive.stiffness),
+        drive_damping=float(cfg.drive.damping),
+        pipe_stiffness=float(pipe_stiffness),
+        pipe_damping=float(cfg.torsion.pipe_damping),
+        bha_inertia=float(bha_inertia),
+        cubic_stiffening=bool(cfg.model.cubic_stiffening),
+        bit_weight=int(BitWeight.of(cfg.bit.weight)),
+        stick_model=int(StickModel.of(cfg.bit.stick_model)),
+        stick_band=float(cfg.bit.stick_band),
+    )
