@@ -14,10 +14,10 @@ import pytest
 
 from drillvib.analysis import modal as linear
 from drillvib.analysis import whirl
-from drillvib.model.initial import initial_state
+from drillvib.config.schema import Section, StringGeometry
 from drillvib.integrate.reference import integrate
 from drillvib.model.assembly import assemble
-from drillvib.config.schema import Section, StringGeometry
+from drillvib.model.initial import initial_state
 from helpers import cfg, conservative
 
 QUAD = 1e-10  # see the module docstring

@@ -27,10 +27,10 @@ import numpy as np
 import pytest
 import sympy as sp
 
-from drillvib.verification import derivation as D
+from drillvib.config.schema import Config, Section, Span, StringGeometry
 from drillvib.model import kernels
 from drillvib.model.assembly import assemble
-from drillvib.config.schema import Config, Section, Span, StringGeometry
+from drillvib.verification import derivation as D
 
 # (a) Gauss-Legendre quadrature with n nodes integrates an analytic integrand with
 # an error ~ (b-a)^(2n+1) (n!)^4 / ((2n+1) ((2n)!)^3) max|f^(2n)|.  The lateral

@@ -18,10 +18,11 @@ from typing import NamedTuple
 import numpy as np
 import scipy.linalg
 
+from drillvib.config.schema import Config
 from drillvib.model import statics
 from drillvib.model.record import KernelParams, kernel_params
 from drillvib.physics import shapes
-from drillvib.config.schema import Config
+
 
 class KernelData(NamedTuple):
     """Plain arrays handed to the right-hand side (names as in docs/model.md)."""

@@ -22,10 +22,9 @@ from __future__ import annotations
 import numpy as np
 from scipy.linalg import block_diag
 
-from drillvib.physics import forces
-from drillvib.model.kernels import bit_torque_of_state
 from drillvib.model.assembly import Model
-from drillvib.model.record import COUPLED
+from drillvib.model.kernels import bit_torque_of_state
+from drillvib.physics import forces
 
 
 def _split(model: Model, t: float, y: np.ndarray):

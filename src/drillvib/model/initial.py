@@ -17,9 +17,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from drillvib.physics import forces
 from drillvib.model import statics
 from drillvib.model.assembly import Model
+from drillvib.physics import forces
 
 
 def mean_bit_torque(model: Model) -> float:

@@ -25,9 +25,9 @@ import numba
 import numpy as np
 from scipy.linalg import block_diag
 
-from drillvib.physics import forces
 from drillvib.model.assembly import KernelData
 from drillvib.model.record import COUPLED, DYNAMIC_WEIGHT, KARNOPP, VELOCITY_WEAKENING
+from drillvib.physics import forces
 
 __all__ = ["rhs_numba", "rhs_python", "contact_state_numba", "bit_torque_series_numba", "bit_torque_of_state"]
 
