@@ -25,7 +25,7 @@ from drillvib.analysis import whirl
 from drillvib.analysis import torsion as ts
 from drillvib.cli.main import main
 from drillvib.model.kernels import rhs_numba
-from drillvib.model.assembly import S_JC, assemble
+from drillvib.model.assembly import assemble
 from helpers import cfg
 
 # --------------------------------------------------------------------------- helpers
@@ -389,7 +389,7 @@ def test_stability_flips_where_the_bit_slope_beats_the_pipe_damping():
     base = cfg(**{"drive.table_inertia": 1e7})
     cdp, om, W, gam = base.torsion.pipe_damping, 5.725, -base.wob.static, base.bit.decay
     m = assemble(base)
-    jc = m.data.sc[S_JC]
+    jc = m.bha_inertia
     assert ts.critical_bit_slope(m) == pytest.approx(cdp, rel=1e-4)
     for f, verdict in ((1 - 1e-3, "stable"), (1 + 1e-3, "unstable")):
         ft = f * cdp / (W * gam * math.exp(-gam * om))

@@ -2,8 +2,8 @@
 
 About the straight span under the static bit force P0, circular whirl
 ``beta = a cos(w t), gamma = a sin(w t)`` of the N-mode span obeys the
-gyroscopic eigenproblem (docs/analysis-linear.md §1, as
-:func:`drillvib.linear.whirl_frequencies`)
+gyroscopic eigenproblem (docs/analysis-linear.md §1), solved by
+:mod:`drillvib.analysis.whirl` (the one solver of it)
 
 .. math::
    :label: campbell
@@ -16,7 +16,9 @@ natural frequencies.  The branches are followed from one speed to the next by
 the modal assurance criterion (MAC) of their mode vectors, not by sorting, so a
 crossing of two branches is followed through.
 
-Critical speeds (all solved exactly for the speed-dependent branches):
+Critical speeds (all solved exactly for the speed-dependent branches, by
+:func:`~drillvib.analysis.whirl.synchronous_speeds` and
+:func:`~drillvib.analysis.whirl.parametric_speed`):
 
 * unbalance, synchronous forward whirl: ``Omega = w_f(Omega)`` ->
   ``(K_0 - Omega^2 (M_l - 2 G_r)) a = 0``;
@@ -25,24 +27,22 @@ Critical speeds (all solved exactly for the speed-dependent branches):
 * parametric (principal): ``n Omega = w_f(Omega) + w_b(Omega)`` (= 2 omega
   without gyroscopics), Brent's method;
 * axial and torsional resonances ``n Omega = omega`` with the natural
-  frequencies of :mod:`drillvib.linear` (no speed dependence).
+  frequencies of :mod:`drillvib.analysis.modal` (no speed dependence).
 """
 
 from __future__ import annotations
 
-import math
 from dataclasses import asdict, dataclass
 
 import numpy as np
-import scipy.linalg
 import scipy.optimize
 import xarray as xr
 
-from drillvib.physics import shapes
-from drillvib.analysis.whirl import DIRECTIONS, whirl_modes
 from drillvib.analysis.modal import axial_natural_frequencies, lateral_stiffness, torsional_natural_frequencies
-from drillvib.model.assembly import Model, assemble
+from drillvib.analysis.whirl import DIRECTIONS, parametric_speed, synchronous_speeds, whirl_modes
 from drillvib.config.schema import Config
+from drillvib.model.assembly import Model, assemble
+from drillvib.physics import shapes
 
 __all__ = [
     "CriticalSpeed",
@@ -122,7 +122,7 @@ def campbell(model: Model | Config, speeds=None, *, excitation_orders=None) -> x
     """
     m = _model(model)
     speeds = np.linspace(0.0, 15.0, 301) if speeds is None else np.asarray(speeds, dtype=float)
-    nbit = m.config.wob.bit_factor
+    nbit = int(m.data.p.bit_factor)
     if excitation_orders is None:
         excitation_orders = tuple(sorted({1, nbit} - {0}))
     orders = np.asarray(excitation_orders, dtype=int)
@@ -173,7 +173,7 @@ def campbell(model: Model | Config, speeds=None, *, excitation_orders=None) -> x
         },
         attrs={
             "bit_factor": int(nbit),
-            "static_weight_on_bit_n": m.config.wob.static,
+            "static_weight_on_bit_n": m.data.p.wob_static,
             "equation": "(K0 - w^2 Ml + 2 Omega w Gr) a = 0 (docs/analysis-linear.md §1)",
         },
     )
@@ -228,46 +228,22 @@ class CriticalSpeed:
         return asdict(self)
 
 
-def _gyro_speeds(K, M, G, r: float, sign: float) -> np.ndarray:
-    """Frequencies w with (K - w^2 (M - sign 2 G / r)) a = 0 [rad/s] (speed Omega = w / r)."""
-    try:
-        w2 = scipy.linalg.eigh(K, M - sign * 2.0 * G / r, eigvals_only=True)
-    except np.linalg.LinAlgError:  # M - 2G/r not positive definite: no such crossing
-        return np.array([])
-    return np.sqrt(np.clip(w2, 0.0, None))
-
-
-def _parametric_speed(K, M, G, n: int, k: int) -> float:
-    """Omega with n Omega = w_f,k(Omega) + w_b,k(Omega) (k-th branches by ascending frequency) [rad/s]."""
-
-    def h(om):
-        f, _ = whirl_modes(K, M, G, om)
-        return n * om - (f[0, k] + f[1, k])
-
-    hi = 4.0 * whirl_modes(K, M, G, 0.0)[0][0, k] / n
-    for _ in range(30):
-        if h(hi) > 0.0:
-            return float(scipy.optimize.brentq(h, 0.0, hi, xtol=1e-12, rtol=1e-14))
-        hi *= 2.0
-    return math.nan
-
-
 def critical_speeds(model: Model | Config, bit_factors=(1, 2, 3)) -> tuple[CriticalSpeed, ...]:
     """The critical-speed table, sorted by rotary speed (see the module docstring)."""
     m = _model(model)
     K, M, G = lateral_stiffness(m), m.Ml, m.data.Gr
     rows: list[CriticalSpeed] = []
-    for k, w in enumerate(_gyro_speeds(K, M, G, 1.0, +1.0)):
+    for k, w in enumerate(synchronous_speeds(K, M, G, 1.0, +1.0)):
         rows.append(CriticalSpeed("unbalance", 1, k + 1, "forward", float(w), float(w), f"Omega = w_f,{k + 1}(Omega)"))
     for n in bit_factors:
         for branch, sign in (("forward", +1.0), ("backward", -1.0)):
             tag = "w_f" if sign > 0 else "w_b"
-            for k, w in enumerate(_gyro_speeds(K, M, G, float(n), sign)):
+            for k, w in enumerate(synchronous_speeds(K, M, G, float(n), sign)):
                 rows.append(
                     CriticalSpeed("bit", n, k + 1, branch, float(w / n), float(w), f"{n} Omega = {tag},{k + 1}(Omega)")
                 )
         for k in range(K.shape[0]):
-            om = _parametric_speed(K, M, G, n, k)
+            om = parametric_speed(K, M, G, n, k)
             rows.append(
                 CriticalSpeed(
                     "parametric",

@@ -41,15 +41,14 @@ from dataclasses import dataclass, replace
 
 import numba
 import numpy as np
-import scipy.linalg
 import scipy.optimize
 import xarray as xr
-from scipy.integrate import solve_ivp
-from scipy.integrate._ivp import dop853_coefficients as _d8
+from scipy.integrate import DOP853, solve_ivp
 
 from drillvib.analysis.modal import lateral_stiffness
-from drillvib.model.assembly import Model, assemble
+from drillvib.analysis.whirl import parametric_speed, signed_whirl_roots
 from drillvib.config.schema import Config
+from drillvib.model.assembly import Model, assemble
 
 __all__ = [
     "LateralSystem",
@@ -65,10 +64,10 @@ __all__ = [
     "stability_chart",
 ]
 
-# 8th-order solution of DOP853: 12 stages (SciPy's tables, as drillvib.dopri5 reads them)
-_RK_A = np.ascontiguousarray(_d8.A[: _d8.N_STAGES, : _d8.N_STAGES], dtype=np.float64)
-_RK_B = np.ascontiguousarray(_d8.B, dtype=np.float64)
-_RK_C = np.ascontiguousarray(_d8.C[: _d8.N_STAGES], dtype=np.float64)
+# 8th-order solution of DOP853: 12 stages (the public class attributes of scipy.integrate.DOP853)
+_RK_A = np.ascontiguousarray(DOP853.A, dtype=np.float64)
+_RK_B = np.ascontiguousarray(DOP853.B, dtype=np.float64)
+_RK_C = np.ascontiguousarray(DOP853.C, dtype=np.float64)
 
 #: default speed range of the interval search [rad/s]
 SPEED_RANGE = (0.5, 15.0)
@@ -144,7 +143,7 @@ def lateral_system(
     """
     m = _model(model)
     d = m.data
-    pf = m.config.wob.fluctuation if fluctuation is None else float(fluctuation)
+    pf = m.data.p.wob_fluctuation if fluctuation is None else float(fluctuation)
     sys_ = LateralSystem(
         mass=np.array(m.Ml, dtype=float),
         damping=np.array(d.Cl, dtype=float),
@@ -308,39 +307,40 @@ def max_multiplier(system: LateralSystem, rotary_speed: float, bit_factor: int, 
     return float(np.max(np.abs(floquet_multipliers(system, rotary_speed, bit_factor, **kw))))
 
 
-def _signed_roots(system: LateralSystem, speed: float) -> np.ndarray:
-    """Whirl roots w of (K0 - w^2 M + 2 Omega w G) a = 0: forward (> 0) ascending, then backward (< 0) by |w|."""
-    K, M, G = system.stiffness, system.mass, system.gyroscopic
-    n = K.shape[0]
-    A = np.block([[np.zeros((n, n)), np.eye(n)], [K, 2.0 * speed * G]])
-    B = np.block([[np.eye(n), np.zeros((n, n))], [np.zeros((n, n)), M]])
-    r = np.real(scipy.linalg.eigvals(A, B))
-    return np.concatenate([np.sort(r[r >= 0.0]), -np.sort(-r[r < 0.0])])
-
-
 def predicted_resonances(system: LateralSystem, bit_factor: int, orders=(1, 2, 3, 4)) -> np.ndarray:
     """Speeds where n Omega = (w_a - w_b) / k for two signed whirl roots w_a > w_b [rad/s].
 
-    The whirl roots are +omega_f,j (forward) and -omega_b,j (backward).  The pairs
-    (forward j, backward j) give the principal (k = 1) and higher parametric
-    resonances n Omega = (omega_f,j + omega_b,j) / k (= 2 omega_j / k without
-    gyroscopics); the other pairs are combination resonances.  Each is found by
-    fixed-point iteration on the speed dependence of the roots.  Used only to
-    refine the scan of :func:`instability_intervals` where narrow tongues can hide.
+    The whirl roots are +omega_f,j (forward) and -omega_b,j (backward), from
+    :func:`drillvib.analysis.whirl.signed_whirl_roots`.  The pairs (forward j,
+    backward j) give the principal (k = 1) and higher parametric resonances
+    k n Omega = omega_f,j + omega_b,j (= 2 omega_j without gyroscopics), solved
+    exactly by :func:`drillvib.analysis.whirl.parametric_speed` (order k n); the
+    other pairs are combination resonances, found by fixed-point iteration on the
+    speed dependence of the roots.  Used only to refine the scan of
+    :func:`instability_intervals` where narrow tongues can hide.
     """
-    base = _signed_roots(system, 0.0)
+    K, M, G = system.stiffness, system.mass, system.gyroscopic
+    base = signed_whirl_roots(K, M, G, 0.0)
+    n = system.n_modes
     out = []
     for a in range(base.size):
         for b in range(base.size):
             if base[a] <= base[b]:
                 continue
             for k in orders:
+                if a < n and b == n + a:  # forward j with backward j: a parametric resonance
+                    try:
+                        out.append(parametric_speed(K, M, G, k * bit_factor, a))
+                    except ValueError:  # complex whirl roots (buckled span): no prediction
+                        pass
+                    continue
                 om = (base[a] - base[b]) / (k * bit_factor)
                 for _ in range(4):
-                    r = _signed_roots(system, om)
+                    r = signed_whirl_roots(K, M, G, om)
                     om = (r[a] - r[b]) / (k * bit_factor)
                 out.append(om)
-    return np.unique(np.round(np.array(out), 12))
+    out = np.array(out)
+    return np.unique(np.round(out[np.isfinite(out)], 12))
 
 
 def instability_intervals(

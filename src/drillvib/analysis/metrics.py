@@ -1,14 +1,16 @@
-"""Response metrics from a result Dataset (pure functions of the data).
+"""Response metrics of a result Dataset: one set, one definition of each (pure functions of the data).
 
 Every formula, threshold and default is written down in docs/metrics.md.  In
 short, over the analysis window ``[t_a, t_b]`` (``t_a = max(t_0, discard)``,
 ``t_b`` the last sample, ``T = t_b - t_a``):
 
-* impacts: the located contact events of results.py (one entry into contact =
-  one impact); count N of entries with ``t_entry`` in the window, rate N / T,
+* impacts: the located contact events of the results (one entry into contact
+  = one impact); count N of entries with ``t_0 < t_entry`` in the window (a
+  contact already open at the first sample is not an entry), rate N / T,
   peak-force statistics and histogram, contact-duration statistics (closed
   contacts only), contact-time fraction = |union of the contact intervals
-  clipped to the window| / T;
+  clipped to the window| / T (overlapping contacts at several stations count
+  once; a contact open at t_0 counts from t_a);
 * whirl: direction d(t) = sign(whirl_speed * bit_speed) (+1 forward, -1
   backward); forward / backward fractions of time; whirl-speed statistics;
   direction switches = sign changes of d after runs shorter than
@@ -18,35 +20,72 @@ short, over the analysis window ``[t_a, t_b]`` (``t_a = max(t_0, discard)``,
   run located its stick phases as events (Karnopp stick band), also their
   count and the share of time inside them;
 * loss of weight on bit (bit bounce): share of time with W <= 0;
-* maximum radial deflection, also relative to the clearance.
+* maximum radial deflection, also relative to the clearance, and over the
+  last :data:`TAIL_FRACTION` of the window;
+* sampled contact counts (for comparison with counts read off figures).
 
-:func:`summary` (the CLI ``run`` table) keeps its historical keys and
-definitions; :func:`response_metrics` is the complete flat set and
-:func:`metrics_dataset` the same as a labelled ``xarray.Dataset``.
+:func:`response_metrics` computes every metric once (keys and units in
+:data:`METRICS`); :func:`run_info` reads what describes the run (status,
+model, speed, clearance, wall time; :data:`RUN_INFO`).  Everything else is a
+*selection* of these two, renamed where a caller keeps its historical key:
+
+* :func:`summary` -- the ``drillvib run`` headline (:data:`SUMMARY`);
+* :func:`case_metrics` -- the per-case record of a sweep (everything);
+* :func:`reproduction_metrics` and :func:`impact_counts` -- what the paper
+  reproduction records per run (:data:`REPRODUCTION`, :data:`IMPACT_COUNTS`);
+* :func:`metrics_dataset` -- the set as a labelled ``xarray.Dataset``.
+
+A metric the run cannot provide is NaN, never 0: located stick phases of a
+path that does not locate them (no ``stick_start`` rows table, only NaN rows,
+or ``attrs["locates_sticks"] == 0``), located impacts of a path with
+``attrs["locates_contacts"] == 0``, sampled counts without ``contact_force``.
 """
 
 from __future__ import annotations
 
+from collections.abc import Mapping
+
 import numpy as np
 import xarray as xr
+
+from drillvib.analysis.events import analysis_window, entry_rows, locates, window_impacts
+from drillvib.analysis.series import (
+    MIN_DWELL,
+    direction_runs,
+    direction_switches,
+    sample_weights,
+    stick_slip_severity,
+    time_fraction,
+    union_length,
+    whirl_direction,
+)
+
+__all__ = [
+    "STICK_THRESHOLD", "MIN_DWELL", "FORCE_BINS", "TAIL_FRACTION", "METRICS", "RUN_INFO", "SUMMARY",
+    "REPRODUCTION", "IMPACT_COUNTS", "sample_weights", "time_fraction", "union_length", "direction_runs",
+    "direction_switches", "whirl_direction", "stick_slip_severity", "impact_force_histogram", "clearance_of",
+    "locates", "response_metrics", "run_info", "select", "summary", "case_metrics", "reproduction_metrics",
+    "impact_counts", "metrics_dataset",
+]  # fmt: skip
 
 #: default stick threshold on |bit speed| [rad/s]: twice the bit-torque
 #: regularisation speed of the paper preset (0.05 rad/s), 1.7 % of 5.725 rad/s.
 STICK_THRESHOLD = 0.1
-#: default minimum dwell of a whirl direction [s]: 10 samples at the default
-#: 200 Hz, 1/20 of a revolution at 5.725 rad/s; shorter runs are sampling noise
-#: near r -> 0 or at a cusp of the orbit (docs/metrics.md).
-MIN_DWELL = 0.05
 #: default number of bins of the peak-force histogram.
 FORCE_BINS = 20
+#: share of the window at its end over which ``tail_max_radial_deflection_m`` is
+#: taken [1]: the last fifth, where a growing or decaying orbit shows its late size.
+TAIL_FRACTION = 0.2
 
-#: name -> (units, description) of every key of :func:`response_metrics`.
+_NAN = float("nan")
+
+#: name -> (units, description) of every key of :func:`response_metrics`, in order.
 METRICS: dict[str, tuple[str, str]] = {
     "window_start_s": ("s", "start of the analysis window t_a"),
     "window_duration_s": ("s", "length of the analysis window T"),
-    "impact_count": ("1", "located entries into contact in the window"),
+    "impact_count": ("1", "located entries into contact in the window (NaN: contacts not located)"),
     "impact_rate_per_s": ("1/s", "impact count / T"),
-    "impact_peak_force_max_n": ("N", "largest peak contact force of an impact"),
+    "impact_peak_force_max_n": ("N", "largest peak contact force of an impact (0 without impacts)"),
     "impact_peak_force_mean_n": ("N", "mean peak contact force per impact"),
     "impact_peak_force_median_n": ("N", "median peak contact force per impact"),
     "impact_peak_force_p90_n": ("N", "90th percentile of the peak contact force per impact"),
@@ -56,7 +95,11 @@ METRICS: dict[str, tuple[str, str]] = {
     "impact_duration_min_s": ("s", "shortest contact (closed contacts)"),
     "impact_duration_max_s": ("s", "longest contact (closed contacts)"),
     "contact_time_fraction": ("1", "share of the window with at least one station in contact"),
+    "sampled_contact_samples": ("1", "output samples in the window with a nonzero contact force"),
+    "sampled_contact_entries": ("1", "rising edges of contact force > 0 in the sampled series"),
+    "contact_force_local_maxima": ("1", "samples with contact force > 0 that are local maxima of it"),
     "max_radial_deflection_m": ("m", "largest sampled radial deflection at the monitor station"),
+    "tail_max_radial_deflection_m": ("m", "largest radial deflection over the last TAIL_FRACTION of the window"),
     "mean_radial_deflection_m": ("m", "mean radial deflection at the monitor station"),
     "max_deflection_clearance_ratio": ("1", "largest radial deflection / clearance"),
     "forward_whirl_fraction": ("1", "share of time whirling with the spin"),
@@ -74,102 +117,91 @@ METRICS: dict[str, tuple[str, str]] = {
     "bit_speed_std_rad_s": ("rad/s", "standard deviation of the bit speed"),
     "bit_speed_min_rad_s": ("rad/s", "smallest bit speed"),
     "bit_speed_max_rad_s": ("rad/s", "largest bit speed"),
-    "stick_slip_severity": ("1", "(max - min) / mean of the bit speed"),
+    "stick_slip_severity": ("1", "(max - min) / mean of the bit speed (NaN: mean not positive)"),
     "stick_time_fraction": ("1", "share of time with |bit speed| < stick_threshold"),
-    "stick_phase_count": ("1", "located entries into the stick band in the window (NaN: no located stick events)"),
+    "stick_phase_count": ("1", "located entries into the stick band in the window (NaN: sticks not located)"),
     "located_stick_time_fraction": (
         "1",
-        "share of the window inside located stick phases (NaN: no located stick events)",
+        "share of the window inside located stick phases (NaN: sticks not located)",
     ),
     "wob_loss_fraction": ("1", "share of time with weight on bit <= 0 (bit bounce)"),
     "weight_on_bit_min_n": ("N", "smallest weight on bit"),
     "weight_on_bit_mean_n": ("N", "mean weight on bit"),
 }
 
+#: name -> (units, description) of every key of :func:`run_info` (read, not computed).
+RUN_INFO: dict[str, tuple[str, str]] = {
+    "status": ("1", "solver status (0 finished)"),
+    "message": ("", "solver message"),
+    "model": ("", "model kind"),
+    "rotary_speed_rad_s": ("rad/s", "rotary speed Omega of the run"),
+    "duration_s": ("s", "simulated time, last sample - first sample"),
+    "clearance_m": ("m", "radial clearance D_c (NaN if the run does not record it)"),
+    "wall_time_s": ("s", "wall time of the integration"),
+}
+
+#: the ``drillvib run`` headline: its key -> the key of :func:`response_metrics` or :func:`run_info`.
+SUMMARY: dict[str, str] = {
+    "status": "status",
+    "message": "message",
+    "model": "model",
+    "rotary_speed_rad_s": "rotary_speed_rad_s",
+    "duration_s": "duration_s",
+    "max_radial_deflection_m": "max_radial_deflection_m",
+    "clearance_m": "clearance_m",
+    "impacts": "impact_count",
+    "impact_rate_per_s": "impact_rate_per_s",
+    "peak_contact_force_n": "impact_peak_force_max_n",
+    "contact_time_fraction": "contact_time_fraction",
+    "forward_whirl_fraction": "forward_whirl_fraction",
+    "backward_whirl_fraction": "backward_whirl_fraction",
+    "mean_bit_speed_rad_s": "bit_speed_mean_rad_s",
+    "min_bit_speed_rad_s": "bit_speed_min_rad_s",
+    "max_bit_speed_rad_s": "bit_speed_max_rad_s",
+    "stick_slip_severity": "stick_slip_severity",
+    "wall_time_s": "wall_time_s",
+}
+
+#: the counts a reader of the paper might have meant: its key -> the key of the set.
+IMPACT_COUNTS: dict[str, str] = {
+    "located_entries": "impact_count",
+    "sampled_contact_samples": "sampled_contact_samples",
+    "sampled_entries": "sampled_contact_entries",
+    "contact_force_local_maxima": "contact_force_local_maxima",
+}
+
+#: what the paper reproduction records per run: its key -> the key of the set.
+REPRODUCTION: dict[str, str] = {
+    "impacts": "impact_count",
+    "peak_force_n": "impact_peak_force_max_n",
+    "max_radial_deflection_m": "max_radial_deflection_m",
+    "tail_max_radial_deflection_m": "tail_max_radial_deflection_m",
+    "clearance_ratio": "max_deflection_clearance_ratio",
+    "whirl_direction_switches": "whirl_direction_switches",
+    "backward_whirl_fraction": "backward_whirl_fraction",
+    "stick_time_fraction": "stick_time_fraction",
+    "bit_speed_min_rad_s": "bit_speed_min_rad_s",
+    "bit_speed_max_rad_s": "bit_speed_max_rad_s",
+}
+
 
 # ---------------------------------------------------------------- building blocks
 
 
-def sample_weights(t: np.ndarray) -> np.ndarray:
-    """Time each sample stands for, ``np.gradient(t)`` [s] (uniform sampling: dt each)."""
-    t = np.asarray(t, dtype=float)
-    if t.size < 2:
-        return np.ones_like(t)
-    return np.gradient(t)
+def clearance_of(ds: xr.Dataset) -> float:
+    """Radial clearance of the run [m]: attrs ``clearance``, else the stored config; NaN if neither."""
+    if "clearance" in ds.attrs:
+        return float(ds.attrs["clearance"])
+    from drillvib.results.dataset import config_of
+
+    try:
+        return config_of(ds).contact.clearance
+    except Exception:  # a dataset without its config: report NaN, not fail
+        return _NAN
 
 
-def time_fraction(mask: np.ndarray, weights: np.ndarray) -> float:
-    """Share of time ``sum(w[mask]) / sum(w)`` [1]; NaN for no samples."""
-    w = np.asarray(weights, dtype=float)
-    total = w.sum()
-    return float(w[np.asarray(mask, dtype=bool)].sum() / total) if total > 0 else float("nan")
-
-
-def union_length(start: np.ndarray, end: np.ndarray, t_a: float, t_b: float) -> float:
-    """Length of the union of the intervals ``[start_i, end_i]`` clipped to [t_a, t_b] [s].
-
-    An open interval (``end`` NaN: still in contact at the end) runs to ``t_b``.
-    Overlapping intervals (several stations in contact at once) count once.
-    """
-    s = np.clip(np.asarray(start, dtype=float), t_a, t_b)
-    e = np.asarray(end, dtype=float)
-    e = np.clip(np.where(np.isfinite(e), e, t_b), t_a, t_b)
-    order = np.argsort(s, kind="stable")
-    total, cur_s, cur_e = 0.0, None, None
-    for a, b in zip(s[order], e[order]):
-        if cur_e is None or a > cur_e:
-            if cur_e is not None:
-                total += cur_e - cur_s
-            cur_s, cur_e = a, b
-        else:
-            cur_e = max(cur_e, b)
-    if cur_e is not None:
-        total += cur_e - cur_s
-    return float(total)
-
-
-def direction_runs(direction: np.ndarray, weights: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Runs of constant nonzero sign: (sign of each run, its duration [s]).
-
-    Samples with ``direction == 0`` (whirl undefined, r = 0) belong to no run and
-    do not break one.
-    """
-    d = np.sign(np.asarray(direction, dtype=float))
-    w = np.asarray(weights, dtype=float)
-    keep = d != 0
-    d, w = d[keep], w[keep]
-    if d.size == 0:
-        return np.zeros(0), np.zeros(0)
-    edges = np.flatnonzero(np.diff(d) != 0) + 1
-    starts = np.concatenate([[0], edges])
-    return d[starts], np.add.reduceat(w, starts)
-
-
-def direction_switches(direction: np.ndarray, weights: np.ndarray, min_dwell: float = MIN_DWELL) -> int:
-    """Sign changes of ``direction`` that survive a minimum dwell.
-
-    Runs of constant sign shorter than ``min_dwell`` [s] are dropped (sampling
-    noise), the remaining runs of equal sign are merged, and the switches are
-    the sign changes between consecutive remaining runs.
-    """
-    sign, dur = direction_runs(direction, weights)
-    kept = sign[dur >= min_dwell]
-    return int(np.count_nonzero(np.diff(kept) != 0)) if kept.size > 1 else 0
-
-
-def whirl_direction(whirl_speed: np.ndarray, bit_speed: np.ndarray) -> np.ndarray:
-    """Whirl direction relative to the spin, ``sign(whirl_speed * bit_speed)`` [1]:
-    +1 forward, -1 backward, 0 undefined."""
-    return np.sign(np.asarray(whirl_speed, dtype=float) * np.asarray(bit_speed, dtype=float))
-
-
-def stick_slip_severity(bit_speed: np.ndarray) -> float:
-    """(max - min) / mean of the bit speed [1]; NaN if the mean is not positive."""
-    s = np.asarray(bit_speed, dtype=float)
-    if s.size == 0:
-        return float("nan")
-    m = float(np.mean(s))
-    return float((np.max(s) - np.min(s)) / m) if m > 0 else float("nan")
+#: the old private name; plotting and paper import it until they switch to :func:`clearance_of`.
+_clearance = clearance_of
 
 
 def impact_force_histogram(
@@ -177,124 +209,41 @@ def impact_force_histogram(
 ) -> tuple[np.ndarray, np.ndarray]:
     """Histogram of the peak contact forces of the impacts in the window.
 
-    Returns ``(counts, edges)``: ``counts`` [1] of length ``len(edges) - 1``,
-    ``edges`` [N].  With an integer ``bins`` the edges span 0 .. max peak force.
+    Returns ``(counts, edges)``: ``counts`` [1] of length ``len(edges) - 1``
+    (all NaN if the run did not locate its contacts), ``edges`` [N].  With an
+    integer ``bins`` the edges span 0 .. max peak force.
     """
-    f = _window_impacts(ds, discard)["force"]
+    f = window_impacts(ds, discard)["force"]
     f = f[np.isfinite(f)]
     if np.ndim(bins) == 0:
         top = float(f.max()) if f.size else 1.0
         bins = np.linspace(0.0, top, int(bins) + 1)
     counts, edges = np.histogram(f, bins=bins)
+    if not locates(ds, "contacts"):
+        return np.full(counts.shape, np.nan), edges
     return counts, edges
 
 
-# ---------------------------------------------------------------- the metric set
-
-
-def _window(ds: xr.Dataset, discard: float) -> tuple[np.ndarray, float, float]:
-    t = ds["time"].values
-    if t.size == 0:
-        raise ValueError("the dataset has no samples")
-    t_a = max(float(t[0]), float(discard))
-    t_b = float(t[-1])
-    if t_a > t_b:
-        raise ValueError(f"discard = {discard} s: beyond the last sample at {t_b} s")
-    return t >= t_a, t_a, t_b
-
-
-def _window_impacts(ds: xr.Dataset, discard: float) -> dict[str, np.ndarray]:
-    _, t_a, t_b = _window(ds, discard)
-    if int(ds.sizes.get("impact", 0)) == 0:
-        z = np.zeros(0)
-        return {"start": z, "end": z, "force": z, "duration": z, "t_a": t_a, "t_b": t_b}
-    start = ds["impact_start"].values
-    # a row starting at the first sample is a run that began in contact, not a located entry
-    sel = (start >= t_a) & (start <= t_b) & (start > float(ds["time"].values[0]))
-    return {
-        "start": start[sel],
-        "end": ds["impact_end"].values[sel],
-        "force": ds["impact_peak_force"].values[sel],
-        "duration": ds["impact_duration"].values[sel],
-        "t_a": t_a,
-        "t_b": t_b,
-    }
-
-
-def _contact_fraction(ds: xr.Dataset, t_a: float, t_b: float) -> float:
-    """Share of [t_a, t_b] inside a contact (any station; contacts begun before t_a count from t_a)."""
-    T = t_b - t_a
-    if T <= 0:
-        return float("nan")
-    if int(ds.sizes.get("impact", 0)) == 0:
-        return 0.0
-    return union_length(ds["impact_start"].values, ds["impact_end"].values, t_a, t_b) / T
-
-
-def _located_sticks(ds: xr.Dataset, t_a: float, t_b: float) -> dict[str, float]:
-    """Stick phases located as events (Karnopp stick band), if the run has them."""
-    if "stick_start" not in ds:
-        return {"stick_phase_count": float("nan"), "located_stick_time_fraction": float("nan")}
-    start, end = ds["stick_start"].values, ds["stick_end"].values
-    sel = (start >= t_a) & (start <= t_b)
-    T = t_b - t_a
-    frac = union_length(start, end, t_a, t_b) / T if T > 0 else float("nan")
-    return {"stick_phase_count": float(np.count_nonzero(sel)), "located_stick_time_fraction": frac}
+# ---------------------------------------------------------------- windows and event rows
 
 
 def _stat(fn, a: np.ndarray) -> float:
     a = a[np.isfinite(a)]
-    return float(fn(a)) if a.size else float("nan")
+    return float(fn(a)) if a.size else _NAN
 
 
-def response_metrics(
-    ds: xr.Dataset,
-    *,
-    discard: float = 0.0,
-    stick_threshold: float = STICK_THRESHOLD,
-    min_dwell: float = MIN_DWELL,
-) -> dict[str, float]:
-    """All response metrics of one run as a flat dict of floats.
-
-    Parameters
-    ----------
-    ds : a result of :func:`drillvib.simulate` (or any Dataset with the same
-        variables: time, radial_deflection, whirl_speed, bit_speed,
-        weight_on_bit and the ``impact_*`` rows).
-    discard : start of the analysis window [s] (absolute time; transient).
-    stick_threshold : |bit speed| below which the bit counts as stuck [rad/s].
-    min_dwell : shortest run of one whirl direction that counts [s].
-
-    Returns
-    -------
-    dict
-        Keys and units as in :data:`METRICS` (units also in the key suffix:
-        ``_n`` [N], ``_m`` [m], ``_s`` [s], ``_rad_s`` [rad/s], ``_per_s``
-        [1/s]; the rest are dimensionless).  Undefined values are NaN (for
-        example contact-duration statistics without a closed contact).
-    """
-    if stick_threshold < 0 or min_dwell < 0:
-        raise ValueError("stick_threshold and min_dwell must be >= 0")
-    keep, t_a, t_b = _window(ds, discard)
+def _impact_metrics(ds: xr.Dataset, discard: float, t_a: float, t_b: float) -> dict[str, float]:
     T = t_b - t_a
-    t = ds["time"].values[keep]
-    w = sample_weights(t)
-    r = ds["radial_deflection"].values[keep]
-    ws = ds["whirl_speed"].values[keep]
-    spin = ds["bit_speed"].values[keep]
-    wob = ds["weight_on_bit"].values[keep]
-    imp = _window_impacts(ds, discard)
+    imp = window_impacts(ds, discard)
     n = float(imp["start"].size)
     f, dur = imp["force"], imp["duration"]
-    d = whirl_direction(ws, spin)
-    moving = d != 0
-    dc = _clearance(ds)
-    sw = direction_switches(d, w, min_dwell)
+    if int(ds.sizes.get("impact", 0)) == 0:
+        contact = 0.0 if T > 0 else _NAN
+    else:  # every row, those begun before t_a (or open at t_0) included, from t_a
+        contact = union_length(ds["impact_start"].values, ds["impact_end"].values, t_a, t_b) / T if T > 0 else _NAN
     out = {
-        "window_start_s": t_a,
-        "window_duration_s": T,
         "impact_count": n,
-        "impact_rate_per_s": n / T if T > 0 else float("nan"),
+        "impact_rate_per_s": n / T if T > 0 else _NAN,
         "impact_peak_force_max_n": _stat(np.max, f) if n else 0.0,
         "impact_peak_force_mean_n": _stat(np.mean, f),
         "impact_peak_force_median_n": _stat(np.median, f),
@@ -304,12 +253,101 @@ def response_metrics(
         "impact_duration_median_s": _stat(np.median, dur),
         "impact_duration_min_s": _stat(np.min, dur),
         "impact_duration_max_s": _stat(np.max, dur),
-        "contact_time_fraction": _contact_fraction(ds, t_a, t_b),
+        "contact_time_fraction": contact,
+    }
+    if not locates(ds, "contacts"):
+        out = dict.fromkeys(out, _NAN)
+    return out
+
+
+def _sampled_contacts(ds: xr.Dataset, keep: np.ndarray) -> dict[str, float]:
+    """Counts read off the sampled contact force (a contact at the first sample counts as an entry)."""
+    if "contact_force" not in ds:
+        return dict.fromkeys(("sampled_contact_samples", "sampled_contact_entries", "contact_force_local_maxima"), _NAN)
+    f = ds["contact_force"].values[keep]
+    on = f > 0.0
+    rising = int(np.count_nonzero(on[1:] & ~on[:-1])) + int(on[0]) if f.size else 0
+    inner = f[1:-1]
+    maxima = int(np.count_nonzero((inner > 0) & (inner >= f[:-2]) & (inner > f[2:]))) if f.size > 2 else 0
+    return {
+        "sampled_contact_samples": float(np.count_nonzero(on)),
+        "sampled_contact_entries": float(rising),
+        "contact_force_local_maxima": float(maxima),
+    }
+
+
+def _located_sticks(ds: xr.Dataset, t_a: float, t_b: float) -> dict[str, float]:
+    """Stick phases located as events (Karnopp stick band), if the run locates them."""
+    if not locates(ds, "sticks"):
+        return {"stick_phase_count": _NAN, "located_stick_time_fraction": _NAN}
+    start, end = ds["stick_start"].values, ds["stick_end"].values
+    sel = entry_rows(start, float(ds["time"].values[0]), t_a, t_b)
+    T = t_b - t_a
+    frac = union_length(start, end, t_a, t_b) / T if T > 0 else _NAN
+    return {"stick_phase_count": float(np.count_nonzero(sel)), "located_stick_time_fraction": frac}
+
+
+# ---------------------------------------------------------------- the metric set
+
+
+def response_metrics(
+    ds: xr.Dataset,
+    *,
+    discard: float = 0.0,
+    stick_threshold: float = STICK_THRESHOLD,
+    min_dwell: float = MIN_DWELL,
+) -> dict[str, float]:
+    """Every response metric of one run, once, as a flat dict of floats.
+
+    Parameters
+    ----------
+    ds : xarray.Dataset
+        A result of :func:`drillvib.simulate` (or any Dataset with the same
+        variables: time, radial_deflection, whirl_speed, bit_speed,
+        weight_on_bit, contact_force and the ``impact_*`` and ``stick_*`` rows).
+    discard : float
+        Start of the analysis window [s] (absolute time; transient).
+    stick_threshold : float
+        |bit speed| below which the bit counts as stuck [rad/s].
+    min_dwell : float
+        Shortest run of one whirl direction that counts [s].
+
+    Returns
+    -------
+    dict
+        Keys, order and units as in :data:`METRICS` (units also in the key
+        suffix: ``_n`` [N], ``_m`` [m], ``_s`` [s], ``_rad_s`` [rad/s],
+        ``_per_s`` [1/s]; the rest are dimensionless).  Undefined values and
+        values the run cannot provide are NaN (for example contact-duration
+        statistics without a closed contact, or located stick phases of a path
+        that does not locate them).
+    """
+    if stick_threshold < 0 or min_dwell < 0:
+        raise ValueError("stick_threshold and min_dwell must be >= 0")
+    keep, t_a, t_b = analysis_window(ds, discard)
+    T = t_b - t_a
+    t = ds["time"].values[keep]
+    w = sample_weights(t)
+    r = ds["radial_deflection"].values[keep]
+    ws = ds["whirl_speed"].values[keep]
+    spin = ds["bit_speed"].values[keep]
+    wob = ds["weight_on_bit"].values[keep]
+    d = whirl_direction(ws, spin)
+    moving = d != 0
+    dc = clearance_of(ds)
+    sw = direction_switches(d, w, min_dwell)
+    tail = t >= t_b - TAIL_FRACTION * T
+    out = {
+        "window_start_s": t_a,
+        "window_duration_s": T,
+        **_impact_metrics(ds, discard, t_a, t_b),
+        **_sampled_contacts(ds, keep),
         "max_radial_deflection_m": float(np.max(r)),
+        "tail_max_radial_deflection_m": float(np.max(r[tail])),
         "mean_radial_deflection_m": float(np.mean(r)),
-        "max_deflection_clearance_ratio": float(np.max(r) / dc) if np.isfinite(dc) and dc > 0 else float("nan"),
-        "forward_whirl_fraction": time_fraction(d[moving] > 0, w[moving]) if moving.any() else float("nan"),
-        "backward_whirl_fraction": time_fraction(d[moving] < 0, w[moving]) if moving.any() else float("nan"),
+        "max_deflection_clearance_ratio": float(np.max(r) / dc) if np.isfinite(dc) and dc > 0 else _NAN,
+        "forward_whirl_fraction": time_fraction(d[moving] > 0, w[moving]) if moving.any() else _NAN,
+        "backward_whirl_fraction": time_fraction(d[moving] < 0, w[moving]) if moving.any() else _NAN,
         "whirl_speed_mean_rad_s": float(np.mean(ws)),
         "whirl_speed_std_rad_s": float(np.std(ws)),
         "whirl_speed_median_rad_s": float(np.median(ws)),
@@ -318,7 +356,7 @@ def response_metrics(
         "whirl_speed_min_rad_s": float(np.min(ws)),
         "whirl_speed_max_rad_s": float(np.max(ws)),
         "whirl_direction_switches": float(sw),
-        "whirl_direction_switch_rate_per_s": sw / T if T > 0 else float("nan"),
+        "whirl_direction_switch_rate_per_s": sw / T if T > 0 else _NAN,
         "bit_speed_mean_rad_s": float(np.mean(spin)),
         "bit_speed_std_rad_s": float(np.std(spin)),
         "bit_speed_min_rad_s": float(np.min(spin)),
@@ -330,6 +368,73 @@ def response_metrics(
         "weight_on_bit_min_n": float(np.min(wob)),
         "weight_on_bit_mean_n": float(np.mean(wob)),
     }
+    return out
+
+
+def run_info(ds: xr.Dataset) -> dict[str, float | int | str]:
+    """What describes the run, read from it (keys and units in :data:`RUN_INFO`)."""
+    t = ds["time"].values
+    return {
+        "status": int(ds.attrs.get("status", 0)),
+        "message": str(ds.attrs.get("message", "")),
+        "model": str(ds.attrs.get("model_kind", "")),
+        "rotary_speed_rad_s": float(ds.attrs.get("rotary_speed", np.nan)),
+        "duration_s": float(t[-1] - t[0]) if t.size > 1 else 0.0,
+        "clearance_m": clearance_of(ds),
+        "wall_time_s": float(ds.attrs.get("wall_time_s", np.nan)),
+    }
+
+
+# ---------------------------------------------------------------- selections
+
+
+def select(values: Mapping[str, object], names: Mapping[str, str]) -> dict:
+    """``{key: values[name] for key, name in names.items()}``: a renamed selection of the set."""
+    return {key: values[name] for key, name in names.items()}
+
+
+def _count(v: float) -> int | float:
+    """A count as an int for display; NaN (not provided) stays NaN."""
+    return int(v) if np.isfinite(v) else v
+
+
+def summary(ds: xr.Dataset, *, discard: float = 0.0) -> dict[str, float | int | str]:
+    """The ``drillvib run`` headline: :data:`SUMMARY` selected from :func:`run_info` and
+    :func:`response_metrics` over ``t >= discard`` [s] (``impacts`` as an int)."""
+    out = select({**run_info(ds), **response_metrics(ds, discard=discard)}, SUMMARY)
+    out["impacts"] = _count(out["impacts"])
+    return out
+
+
+def case_metrics(ds: xr.Dataset, *, discard: float = 0.0) -> dict:
+    """Everything per run, for sweeps: the :func:`summary` keys, then every key of
+    :func:`response_metrics` and :func:`run_info` (one computation)."""
+    full = {**run_info(ds), **response_metrics(ds, discard=discard)}
+    out = select(full, SUMMARY)
+    out["impacts"] = _count(out["impacts"])
+    out.update(full)
+    return out
+
+
+def impact_counts(ds: xr.Dataset, *, discard: float = 0.0) -> dict[str, float]:
+    """The impact counts a reader of the paper might have meant (:data:`IMPACT_COUNTS`).
+
+    ``located_entries`` is ours; the sampled counts miss contacts shorter than a
+    sample interval.  ``solver_steps_in_contact`` is NaN: the integrators do not
+    record their steps in contact.
+    """
+    out = select(response_metrics(ds, discard=discard), IMPACT_COUNTS)
+    out["solver_steps_in_contact"] = _NAN
+    return out
+
+
+def reproduction_metrics(ds: xr.Dataset) -> dict:
+    """What the paper reproduction records per run (JSON-ready): :data:`REPRODUCTION`
+    selected from the set over the whole run, ``counts`` (:func:`impact_counts`) and ``status``."""
+    m = response_metrics(ds)
+    out = select(m, REPRODUCTION)
+    out["counts"] = {**select(m, IMPACT_COUNTS), "solver_steps_in_contact": _NAN}
+    out["status"] = int(ds.attrs.get("status", 0))
     return out
 
 
@@ -369,72 +474,10 @@ def metrics_dataset(
         discard_s=float(discard),
         stick_threshold_rad_s=float(stick_threshold),
         min_dwell_s=float(min_dwell),
+        tail_fraction=float(TAIL_FRACTION),
         model_kind=str(ds.attrs.get("model_kind", "")),
         rotary_speed=float(ds.attrs.get("rotary_speed", np.nan)),
         status=int(ds.attrs.get("status", 0)),
         definitions="docs/metrics.md",
     )
-    return out
-
-
-def summary(ds: xr.Dataset, *, discard: float = 0.0) -> dict[str, float | int | str]:
-    """Headline numbers of one run; samples before ``discard`` [s] are ignored for
-    the time-series statistics (impacts are counted over the whole run)."""
-    t = ds["time"].values
-    duration = float(t[-1] - t[0]) if t.size > 1 else 0.0
-    keep = t >= discard
-    r = ds["radial_deflection"].values[keep]
-    spin = ds["bit_speed"].values[keep]
-    ws = ds["whirl_speed"].values[keep]
-    n = int(ds.sizes.get("impact", 0))
-    start = ds["impact_start"].values if n else np.zeros(0)
-    end = ds["impact_end"].values if n else np.zeros(0)
-    end = np.where(np.isfinite(end), end, t[-1] if t.size else 0.0)
-    peak = ds["impact_peak_force"].values if n else np.zeros(0)
-    mean_spin = float(np.mean(spin)) if spin.size else float("nan")
-    sign = np.sign(ws * np.sign(spin))
-    moving = sign != 0
-    return {
-        "status": int(ds.attrs.get("status", 0)),
-        "message": str(ds.attrs.get("message", "")),
-        "model": str(ds.attrs.get("model_kind", "")),
-        "rotary_speed_rad_s": float(ds.attrs.get("rotary_speed", np.nan)),
-        "duration_s": duration,
-        "max_radial_deflection_m": float(np.max(r)) if r.size else float("nan"),
-        "clearance_m": float(_clearance(ds)),
-        "impacts": n,
-        "impact_rate_per_s": n / duration if duration > 0 else 0.0,
-        "peak_contact_force_n": float(np.nanmax(peak)) if n and np.any(np.isfinite(peak)) else 0.0,
-        "contact_time_fraction": float(np.sum(end - start) / duration) if duration > 0 and n else 0.0,
-        "forward_whirl_fraction": float(np.mean(sign[moving] > 0)) if moving.any() else float("nan"),
-        "backward_whirl_fraction": float(np.mean(sign[moving] < 0)) if moving.any() else float("nan"),
-        "mean_bit_speed_rad_s": mean_spin,
-        "min_bit_speed_rad_s": float(np.min(spin)) if spin.size else float("nan"),
-        "max_bit_speed_rad_s": float(np.max(spin)) if spin.size else float("nan"),
-        "stick_slip_severity": float((np.max(spin) - np.min(spin)) / mean_spin) if spin.size and mean_spin else 0.0,
-        "wall_time_s": float(ds.attrs.get("wall_time_s", np.nan)),
-    }
-
-
-def _clearance(ds: xr.Dataset) -> float:
-    """Radial clearance of the run [m]: from attrs ``clearance`` or the stored config; NaN if neither."""
-    if "clearance" in ds.attrs:
-        return float(ds.attrs["clearance"])
-    from drillvib.results.dataset import config_of
-
-    try:
-        return config_of(ds).contact.clearance
-    except Exception:  # a dataset without its config: report NaN, not fail
-        return float("nan")
-
-
-def case_metrics(ds: xr.Dataset, *, discard: float = 0.0) -> dict:
-    """Everything per run, for sweeps: :func:`summary` and :func:`response_metrics` together.
-
-    Where both define a key (whirl fractions, contact-time fraction, impact rate, maximum
-    deflection, stick-slip severity) the value of :func:`response_metrics` is kept: it
-    counts overlapping contacts at several stations once (docs/metrics.md).
-    """
-    out = dict(summary(ds, discard=discard))
-    out.update(response_metrics(ds, discard=discard))
     return out

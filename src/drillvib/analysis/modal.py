@@ -18,9 +18,9 @@ import numpy as np
 import scipy.linalg
 
 from drillvib.analysis import whirl
+from drillvib.config.schema import Config
 from drillvib.model.assembly import Model, assemble
 from drillvib.model.statics import lateral_stiffness, static_axial_state
-from drillvib.config.schema import Config
 
 
 def lateral_natural_frequencies(model: Model) -> np.ndarray:
@@ -42,8 +42,8 @@ def torsional_natural_frequencies(model: Model) -> np.ndarray:
     angle Omega t (eq. 18).  With K_up = 0 the lowest frequency is 0 (rigid
     rotation).
     """
-    kup, kdp = model.config.drive.stiffness, model.pipe_stiffness
-    J = np.diag([model.table_inertia_total, model.data.p.bha_inertia])
+    kup, kdp = model.data.p.drive_stiffness, model.pipe_stiffness
+    J = np.diag([model.table_inertia_total, model.bha_inertia])
     K = np.array([[kup + kdp, -kdp], [-kdp, kdp]])
     w2 = scipy.linalg.eigh(K, J, eigvals_only=True)
     return np.sqrt(np.clip(w2, 0.0, None))
@@ -56,9 +56,14 @@ def buckling_load(model: Model) -> float:
 
 
 def parametric_resonance_speeds(model: Model, bit_factors=(1, 2, 3)) -> dict[str, float]:
-    """Principal parametric resonances n Omega = 2 omega_1, keyed by bit factor [rad/s]."""
-    w1 = lateral_natural_frequencies(model)[0]
-    return {str(n): 2.0 * w1 / n for n in bit_factors}
+    """Principal parametric resonances of the first mode, keyed by bit factor n [rad/s].
+
+    The exact condition ``n Omega = w_f,1(Omega) + w_b,1(Omega)`` on the whirl
+    branches (:func:`drillvib.analysis.whirl.parametric_speed`, the one used by
+    the critical-speed table); ``2 omega_1 / n`` without gyroscopics.
+    """
+    K, M, G = lateral_stiffness(model), model.Ml, model.data.Gr
+    return {str(n): whirl.parametric_speed(K, M, G, n, 0) for n in bit_factors}
 
 
 def modes_summary(cfg: Config) -> dict:
@@ -68,7 +73,7 @@ def modes_summary(cfg: Config) -> dict:
     ax = axial_natural_frequencies(m)
     tor = torsional_natural_frequencies(m)
     tor_pos = tor[tor > 1e-9]
-    crit = whirl.critical_whirl_speeds(m)
+    crit = whirl.critical_whirl_speeds(m)  # empty if M - 2G is not positive definite
     return {
         "lateral_natural_frequency_rad_s": float(lat[0]),
         "lateral_natural_frequencies_rad_s": [float(x) for x in lat],
@@ -77,10 +82,10 @@ def modes_summary(cfg: Config) -> dict:
         "torsional_natural_frequency_rad_s": float(tor_pos[0]) if tor_pos.size else 0.0,
         "torsional_natural_frequencies_rad_s": [float(x) for x in tor],
         "buckling_load_n": buckling_load(m),
-        "critical_whirl_speed_rad_s": float(crit[0]),
+        "critical_whirl_speed_rad_s": float(crit[0]) if crit.size else math.nan,
         "critical_whirl_speeds_rad_s": [float(x) for x in crit],
         "parametric_resonance_speed_rad_s": parametric_resonance_speeds(m),
-        "static_weight_on_bit_n": cfg.wob.static,
+        "static_weight_on_bit_n": m.data.p.wob_static,
         "bha_inertia_kg_m2": m.bha_inertia,
         "table_inertia_kg_m2": m.table_inertia_total,
         "pipe_torsional_stiffness_n_m_per_rad": m.pipe_stiffness,

@@ -34,8 +34,8 @@ import numpy as np
 import scipy.optimize
 import xarray as xr
 
-from drillvib.model.assembly import Model, assemble
 from drillvib.config.schema import BitTorque, Config
+from drillvib.model.assembly import Model, assemble
 
 __all__ = [
     "TorsionalStability",
@@ -96,10 +96,10 @@ def bit_torque_slope(bit: BitTorque, weight_on_bit: float, speed: float, time: f
 def torsional_matrices(model: Model | Config, bit_slope: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """(J [kg m^2], C [N m s/rad], K [N m/rad]) of eq. (torsional-linear)."""
     m = _model(model)
-    c = m.config
-    kup, cup = c.drive.stiffness, c.drive.damping
-    kdp, cdp = m.pipe_stiffness, c.torsion.pipe_damping
-    J = np.diag([m.table_inertia_total, m.data.p.bha_inertia])
+    p = m.data.p
+    kup, cup = p.drive_stiffness, p.drive_damping
+    kdp, cdp = m.pipe_stiffness, p.pipe_damping
+    J = np.diag([m.table_inertia_total, m.bha_inertia])
     K = np.array([[kup + kdp, -kdp], [-kdp, kdp]])
     C = np.array([[cup + cdp, -cdp], [-cdp, cdp - bit_slope]])
     return J, C, K
@@ -114,8 +114,8 @@ def torsional_eigenvalues(
     (default ``operation.rotary_speed``) under W = -P0.
     """
     m = _model(model)
-    om = m.config.operation.rotary_speed if rotary_speed is None else float(rotary_speed)
-    s = bit_torque_slope(m.config.bit, m.config.wob.static, om) if bit_slope is None else float(bit_slope)
+    om = m.data.p.rotary_speed if rotary_speed is None else float(rotary_speed)
+    s = bit_torque_slope(m.config.bit, m.data.p.wob_static, om) if bit_slope is None else float(bit_slope)
     J, C, K = torsional_matrices(m, s)
     Ji = np.linalg.inv(J)
     A = np.block([[np.zeros((2, 2)), np.eye(2)], [-Ji @ K, -Ji @ C]])
@@ -158,7 +158,7 @@ class TorsionalStability:
 
 def _leading(m: Model, ev: np.ndarray) -> np.ndarray:
     """The eigenvalues that decide: without K_up an angle offset of the whole chain is neutral (one zero root)."""
-    if m.config.drive.stiffness == 0.0:
+    if m.data.p.drive_stiffness == 0.0:
         ev = np.delete(ev, int(np.argmin(np.abs(ev))))
     return ev
 
@@ -168,8 +168,8 @@ def torsional_stability(
 ) -> TorsionalStability:
     """Stable / unstable / marginal, growth rate and frequency of steady rotation at Omega."""
     m = _model(model)
-    om = m.config.operation.rotary_speed if rotary_speed is None else float(rotary_speed)
-    s = bit_torque_slope(m.config.bit, m.config.wob.static, om) if bit_slope is None else float(bit_slope)
+    om = m.data.p.rotary_speed if rotary_speed is None else float(rotary_speed)
+    s = bit_torque_slope(m.config.bit, m.data.p.wob_static, om) if bit_slope is None else float(bit_slope)
     ev = torsional_eigenvalues(m, om, s)
     lead = _leading(m, ev)
     z = lead[int(np.argmax(lead.real))]
