@@ -9,21 +9,18 @@ import matplotlib.pyplot as plt
 import numpy as np
 import pytest
 
-from drillvib.plotting import figures as plots
+import drillvib.plotting as plots
+from _support import IMPACTS, circular_orbit, synthetic_run
 from drillvib.cli.main import main
 from drillvib.results.dataset import write_netcdf
-from test_metrics import IMPACTS, circular_orbit, synthetic_run
 
 RUN_KINDS = [k for k in plots.KINDS if k != "bifurcation"]
 MIN_PNG = 10_000  # bytes: a blank 1000x500 figure is ~5 kB; drawn panels make it larger
 
 
 @pytest.fixture(scope="module")
-def real_run():
-    from drillvib.simulate import simulate
-    from helpers import cfg
-
-    return simulate(cfg(**{"solver.duration": 2.0}))
+def real_run(paper_run):
+    return paper_run
 
 
 @pytest.fixture(scope="module")
@@ -42,7 +39,8 @@ def run_file(tmp_path_factory, real_run):
 @pytest.mark.parametrize("kind", RUN_KINDS)
 def test_each_kind_of_a_real_run(tmp_path, real_run, kind):
     out = tmp_path / f"{kind}.png"
-    assert plots.plot(real_run, kind, out) is None
+    fig = plots.plot(real_run, kind, out)
+    assert fig is not None and not plt.fignum_exists(fig.number)  # written, and closed: a batch leaks no figures
     assert out.stat().st_size > MIN_PNG
 
 
@@ -57,9 +55,66 @@ def test_each_kind_of_synthetic_data_returns_a_figure(synthetic, kind):
     plt.close(fig)
 
 
+@pytest.mark.parametrize("kind", RUN_KINDS)
+def test_each_kind_draws_into_the_callers_axes_and_saves_only_when_asked(tmp_path, monkeypatch, synthetic, kind):
+    import inspect
+
+    monkeypatch.chdir(tmp_path)
+    params = inspect.signature(plots.KINDS[kind]).parameters
+    n = {"overview": 5, "timeseries": 5, "whirl": 2, "contact": 3, "spectrum": 2, "poincare": 2}.get(kind, 1)
+    fig, axs = plt.subplots(1, n, figsize=(4 * n, 3))
+    given = {"ax": axs} if n == 1 else {"axes": axs}
+    assert set(given) <= set(params) and params["path"].default is None
+    assert plots.plot(synthetic, kind, **given) is fig
+    assert all(ax.has_data() or not ax.axison for ax in fig.axes if ax in list(np.ravel(axs)))
+    assert plt.fignum_exists(fig.number)  # the caller's figure stays open
+    assert not list(tmp_path.iterdir())  # no path: nothing written
+    if n > 1:
+        with pytest.raises(ValueError, match=f"{n} axes"):
+            plots.plot(synthetic, kind, axes=axs[:-1])
+    plt.close(fig)
+
+
+def test_linear_charts_take_an_axes_and_return_the_figure():
+    import xarray as xr
+
+    om = np.linspace(0.0, 8.0, 9)
+    f = np.stack([5.0 + 0.1 * om, 5.0 - 0.1 * om])[:, None, :]  # (direction, mode, speed)
+    cd = xr.Dataset(
+        {"frequency": (("direction", "mode", "rotary_speed"), f)},
+        coords={"direction": ["forward", "backward"], "mode": [1], "rotary_speed": om},
+        attrs={"bit_factor": 3},
+    )
+    pf = -np.linspace(0.0, 1e5, 5)
+    sc = xr.Dataset(
+        {"max_multiplier": (("fluctuation", "rotary_speed"), 0.9 + np.outer(np.abs(pf) / 1e6, om))},
+        coords={"fluctuation": pf, "rotary_speed": om},
+        attrs={"bit_factor": 3},
+    )
+    for fn, data in ((plots.plot_campbell, cd), (plots.plot_stability_chart, sc)):
+        fig = fn(data)
+        assert fig.axes[0].has_data() and "[" in fig.axes[0].get_xlabel()
+        plt.close(fig)
+        fig, ax = plt.subplots()
+        assert fn(data, ax=ax) is fig
+        plt.close(fig)
+
+
+def test_importing_the_plots_keeps_the_backend():
+    # a Jupyter user keeps inline figures: the package never calls matplotlib.use
+    import os
+    import subprocess
+    import sys
+
+    code = "import matplotlib, drillvib.plotting, drillvib.cli; print(matplotlib.get_backend())"
+    env = {**os.environ, "MPLBACKEND": "svg"}
+    out = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True, check=True).stdout
+    assert out.strip().lower() == "svg"
+
+
 def test_bifurcation_plot_and_kind_errors(tmp_path, real_run):
     from drillvib.config.toml import override, preset
-    from drillvib.analysis.diagnostics import bifurcation_diagram
+    from drillvib.sweep import bifurcation_diagram
 
     cfg = override(preset("paper"), {"model.kind": "axial-lateral"})
     bd = bifurcation_diagram(cfg, [4.0, 5.0], duration=6.0, discard=2.0)
@@ -76,7 +131,7 @@ def test_bifurcation_plot_and_kind_errors(tmp_path, real_run):
 
 def test_plot_run_keeps_working(tmp_path, real_run):
     out = tmp_path / "overview.png"
-    plots.plot_run(real_run, out, title="custom")
+    assert plots.plot_run(real_run, out, title="custom").get_suptitle() == "custom"
     assert out.stat().st_size > MIN_PNG
 
 

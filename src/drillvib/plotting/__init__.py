@@ -3,6 +3,61 @@
 ==========  ===============================================================
 module      holds
 ==========  ===============================================================
-figures     every ``plot_*`` and the :func:`plot` dispatcher
+style       ``STYLE`` (rc settings) and the colours of every figure
+panels      new or given axes, ``finish`` (save when asked), the panels of a run
+run         overview, time series, orbit, deflection, whirl, contact of one run
+spectra     Welch spectra and the spectrogram
+sections    Poincare sections and bifurcation diagrams
+linear      Campbell diagram and Floquet stability chart
+dispatch    :func:`plot` (``plot(ds, kind)``) and its :data:`KINDS`
+figures     the former single module: re-exports only (kept for old imports)
 ==========  ===============================================================
+
+Every ``plot_*`` takes the data first, then ``path=None``: the figure is
+written only when a path is given.  It draws into new axes, or into the
+caller's with ``ax=`` (one panel) or ``axes=`` (several), and returns the
+Figure.  Importing this package never chooses a matplotlib backend: a Jupyter
+session keeps its inline figures, and the CLI picks Agg itself.
 """
+
+from drillvib.plotting.dispatch import KINDS as KINDS
+from drillvib.plotting.dispatch import plot as plot
+from drillvib.plotting.linear import plot_campbell as plot_campbell
+from drillvib.plotting.linear import plot_stability_chart as plot_stability_chart
+from drillvib.plotting.run import plot_contact as plot_contact
+from drillvib.plotting.run import plot_deflection as plot_deflection
+from drillvib.plotting.run import plot_orbit as plot_orbit
+from drillvib.plotting.run import plot_run as plot_run
+from drillvib.plotting.run import plot_timeseries as plot_timeseries
+from drillvib.plotting.run import plot_whirl as plot_whirl
+from drillvib.plotting.sections import plot_bifurcation as plot_bifurcation
+from drillvib.plotting.sections import plot_poincare as plot_poincare
+from drillvib.plotting.spectra import plot_spectrogram as plot_spectrogram
+from drillvib.plotting.spectra import plot_spectrum as plot_spectrum
+from drillvib.plotting.style import C_ALT as C_ALT
+from drillvib.plotting.style import C_GREY as C_GREY
+from drillvib.plotting.style import C_MAIN as C_MAIN
+from drillvib.plotting.style import C_WALL as C_WALL
+from drillvib.plotting.style import STYLE as STYLE
+
+__all__ = [
+    "KINDS",
+    "plot",
+    "plot_run",
+    "plot_timeseries",
+    "plot_orbit",
+    "plot_deflection",
+    "plot_whirl",
+    "plot_contact",
+    "plot_spectrum",
+    "plot_spectrogram",
+    "plot_poincare",
+    "plot_bifurcation",
+    "plot_campbell",
+    "plot_stability_chart",
+    "STYLE",
+    "C_WALL",
+    "C_MAIN",
+    "C_ALT",
+    "C_GREY",
+]

@@ -1,0 +1,120 @@
+"""Shared fixtures and the test tiers.
+
+Tiers (markers declared in pyproject.toml), assigned here by test module so
+that a test file needs no marker of its own:
+
+==========  ====================================================================
+unit        one pure function or one module on its own, edge cases included
+analytic    against closed forms, conservation laws, convergence orders, a
+            reference integrator or the symbolic derivation
+golden      the golden master (tests/data, pinned before issue 9)
+validation  against the paper's published numbers
+system      end to end: simulate, the CLI, sweeps, figures
+slow        the tests of :data:`SLOW` (any tier): ``make test`` leaves them out,
+            ``make test-all`` runs them
+==========  ====================================================================
+
+Select with ``-m``: ``pytest -m "unit or analytic"``, ``pytest -m "not slow"``.
+Builders that take arguments (configs with overrides, hand-made results) live
+in ``tests/_support.py``; ready-made objects are the fixtures below.
+"""
+
+from __future__ import annotations
+
+import warnings
+
+import pytest
+
+#: test module -> tier
+TIERS = {
+    "test_forces.py": "unit",
+    "test_config.py": "unit",
+    "test_layers.py": "unit",
+    "test_metrics.py": "unit",
+    "test_examples.py": "unit",
+    "test_kernels.py": "analytic",
+    "test_closed_forms.py": "analytic",
+    "test_energy.py": "analytic",
+    "test_dopri5.py": "analytic",
+    "test_derivation.py": "analytic",
+    "test_linear_analysis.py": "analytic",
+    "test_diagnostics.py": "analytic",
+    "test_golden.py": "golden",
+    "test_reproduce.py": "validation",
+    "test_simulate.py": "system",
+    "test_cli.py": "system",
+    "test_plots.py": "system",
+    "test_sweep.py": "system",
+}
+TIER_NAMES = ("unit", "analytic", "golden", "validation", "system")
+
+#: The ``slow`` tests: node id (or a prefix: a module, or a test with all its parameters)
+#: -> duration [s] measured on this 2-core machine, whole suite with --durations
+#: (issue 9, before the speed-ups of the other helpers). ``make test`` leaves these out.
+SLOW = {
+    "tests/test_energy.py::test_power_balance_coupled_everything_on": 55.5,
+    "tests/test_sweep.py::test_local_processes_and_dask_localcluster_give_identical_results": 17.3,
+    "tests/test_derivation.py": 16.7 + 12.0,  # the module fixture derives both models (SymPy), then its tests
+    "tests/test_sweep.py::test_resume_after_sigkill_loses_duplicates_and_corrupts_nothing": 10.0,
+    "tests/test_reproduce.py::test_quick_reproduction_writes_everything": 7.6,
+    "tests/test_reproduce.py::test_cli_reproduce": 7.6,
+    "tests/test_dopri5.py::test_chaotic_statistics_agree_with_reference": 6.1 + 5.6,
+    "tests/test_closed_forms.py::test_simulated_torsional_free_vibration": 5.8,
+    "tests/test_plots.py::test_campbell_and_stability_chart_plots": 5.7,
+    "tests/test_closed_forms.py::test_simulated_lateral_free_vibration_period": 4.6,
+    "tests/test_sweep.py::test_cli_sweep_runs_resumes_and_plots": 4.4,
+    "tests/test_sweep.py::test_summary_dataset_round_trips_through_netcdf": 3.8,
+}
+
+
+def _is_slow(nodeid: str) -> bool:
+    for key in SLOW:
+        if nodeid == key or nodeid.startswith((key + "::", key + "[")):
+            return True
+    return False
+
+
+def pytest_collection_modifyitems(config, items):
+    untiered = set()
+    for item in items:
+        module = item.path.name
+        tier = TIERS.get(module)
+        if tier is not None:
+            item.add_marker(getattr(pytest.mark, tier))
+        elif not any(item.get_closest_marker(t) for t in TIER_NAMES):
+            untiered.add(module)
+        if _is_slow(item.nodeid):
+            item.add_marker(pytest.mark.slow)
+    for module in sorted(untiered):
+        warnings.warn(
+            f"{module}: no test tier; add it to TIERS in tests/conftest.py", pytest.PytestWarning, stacklevel=1
+        )
+
+
+# ---------------------------------------------------------------- shared objects
+# Session-scoped: built once and shared, so a test must not modify them (copy first).
+
+
+@pytest.fixture(scope="session")
+def paper_config():
+    """The paper preset (the default Config)."""
+    from drillvib.config.toml import preset
+
+    return preset("paper")
+
+
+@pytest.fixture(scope="session")
+def paper_model(paper_config):
+    """The assembled model of the paper preset."""
+    from drillvib.model.assembly import assemble
+
+    return assemble(paper_config)
+
+
+@pytest.fixture(scope="session")
+def paper_run(paper_config):
+    """2 s of the paper preset (fully coupled at its critical speed) on the default path."""
+    from drillvib.config.toml import override
+    from drillvib.simulate import simulate
+
+    return simulate(override(paper_config, {"solver.duration": 2.0}))
