@@ -1,11 +1,11 @@
 """Assembled model: modal coefficients by quadrature, DOF layout, kernel data.
 
-:func:`assemble` turns a :class:`~drillvib.params.Config` into a
+:func:`assemble` turns a :class:`~drillvib.config.schema.Config` into a
 :class:`Model`: constant modal matrices computed by Gauss quadrature over the
 piecewise string (so more modes and other geometries need no new code), the
 shape values at the quadrature points of the lateral span and at the contact
 stations, and the scalar parameters, packed in the plain arrays that the
-compiled right-hand side (:mod:`drillvib.kernels`) takes.  The equations are in
+compiled right-hand side (:mod:`drillvib.model.kernels`) takes.  The equations are in
 docs/model.md; the names of the matrices follow it.
 """
 
@@ -118,6 +118,32 @@ class Model:
     monitor_station: float  # [m] above the bit, where x, y, r are reported
     quad_s: np.ndarray  # [m] span quadrature points
     quad_w: np.ndarray  # [m] span quadrature weights
+    monitor_shapes: np.ndarray  # (N,) lateral shapes z_k at the monitor station [-]
+    bit_shapes: np.ndarray  # (M,) axial shapes phi_i at the bit, x = l [-]
+    collar_axial_rigidity: float  # EA of the collar span [N]
+    static_axial_equilibrium: bool  # the string's weight balances P0 (model.static_axial_equilibrium)
+    initial_lateral_displacement: float  # X deflection of the first lateral mode at t = 0 [m]
+    steady_twist: bool  # start at steady rotation with the mean bit torque as twist (docs/model.md §6)
+
+    @property
+    def p(self) -> KernelParams:
+        """The named kernel parameters (``data.p``)."""
+        return self.data.p
+
+    @property
+    def clearance(self) -> float:
+        """Radial clearance D_c between collar and borehole wall [m]."""
+        return self.data.p.clearance
+
+    @property
+    def hertz_stiffness(self) -> float:
+        """Hertz wall contact stiffness K_h [N/m^1.5]."""
+        return self.data.p.hertz_stiffness
+
+    @property
+    def rotary_speed(self) -> float:
+        """Motor speed Omega [rad/s]."""
+        return self.data.p.rotary_speed
 
 
 def _modal_damping(M: np.ndarray, K: np.ndarray, ratio: float) -> np.ndarray:
@@ -240,4 +266,10 @@ def assemble(cfg: Config) -> Model:
         monitor_station=0.5 * l1,
         quad_s=s,
         quad_w=w,
+        monitor_shapes=np.array([shapes.lateral_shape(0.5 * l1, k + 1, l1) for k in range(N)]),
+        bit_shapes=np.array([shapes.axial_shape(L, i + 1, L) for i in range(M)]),
+        collar_axial_rigidity=EA,
+        static_axial_equilibrium=bool(cfg.model.static_axial_equilibrium),
+        initial_lateral_displacement=float(cfg.initial.lateral_displacement),
+        steady_twist=bool(cfg.initial.steady_twist),
     )

@@ -1,7 +1,10 @@
 """Mechanical energy and power of every non-conservative term (docs/model.md §5).
 
 Used by the conservation and power-balance tests and available to users for
-checking their own runs.  Pure functions of (model, t, y) for one state.
+checking their own runs.  Pure functions of ``(model, t, y)``, vectorised over
+samples: ``t`` of shape (n,) and ``y`` of shape (n, n_state) give arrays of
+shape (n,); one state (``t`` a number, ``y`` of shape (n_state,)) gives a
+float, as before.
 
 Energy
     E = T + V_el (+ V_P), with T = 1/2 qdot^T M(q) qdot (the full mass matrix,
@@ -22,125 +25,155 @@ from __future__ import annotations
 import numpy as np
 from scipy.linalg import block_diag
 
+from drillvib.model import derived
 from drillvib.model.assembly import Model
-from drillvib.model.kernels import bit_torque_of_state
 from drillvib.physics import forces
 
+__all__ = ["mass_matrix", "kinetic_energy", "elastic_energy", "wob_potential", "mechanical_energy", "powers"]
 
-def _split(model: Model, t: float, y: np.ndarray):
+
+def _samples(t, y) -> tuple[np.ndarray, np.ndarray, bool]:
+    """(t of shape (n,), Y of shape (n, n_state), whether one state was given)."""
+    y = np.asarray(y, dtype=float)
+    single = y.ndim == 1
+    Y = np.atleast_2d(y)
+    T = np.broadcast_to(np.asarray(t, dtype=float), Y.shape[:1])
+    return T, Y, single
+
+
+def _out(x: np.ndarray, single: bool):
+    return float(x[0]) if single else x
+
+
+def _quad(x: np.ndarray, A: np.ndarray, z: np.ndarray | None = None) -> np.ndarray:
+    """x_n^T A z_n for each sample n (z defaults to x)."""
+    return np.einsum("ni,ij,nj->n", x, A, x if z is None else z)
+
+
+def _split(model: Model, t: np.ndarray, Y: np.ndarray):
+    """(Q, Qdot, theta, dtheta/dt) of the samples."""
+    nq = model.layout.nq
+    theta, spin, _ = derived.rotation(model, t, Y)
+    return Y[:, :nq], Y[:, nq:], theta, spin
+
+
+def _borders(model: Model, Q: np.ndarray, theta: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The mass matrix's lateral/BHA borders b_beta, b_gamma (n, N) of the coupled model."""
     lay, d = model.layout, model.data
-    nq = lay.nq
-    q, qd = y[:nq], y[nq:]
-    if lay.coupled:
-        th, thd = q[lay.bha], qd[lay.bha]
-    else:
-        th, thd = d.p.rotary_speed * t, d.p.rotary_speed
-    return q, qd, th, thd
+    be, ga = Q[:, lay.beta], Q[:, lay.gamma]
+    bb = -np.sin(theta)[:, None] * d.eR + ga @ d.Gr.T
+    bg = np.cos(theta)[:, None] * d.eR - be @ d.Gr.T
+    return bb, bg
 
 
-def mass_matrix(model: Model, t: float, y: np.ndarray) -> np.ndarray:
-    """M(q), the matrix of the kinetic energy's quadratic form in qdot."""
-    lay, d = model.layout, model.data
-    q, _, th, _ = _split(model, t, y)
+def mass_matrix(model: Model, t, y) -> np.ndarray:
+    """M(q), the matrix of the kinetic energy's quadratic form in qdot: (nq, nq), or (n, nq, nq)."""
+    lay, p = model.layout, model.data.p
+    T, Y, single = _samples(t, y)
+    Q, _, th, _ = _split(model, T, Y)
     blocks = [model.Ma, model.Ml, model.Ml]
     if lay.coupled:
-        blocks += [[[d.p.table_inertia]], [[d.p.bha_inertia]]]
-    Mm = block_diag(*blocks)
+        blocks += [[[p.table_inertia]], [[p.bha_inertia]]]
+    Mm = np.repeat(block_diag(*blocks)[None], len(T), axis=0)
     if lay.coupled:
-        be, ga = q[lay.beta], q[lay.gamma]
-        bb = -np.sin(th) * d.eR + d.Gr @ ga
-        bg = np.cos(th) * d.eR - d.Gr @ be
-        Mm[lay.beta, lay.bha] = Mm[lay.bha, lay.beta] = bb
-        Mm[lay.gamma, lay.bha] = Mm[lay.bha, lay.gamma] = bg
-    return Mm
+        bb, bg = _borders(model, Q, th)
+        Mm[:, lay.beta, lay.bha] = Mm[:, lay.bha, lay.beta] = bb
+        Mm[:, lay.gamma, lay.bha] = Mm[:, lay.bha, lay.gamma] = bg
+    return Mm[0] if single else Mm
 
 
-def kinetic_energy(model: Model, t: float, y: np.ndarray) -> float:
+def kinetic_energy(model: Model, t, y):
     """T2 = 1/2 qdot^T M(q) qdot [J] (axial-lateral: the part quadratic in qdot)."""
-    qd = y[model.layout.nq :]
-    return 0.5 * float(qd @ mass_matrix(model, t, y) @ qd)
-
-
-def _span_fields(model: Model, y: np.ndarray):
-    lay, d = model.layout, model.data
-    q = y[: lay.nq]
-    vs, ws = d.Zsq @ q[lay.beta], d.Zsq @ q[lay.gamma]
-    eps = d.Fsq @ q[lay.alpha]
-    return vs, ws, eps
-
-
-def _stations(model: Model, y: np.ndarray):
-    lay, d = model.layout, model.data
-    nq = lay.nq
-    q, qd = y[:nq], y[nq:]
-    return d.Zc @ q[lay.beta], d.Zc @ q[lay.gamma], d.Zc @ qd[lay.beta], d.Zc @ qd[lay.gamma]
-
-
-def elastic_energy(model: Model, t: float, y: np.ndarray) -> float:
-    """V_el [J]: axial + bending + axial-lateral coupling + pipe twist + Hertz contacts."""
-    lay, d = model.layout, model.data
-    q = y[: lay.nq]
-    al, be, ga = q[lay.alpha], q[lay.beta], q[lay.gamma]
-    vs, ws, eps = _span_fields(model, y)
-    lat2 = vs**2 + ws**2
-    e = 0.5 * al @ d.Ka @ al + 0.5 * be @ d.Kl @ be + 0.5 * ga @ d.Kl @ ga
-    e += float(np.sum(d.wEA * (0.5 * eps * lat2 + (1.0 if d.p.cubic_stiffening else 0.0) * lat2**2 / 8.0)))
-    v, w, _, _ = _stations(model, y)
-    e += float(np.sum(forces.hertz_potential(np.hypot(v, w), d.p.clearance, d.p.hertz_stiffness)))
+    lay, p = model.layout, model.data.p
+    T, Y, single = _samples(t, y)
+    Q, Qd, th, _ = _split(model, T, Y)
+    bed, gad = Qd[:, lay.beta], Qd[:, lay.gamma]
+    e = 0.5 * (_quad(Qd[:, lay.alpha], model.Ma) + _quad(bed, model.Ml) + _quad(gad, model.Ml))
     if lay.coupled:
-        e += 0.5 * d.p.pipe_stiffness * (q[lay.bha] - q[lay.table]) ** 2
-    return float(e)
+        phitd, lamd = Qd[:, lay.table], Qd[:, lay.bha]
+        bb, bg = _borders(model, Q, th)
+        e += 0.5 * (p.table_inertia * phitd**2 + p.bha_inertia * lamd**2)
+        e += lamd * (np.sum(bb * bed, axis=1) + np.sum(bg * gad, axis=1))
+    return _out(e, single)
 
 
-def wob_potential(model: Model, t: float, y: np.ndarray) -> float:
-    """V_P [J] of a constant bit force (meaningful only when Pf = 0)."""
+def _stations(model: Model, Y: np.ndarray):
+    """(v, w, dv/dt, dw/dt) at the contact stations, each (n, n_stations) [m, m/s]."""
     lay, d = model.layout, model.data
-    q, _, th, _ = _split(model, t, y)
-    P = forces.weight_on_bit(th, d.p.wob_static, d.p.wob_fluctuation, d.p.bit_factor)
-    be, ga = q[lay.beta], q[lay.gamma]
-    return float(0.5 * P * (be @ d.Gl @ be + ga @ d.Gl @ ga) - (P - d.p.wob_balance) * d.bphi @ q[lay.alpha])
+    Q, Qd = Y[:, : lay.nq], Y[:, lay.nq :]
+    Zt = d.Zc.T
+    return Q[:, lay.beta] @ Zt, Q[:, lay.gamma] @ Zt, Qd[:, lay.beta] @ Zt, Qd[:, lay.gamma] @ Zt
 
 
-def mechanical_energy(model: Model, t: float, y: np.ndarray, *, include_wob: bool = True) -> float:
+def elastic_energy(model: Model, t, y):
+    """V_el [J]: axial + bending + axial-lateral coupling + pipe twist + Hertz contacts."""
+    lay, d, p = model.layout, model.data, model.data.p
+    T, Y, single = _samples(t, y)
+    Q = Y[:, : lay.nq]
+    al, be, ga = Q[:, lay.alpha], Q[:, lay.beta], Q[:, lay.gamma]
+    vs, ws = be @ d.Zsq.T, ga @ d.Zsq.T  # slopes at the span quadrature points (n, nq)
+    eps = al @ d.Fsq.T
+    lat2 = vs**2 + ws**2
+    e = 0.5 * (_quad(al, d.Ka) + _quad(be, d.Kl) + _quad(ga, d.Kl))
+    e += np.sum(d.wEA * (0.5 * eps * lat2 + (1.0 if p.cubic_stiffening else 0.0) * lat2**2 / 8.0), axis=1)
+    v, w, _, _ = _stations(model, Y)
+    e += np.sum(forces.hertz_potential(np.hypot(v, w), p.clearance, p.hertz_stiffness), axis=1)
+    if lay.coupled:
+        e += 0.5 * p.pipe_stiffness * (Q[:, lay.bha] - Q[:, lay.table]) ** 2
+    return _out(e, single)
+
+
+def wob_potential(model: Model, t, y):
+    """V_P [J] of a constant bit force (meaningful only when Pf = 0)."""
+    lay, d, p = model.layout, model.data, model.data.p
+    T, Y, single = _samples(t, y)
+    Q = Y[:, : lay.nq]
+    P = derived.axial_bit_force(model, T, Y)
+    be, ga = Q[:, lay.beta], Q[:, lay.gamma]
+    e = 0.5 * P * (_quad(be, d.Gl) + _quad(ga, d.Gl)) - (P - p.wob_balance) * (Q[:, lay.alpha] @ d.bphi)
+    return _out(e, single)
+
+
+def mechanical_energy(model: Model, t, y, *, include_wob: bool = True):
     """E = T2 + V_el (+ V_P if ``include_wob``) [J]."""
     e = kinetic_energy(model, t, y) + elastic_energy(model, t, y)
     return e + (wob_potential(model, t, y) if include_wob else 0.0)
 
 
-def powers(model: Model, t: float, y: np.ndarray) -> dict[str, float]:
+def powers(model: Model, t, y) -> dict:
     """Power [W] of each non-conservative term at (t, y); positive = energy in.
 
     In the coupled model their sum equals d/dt of ``mechanical_energy(...,
     include_wob=False)``.  Keys: damping, drag, friction, bit, drive,
-    pipe_damping, wob.
+    pipe_damping, wob; each value a float for one state, an array (n,) for
+    samples.
     """
-    lay, d = model.layout, model.data
-    p = d.p
-    q, qd, th, thd = _split(model, t, y)
-    ald, bed, gad = qd[lay.alpha], qd[lay.beta], qd[lay.gamma]
-    out = {
-        "damping": float(-(ald @ d.Ca @ ald) - bed @ d.Cl @ bed - gad @ d.Cl @ gad),
-    }
-    vdot, wdot = d.Zq @ bed, d.Zq @ gad
-    out["drag"] = float(-np.sum(d.wdrag * np.hypot(vdot, wdot) ** 3))
-    v, w, vd, wd = _stations(model, y)
+    lay, d, p = model.layout, model.data, model.data.p
+    T, Y, single = _samples(t, y)
+    Q, Qd, _, thd = _split(model, T, Y)
+    ald, bed, gad = Qd[:, lay.alpha], Qd[:, lay.beta], Qd[:, lay.gamma]
+    out = {"damping": -_quad(ald, d.Ca) - _quad(bed, d.Cl) - _quad(gad, d.Cl)}
+    vdot, wdot = bed @ d.Zq.T, gad @ d.Zq.T
+    out["drag"] = -np.sum(d.wdrag * np.hypot(vdot, wdot) ** 3, axis=1)
+    v, w, vd, wd = _stations(model, Y)
+    spin = thd[:, None]
     _, _, _, fn, ft = forces.wall_contact_forces(
-        v, w, vd, wd, thd, clearance=p.clearance, stiffness=p.hertz_stiffness, friction=p.friction, radius=p.collar_radius, slip_scale=p.slip_speed
+        v, w, vd, wd, spin, clearance=p.clearance, stiffness=p.hertz_stiffness, friction=p.friction, radius=p.collar_radius, slip_scale=p.slip_speed
     )
-    vpc = forces.contact_slip_velocity(v, w, vd, wd, p.collar_radius, thd)
-    out["friction"] = float(np.sum(ft * vpc))
-    P = float(forces.weight_on_bit(th, p.wob_static, p.wob_fluctuation, p.bit_factor))
-    be, ga = q[lay.beta], q[lay.gamma]
-    out["wob"] = float((P - p.wob_balance) * d.bphi @ ald - P * (be @ d.Gl @ bed + ga @ d.Gl @ gad))
+    vpc = forces.contact_slip_velocity(v, w, vd, wd, p.collar_radius, spin)
+    P = derived.axial_bit_force(model, T, Y)
+    be, ga = Q[:, lay.beta], Q[:, lay.gamma]
+    out["wob"] = (P - p.wob_balance) * (ald @ d.bphi) - P * (_quad(be, d.Gl, bed) + _quad(ga, d.Gl, gad))
     if lay.coupled:
-        phitd, lamd = qd[lay.table], qd[lay.bha]
-        tbit = bit_torque_of_state(t, y, d)
-        tdrv = forces.drive_torque(t, q[lay.table], phitd, p.rotary_speed, p.drive_stiffness, p.drive_damping)
-        out["bit"] = float(tbit * lamd)
-        out["drive"] = float(tdrv * phitd)
-        out["pipe_damping"] = float(-p.pipe_damping * (lamd - phitd) ** 2)
+        phitd, lamd = Qd[:, lay.table], Qd[:, lay.bha]
+        out["friction"] = np.sum(ft * vpc, axis=1)
         # the friction torque's power R F_t lambdadot is inside "friction" (F_t V_pc)
+        out["bit"] = derived.bit_torque(model, T, Y) * lamd
+        out["drive"] = derived.drive_torque(model, T, Y) * phitd
+        out["pipe_damping"] = -p.pipe_damping * (lamd - phitd) ** 2
     else:
-        out["friction"] = float(np.sum(ft * (vpc - p.collar_radius * thd)))  # spin is prescribed: its share goes to the motor
-        out["bit"] = out["drive"] = out["pipe_damping"] = 0.0
-    return out
+        # the spin is prescribed: the friction torque's share goes to the motor
+        out["friction"] = np.sum(ft * (vpc - p.collar_radius * spin), axis=1)
+        out["bit"] = out["drive"] = out["pipe_damping"] = np.zeros_like(T)
+    order = ("damping", "drag", "friction", "wob", "bit", "drive", "pipe_damping")
+    return {k: _out(np.asarray(out[k], dtype=float), single) for k in order}

@@ -23,34 +23,38 @@ from drillvib.physics import forces
 
 
 def mean_bit_torque(model: Model) -> float:
-    """Bit torque at steady rotation, T_bit(Omega, P0, t = 0) [N m] (negative: resisting)."""
-    cfg = model.config
-    b = cfg.bit
+    """Bit torque at steady rotation, T_bit(Omega, P0, t = 0) [N m] (negative: resisting).
+
+    The regularised law of :func:`drillvib.physics.forces.bit_torque`; for
+    |Omega| well above ``bit.regularisation_speed`` (x114 in the preset) it is
+    also the sliding torque of the Karnopp model.
+    """
+    p = model.data.p
     return float(
         forces.bit_torque(
-            cfg.operation.rotary_speed,
+            p.rotary_speed,
             0.0,
-            cfg.wob.static,
-            f0=b.f0,
-            ft=b.ft,
-            decay=b.gamma,
-            law=b.law,
-            speed_scale=b.regularisation_speed,
+            p.wob_static,
+            f0=p.f0,
+            ft=p.ft,
+            decay=p.decay,
+            law=p.bit_law,
+            speed_scale=p.regularisation_speed,
         )
     )
 
 
 def initial_state(model: Model) -> np.ndarray:
     """The default initial state vector y0 = [q0, qdot0] (see the module docstring)."""
-    cfg, lay = model.config, model.layout
+    lay, p = model.layout, model.data.p
     y = np.zeros(2 * lay.nq)
     y[lay.alpha] = statics.static_axial_state(model)
-    y[lay.beta.start] = cfg.initial.lateral_displacement
+    y[lay.beta.start] = model.initial_lateral_displacement
     if lay.coupled:
-        om = cfg.operation.rotary_speed
-        if cfg.initial.steady_twist:
+        om = p.rotary_speed
+        if model.steady_twist:
             t0 = mean_bit_torque(model)
-            kup = cfg.drive.stiffness
+            kup = p.drive_stiffness
             phit = t0 / kup if kup > 0.0 else 0.0
             y[lay.table] = phit
             y[lay.bha] = phit + t0 / model.pipe_stiffness

@@ -270,7 +270,7 @@ def rhs_python(t: float, y: np.ndarray, d: KernelData) -> np.ndarray:
     """dy/dt written with NumPy matrix algebra (the twin of :func:`rhs_numba`).
 
     Same equations as docs/model.md §4, built from the force laws of
-    :mod:`drillvib.forces`, assembled as ``M(q) qddot = f(t, q, qdot)`` and
+    :mod:`drillvib.physics.forces`, assembled as ``M(q) qddot = f(t, q, qdot)`` and
     solved with :func:`numpy.linalg.solve`.
     """
     qd, Mm, f, _ = _twin_system(t, y, d)
@@ -280,7 +280,7 @@ def rhs_python(t: float, y: np.ndarray, d: KernelData) -> np.ndarray:
 def bit_torque_of_state(t: float, y: np.ndarray, d: KernelData) -> float:
     """The bit torque acting at (t, y) [N m] (coupled model; 0 for axial-lateral).
 
-    Equals :func:`drillvib.forces.bit_torque` for the regularised sign; with
+    Equals :func:`drillvib.physics.forces.bit_torque` for the regularised sign; with
     Karnopp's stick band it depends on the whole state (the holding torque).
     """
     return _twin_system(t, y, d)[3]
@@ -365,16 +365,15 @@ def applied_bit_torque(t, speed, P, d: KernelData, Mm: np.ndarray, f: np.ndarray
     qddot = Mm^-1 (f + T e_lambda), that is T = -(Mm^-1 f)_lambda / (Mm^-1)_lambda,lambda.
     """
     p = d.p
-    law = "velocity-weakening" if p.bit_law == VELOCITY_WEAKENING else "time-decay"
-    pw = P if p.bit_weight == DYNAMIC_WEIGHT else p.wob_static
+    pw = forces.bit_weight_force(P, p.wob_static, p.bit_weight)
     if p.stick_model != KARNOPP:
         return float(
-            forces.bit_torque(speed, t, pw, f0=p.f0, ft=p.ft, decay=p.decay, law=law, speed_scale=p.regularisation_speed)
+            forces.bit_torque(speed, t, pw, f0=p.f0, ft=p.ft, decay=p.decay, law=p.bit_law, speed_scale=p.regularisation_speed)
         )
     acc0 = np.linalg.solve(Mm, f)[-1]
     unit = np.zeros(f.size)
     unit[-1] = 1.0
     hold = -acc0 / np.linalg.solve(Mm, unit)[-1]
     return float(
-        forces.karnopp_bit_torque(speed, t, pw, hold, f0=p.f0, ft=p.ft, decay=p.decay, law=law, band=p.stick_band)
+        forces.karnopp_bit_torque(speed, t, pw, hold, f0=p.f0, ft=p.ft, decay=p.decay, law=p.bit_law, band=p.stick_band)
     )

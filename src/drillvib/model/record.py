@@ -6,14 +6,15 @@ types :class:`~drillvib.model.assembly.KernelData` (which carries it as
 It is built in one place, :func:`kernel_params`, called by
 :func:`drillvib.model.assembly.assemble`; nothing else reads the configuration
 for the kernels.  Choices that the configuration spells as strings arrive as
-the integer codes of the enums below, never as floats.
+the integer codes of the enums of :mod:`drillvib.config.choices` (re-exported
+here), never as floats.
 """
 
 from __future__ import annotations
 
-from enum import IntEnum
 from typing import NamedTuple
 
+from drillvib.config.choices import BitLaw, BitWeight, ModelKind, StickModel
 from drillvib.config.schema import Config
 
 __all__ = [
@@ -32,50 +33,6 @@ __all__ = [
     "REGULARISED",
     "KARNOPP",
 ]
-
-
-class _Named(IntEnum):
-    """An integer code with the configuration's spelling as ``label``."""
-
-    @classmethod
-    def of(cls, label: str) -> _Named:
-        """The member whose ``label`` is the configuration's string."""
-        for m in cls:
-            if m.label == label:
-                return m
-        raise ValueError(f"{label!r} is not one of {', '.join(m.label for m in cls)}")
-
-    @property
-    def label(self) -> str:
-        return self.name.lower().replace("_", "-")
-
-
-class ModelKind(_Named):
-    """``model.kind``: which equations (docs/model.md §4)."""
-
-    COUPLED = 0
-    AXIAL_LATERAL = 1
-
-
-class BitLaw(_Named):
-    """``bit.law``: the bit-torque law of eq. 20 (docs/model.md §3)."""
-
-    VELOCITY_WEAKENING = 0
-    TIME_DECAY = 1
-
-
-class BitWeight(_Named):
-    """``bit.weight``: the weight W in the bit torque, -P(t) (dynamic) or -P0 (static)."""
-
-    STATIC = 0
-    DYNAMIC = 1
-
-
-class StickModel(_Named):
-    """``bit.stick_model``: regularised sign or Karnopp's stick band (docs/solver.md)."""
-
-    REGULARISED = 0
-    KARNOPP = 1
 
 
 # plain integers for the compiled code (Numba freezes module globals as constants)

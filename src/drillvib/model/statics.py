@@ -44,12 +44,11 @@ def static_axial_state(model: Model) -> np.ndarray:
 
     Zero when the string's weight balances P0 (``model.static_axial_equilibrium``).
     """
-    p0 = model.config.wob.static
-    pbal = p0 if model.config.model.static_axial_equilibrium else 0.0
-    return static_axial_coordinates(model.data.Ka, model.data.bphi, p0, pbal)
+    p = model.data.p
+    return static_axial_coordinates(model.data.Ka, model.data.bphi, p.wob_static, p.wob_balance)
 
 
 def lateral_stiffness(model: Model) -> np.ndarray:
     """Linear lateral stiffness of an assembled model about its static state [N/m]."""
     d = model.data
-    return static_lateral_stiffness(d.Kl, d.Gl, d.Zsq, d.wEA, d.Fsq, static_axial_state(model), model.config.wob.static)
+    return static_lateral_stiffness(d.Kl, d.Gl, d.Zsq, d.wEA, d.Fsq, static_axial_state(model), d.p.wob_static)

@@ -2,13 +2,15 @@
 
 Each returns forces and writes nothing, and accepts scalars or NumPy arrays
 (the result datasets evaluate them on whole time series).  The compiled right-hand side
-(:mod:`drillvib.kernels`) inlines the same formulas; the tests check each law
+(:mod:`drillvib.model.kernels`) inlines the same formulas; the tests check each law
 here on its own and the kernel against these.  Sign conventions: docs/model.md.
 """
 
 from __future__ import annotations
 
 import numpy as np
+
+from drillvib.config.choices import BitLaw, BitWeight
 
 
 def smooth_sign(x, scale: float):
@@ -109,6 +111,40 @@ def weight_on_bit(angle, static: float, fluctuation: float, bit_factor: int):
     return static + fluctuation * np.sin(bit_factor * np.asarray(angle))
 
 
+def bit_weight_force(bit_force, static_force: float, weight: int | str = BitWeight.DYNAMIC):
+    """The axial force whose compression is W in eq. 20 [N]: P(t) (dynamic) or P0 (static).
+
+    ``weight`` is a :class:`~drillvib.config.choices.BitWeight` code or label.
+    The static choice keeps the shape of ``bit_force`` (``P0 + 0 P``).
+    """
+    if BitWeight.of(weight) == BitWeight.DYNAMIC:
+        return bit_force
+    return static_force + 0.0 * bit_force
+
+
+def bit_friction(speed, time, *, f0: float, ft: float, decay: float, law: int | str = BitLaw.VELOCITY_WEAKENING):
+    """Torque per unit weight of the bit-rock law (eq. 20) [m]: the one place the law is chosen.
+
+    .. math:: \\mu_b = f_0 + f_t e^{-\\gamma a}
+
+    with a = |omega| (velocity-weakening law) or a = t (time-decay law, eq. 20
+    as printed).
+
+    The compiled kernel (:mod:`drillvib.model.kernels`) inlines the same two
+    branches; every other bit torque of the package goes through this function.
+
+    Parameters
+    ----------
+    speed : bit angular speed omega [rad/s]
+    time : time t [s] (time-decay law only)
+    f0, ft : bit constants [m]
+    decay : gamma [s/rad] (velocity-weakening) or [1/s] (time-decay)
+    law : a :class:`~drillvib.config.choices.BitLaw` code (``KernelParams.bit_law``) or label
+    """
+    arg = np.abs(speed) if BitLaw.of(law) == BitLaw.VELOCITY_WEAKENING else np.asarray(time)
+    return f0 + ft * np.exp(-decay * arg)
+
+
 def bit_torque(
     speed,
     time,
@@ -117,10 +153,10 @@ def bit_torque(
     f0: float,
     ft: float,
     decay: float,
-    law: str = "velocity-weakening",
+    law: int | str = "velocity-weakening",
     speed_scale: float = 0.05,
 ):
-    """Bit-rock torque on the BHA (eq. 20, read per model-notes §3) [N m].
+    """Bit-rock torque on the BHA with the regularised sign (eq. 20, read per docs/model.md §3) [N m].
 
     velocity-weakening (default)::
 
@@ -130,7 +166,8 @@ def bit_torque(
 
         T = -W (f0 + ft exp(-gamma t)) sgn_eps(omega)
 
-    with W = max(-P, 0) the compressive weight on bit [N] (no torque off bottom).
+    with W = max(-P, 0) the compressive weight on bit [N] (no torque off bottom)
+    and the law chosen by :func:`bit_friction`.
 
     Parameters
     ----------
@@ -139,12 +176,11 @@ def bit_torque(
     wob : axial bit force P [N], compression < 0
     f0, ft : bit constants [m]
     decay : gamma [s/rad] (velocity-weakening) or [1/s] (time-decay)
+    law : :class:`~drillvib.config.choices.BitLaw` code or label
+    speed_scale : speed scale of the regularised sign [rad/s]
     """
-    if law not in ("velocity-weakening", "time-decay"):
-        raise ValueError(f"bit torque law {law!r}: must be 'velocity-weakening' or 'time-decay'")
     w = np.clip(-np.asarray(wob, dtype=float), 0.0, None)
-    arg = np.abs(speed) if law == "velocity-weakening" else np.asarray(time)
-    return -w * (f0 + ft * np.exp(-decay * arg)) * smooth_sign(speed, speed_scale)
+    return -w * bit_friction(speed, time, f0=f0, ft=ft, decay=decay, law=law) * smooth_sign(speed, speed_scale)
 
 
 def karnopp_bit_torque(
@@ -156,7 +192,7 @@ def karnopp_bit_torque(
     f0: float,
     ft: float,
     decay: float,
-    law: str = "velocity-weakening",
+    law: int | str = "velocity-weakening",
     band: float = 1e-3,
 ):
     """Bit torque with Karnopp's stick band (Karnopp 1985; docs/solver.md) [N m].
@@ -165,16 +201,19 @@ def karnopp_bit_torque(
     with the exact sign.  Inside it the bit sticks: the torque is the
     ``holding_torque`` that keeps the BHA's angular acceleration at zero,
     saturated at the static torque T_s = W (f0 + ft) (time-decay law:
-    W (f0 + ft exp(-gamma t))): beyond T_s the bit breaks away under the
-    saturated torque and leaves the band.
+    W (f0 + ft exp(-gamma t))), the law of :func:`bit_friction` at rest: beyond
+    T_s the bit breaks away under the saturated torque and leaves the band.
+
+    References
+    ----------
+    Karnopp, D., "Computer simulation of stick-slip friction in mechanical
+    dynamic systems", J. Dyn. Syst. Meas. Control 107(1), 100-103 (1985),
+    doi:10.1115/1.3140698.
     """
-    if law not in ("velocity-weakening", "time-decay"):
-        raise ValueError(f"bit torque law {law!r}: must be 'velocity-weakening' or 'time-decay'")
     w = np.clip(-np.asarray(wob, dtype=float), 0.0, None)
     speed = np.asarray(speed, dtype=float)
-    arg = np.abs(speed) if law == "velocity-weakening" else np.asarray(time)
-    slide = -w * (f0 + ft * np.exp(-decay * arg)) * np.sign(speed)
-    ts = w * (f0 + ft * (1.0 if law == "velocity-weakening" else np.exp(-decay * np.asarray(time))))
+    slide = -w * bit_friction(speed, time, f0=f0, ft=ft, decay=decay, law=law) * np.sign(speed)
+    ts = w * bit_friction(0.0, time, f0=f0, ft=ft, decay=decay, law=law)
     stick = np.clip(holding_torque, -ts, ts)
     return np.where(np.abs(speed) < band, stick, slide)
 

@@ -3,7 +3,10 @@
 A result is pure data: time series of the generalised coordinates and of the
 derived quantities at the monitor station (mid-span), the located wall-contact
 events (one row per impact), a status and message, and in ``attrs`` the full
-parameter set (TOML), the model options and the package version.
+parameter set (TOML), the model options, the clearance D_c [m] (``clearance``,
+so that readers need not parse the TOML) and the package version.  The derived
+series are computed by :mod:`drillvib.model.derived`; this module only labels
+them.
 
 **Impact** (docs/model.md §7): one entry of a contact station into contact,
 ``r - Dc`` crossing zero upwards, located as an event on the solver's dense
@@ -23,11 +26,11 @@ import numpy as np
 import xarray as xr
 
 from drillvib._version import __version__
-from drillvib.physics import forces
-from drillvib.physics import shapes
+from drillvib.config.toml import dumps
 from drillvib.integrate.common import Integration
-from drillvib.model.kernels import bit_torque_series_numba
+from drillvib.model import derived
 from drillvib.model.assembly import Model
+from drillvib.model.record import BitLaw, StickModel
 
 _VARS = {
     # name: (units, long_name)
@@ -55,7 +58,6 @@ def _events_table(model: Model, integ: Integration) -> dict[str, np.ndarray]:
     """Impact rows of an integration as named columns."""
     arr = integ.impacts.reshape(-1, 5)
     pen = arr[:, 4]
-    Kh = model.config.contact.hertz_stiffness
     return {
         "impact_station": arr[:, 0].astype(np.int32),
         "impact_start": arr[:, 1],
@@ -63,100 +65,20 @@ def _events_table(model: Model, integ: Integration) -> dict[str, np.ndarray]:
         "impact_duration": arr[:, 2] - arr[:, 1],
         "impact_peak_time": arr[:, 3],
         "impact_peak_penetration": pen,
-        "impact_peak_force": np.where(np.isfinite(pen), Kh * np.clip(pen, 0, None) ** 1.5, np.nan),
+        "impact_peak_force": derived.impact_peak_force(model, pen),
     }
-
-
-def derived_quantities(model: Model, t: np.ndarray, Y: np.ndarray) -> dict[str, np.ndarray]:
-    """Physical time series from sampled states ``Y`` (n, n_state), using :mod:`drillvib.forces`."""
-    cfg, lay, d = model.config, model.layout, model.data
-    nq = lay.nq
-    Q, Qd = Y[:, :nq], Y[:, nq:]
-    l1, N = model.span_length, lay.n_lateral
-    zm = np.array([shapes.lateral_shape(model.monitor_station, k + 1, l1) for k in range(N)])
-    x, yy = Q[:, lay.beta] @ zm, Q[:, lay.gamma] @ zm
-    xd, yd = Qd[:, lay.beta] @ zm, Qd[:, lay.gamma] @ zm
-    r = np.hypot(x, yy)
-    if lay.coupled:
-        theta, spin = Q[:, lay.bha], Qd[:, lay.bha]
-        table = Qd[:, lay.table]
-    else:
-        om = cfg.operation.rotary_speed
-        theta, spin, table = om * t, np.full_like(t, om), np.full_like(t, om)
-    c = cfg.contact
-    fn_tot = np.zeros_like(t)
-    ft_tot = np.zeros_like(t)
-    tq_tot = np.zeros_like(t)
-    for z in d.Zc:
-        _, _, tq, fn, ft = forces.wall_contact_forces(
-            Q[:, lay.beta] @ z,
-            Q[:, lay.gamma] @ z,
-            Qd[:, lay.beta] @ z,
-            Qd[:, lay.gamma] @ z,
-            spin,
-            clearance=c.clearance,
-            stiffness=c.hertz_stiffness,
-            friction=c.friction_coefficient,
-            radius=model.collar_radius,
-            slip_scale=c.slip_regularisation,
-        )
-        fn_tot += fn
-        ft_tot += ft
-        tq_tot += tq
-    P = forces.weight_on_bit(theta, cfg.wob.static, cfg.wob.fluctuation, cfg.wob.bit_factor)
-    b = cfg.bit
-    if lay.coupled and b.stick_model == "karnopp":
-        # the holding torque depends on the whole state: evaluate it per sample
-        tbit = bit_torque_series_numba(np.ascontiguousarray(t, dtype=float), np.ascontiguousarray(Y, dtype=float), d)
-    else:
-        tbit = forces.bit_torque(
-            spin,
-            t,
-            b.weight_force(P, cfg.wob.static),
-            f0=b.f0,
-            ft=b.ft,
-            decay=b.gamma,
-            law=b.law,
-            speed_scale=b.regularisation_speed,
-        )
-    phi_bit = np.array([shapes.axial_shape(model.string_length, i + 1, model.string_length) for i in range(lay.n_axial)])
-    u_bit = P * l1 / (cfg.collar.youngs_modulus * cfg.collar.area) + Q[:, lay.alpha] @ phi_bit
-    with np.errstate(invalid="ignore", divide="ignore"):
-        wspeed = np.where(r > 0, (x * yd - yy * xd) / r**2, 0.0)
-    out = {
-        "x": x,
-        "y": yy,
-        "radial_deflection": r,
-        "whirl_angle": np.unwrap(np.arctan2(yy, x)),
-        "whirl_speed": wspeed,
-        "contact_force": fn_tot,
-        "friction_force": ft_tot,
-        "contact_torque": tq_tot,
-        "bit_speed": spin,
-        "table_speed": table,
-        "bit_torque": tbit,
-        "weight_on_bit": -P,
-        "bit_axial_displacement": u_bit,
-    }
-    if lay.coupled:
-        out["pipe_twist"] = Q[:, lay.bha] - Q[:, lay.table]
-        out["drive_torque"] = forces.drive_torque(
-            t, Q[:, lay.table], table, cfg.operation.rotary_speed, cfg.drive.stiffness, cfg.drive.damping
-        )
-    return out
 
 
 def build_dataset(model: Model, integ: Integration, y0: np.ndarray) -> xr.Dataset:
     """The labelled result of one run."""
-    from drillvib.config.toml import dumps  # late import: config imports params only
 
-    cfg, lay = model.config, model.layout
+    lay, p = model.layout, model.data.p
     t = integ.t
     data_vars = {
         "q": (("time", "dof"), integ.y[:, : lay.nq]),
         "qdot": (("time", "dof"), integ.y[:, lay.nq :]),
     }
-    for k, v in derived_quantities(model, t, integ.y).items():
+    for k, v in derived.series(model, t, integ.y).items():
         data_vars[k] = (("time",), np.asarray(v, dtype=float))
     ev = _events_table(model, integ)
     for k, v in ev.items():
@@ -192,17 +114,18 @@ def build_dataset(model: Model, integ: Integration, y0: np.ndarray) -> xr.Datase
     ds.attrs.update(
         title="drillvib simulation",
         drillvib_version=__version__,
-        model_kind=cfg.model.kind,
-        axial_modes=cfg.model.axial_modes,
-        lateral_modes=cfg.model.lateral_modes,
-        cubic_stiffening=int(cfg.model.cubic_stiffening),
-        static_axial_equilibrium=int(cfg.model.static_axial_equilibrium),
-        bit_torque_law=cfg.bit.law,
-        friction_treatment="wall: regularised tanh(V/scale); bit: " + cfg.bit.stick_model,
-        rotary_speed=cfg.operation.rotary_speed,
+        model_kind=lay.kind,
+        axial_modes=lay.n_axial,
+        lateral_modes=lay.n_lateral,
+        cubic_stiffening=int(p.cubic_stiffening),
+        static_axial_equilibrium=int(model.static_axial_equilibrium),
+        bit_torque_law=BitLaw(p.bit_law).label,
+        friction_treatment="wall: regularised tanh(V/scale); bit: " + StickModel(p.stick_model).label,
+        rotary_speed=p.rotary_speed,
+        clearance=p.clearance,
         solver=integ.method,
-        rtol=cfg.solver.rtol,
-        atol=cfg.solver.atol,
+        rtol=model.config.solver.rtol,  # solver options: not part of the model
+        atol=model.config.solver.atol,
         status=int(integ.status),
         message=integ.message,
         success=int(integ.status == 0),
@@ -216,7 +139,7 @@ def build_dataset(model: Model, integ: Integration, y0: np.ndarray) -> xr.Datase
             "one entry of a contact station into contact (r - Dc crossing zero upwards), "
             "located as an event on the dense output, paired with the next exit"
         ),
-        config_toml=dumps(cfg),
+        config_toml=dumps(model.config),
     )
     return ds
 
@@ -249,7 +172,7 @@ def read_netcdf(path: str | os.PathLike) -> xr.Dataset:
 
 
 def config_of(ds: xr.Dataset):
-    """The :class:`~drillvib.params.Config` a result was computed with."""
+    """The :class:`~drillvib.config.schema.Config` a result was computed with."""
     import tomllib
 
     from drillvib.config.toml import from_dict

@@ -1,0 +1,176 @@
+"""Physical time series of an assembled model, from sampled states.
+
+Pure functions of ``(model, t, Y)``: ``t`` [s] of shape (n,) and ``Y`` the
+states ``[q, qdot]`` of shape (n, n_state), vectorised over the samples and
+built from the force laws of :mod:`drillvib.physics.forces` with the
+parameters of the kernel record (``model.data.p``).  They return arrays of
+shape (n,) and write nothing.  :func:`series` gathers them under the variable
+names of a result dataset (:mod:`drillvib.results.dataset`, which only labels
+them).  Quantities at "the monitor station" are at ``model.monitor_station``
+(mid-span); contact quantities are summed over the contact stations.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from drillvib.model.assembly import Model
+from drillvib.model.kernels import bit_torque_series_numba
+from drillvib.model.record import KARNOPP
+from drillvib.physics import forces
+
+__all__ = [
+    "rotation",
+    "monitor_kinematics",
+    "whirl_speed",
+    "wall_contact",
+    "axial_bit_force",
+    "bit_torque",
+    "drive_torque",
+    "bit_axial_displacement",
+    "impact_peak_force",
+    "series",
+]
+
+
+def rotation(model: Model, t: np.ndarray, Y: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(theta [rad], bit speed [rad/s], table speed [rad/s]) at each sample.
+
+    Coupled model: theta = lambda, the BHA angle, and the table speed is
+    dphi_T/dt.  Axial-lateral model: the rotation is prescribed, theta = Omega t
+    and both speeds are Omega.
+    """
+    lay = model.layout
+    nq = lay.nq
+    if lay.coupled:
+        return Y[:, lay.bha], Y[:, nq + lay.bha], Y[:, nq + lay.table]
+    om = model.data.p.rotary_speed
+    return om * t, np.full_like(t, om), np.full_like(t, om)
+
+
+def monitor_kinematics(model: Model, Y: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """(X, Y [m], dX/dt, dY/dt [m/s]) of the span at the monitor station."""
+    lay, zm = model.layout, model.monitor_shapes
+    Q, Qd = Y[:, : lay.nq], Y[:, lay.nq :]
+    return Q[:, lay.beta] @ zm, Q[:, lay.gamma] @ zm, Qd[:, lay.beta] @ zm, Qd[:, lay.gamma] @ zm
+
+
+def whirl_speed(x: np.ndarray, y: np.ndarray, xd: np.ndarray, yd: np.ndarray) -> np.ndarray:
+    """Whirl speed d/dt atan2(y, x) = (x dy/dt - y dx/dt) / r^2 [rad/s]; 0 at r = 0."""
+    r = np.hypot(x, y)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        return np.where(r > 0, (x * yd - y * xd) / r**2, 0.0)
+
+
+def wall_contact(model: Model, t: np.ndarray, Y: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(normal force [N], friction force [N], friction torque [N m]) summed over the stations.
+
+    :func:`drillvib.physics.forces.wall_contact_forces` (eqs. 3-6, 21) at each
+    contact station, with the collar's spin from :func:`rotation`.
+    """
+    lay, d, p = model.layout, model.data, model.data.p
+    Q, Qd = Y[:, : lay.nq], Y[:, lay.nq :]
+    _, spin, _ = rotation(model, t, Y)
+    fn_tot = np.zeros_like(t)
+    ft_tot = np.zeros_like(t)
+    tq_tot = np.zeros_like(t)
+    for z in d.Zc:  # station by station: the sums keep the order of the stations
+        _, _, tq, fn, ft = forces.wall_contact_forces(
+            Q[:, lay.beta] @ z,
+            Q[:, lay.gamma] @ z,
+            Qd[:, lay.beta] @ z,
+            Qd[:, lay.gamma] @ z,
+            spin,
+            clearance=p.clearance,
+            stiffness=p.hertz_stiffness,
+            friction=p.friction,
+            radius=p.collar_radius,
+            slip_scale=p.slip_speed,
+        )
+        fn_tot += fn
+        ft_tot += ft
+        tq_tot += tq
+    return fn_tot, ft_tot, tq_tot
+
+
+def axial_bit_force(model: Model, t: np.ndarray, Y: np.ndarray) -> np.ndarray:
+    """Axial bit force P = P0 + Pf sin(n theta) (eq. 9) [N]; compression < 0."""
+    p = model.data.p
+    theta, _, _ = rotation(model, t, Y)
+    return forces.weight_on_bit(theta, p.wob_static, p.wob_fluctuation, p.bit_factor)
+
+
+def bit_torque(model: Model, t: np.ndarray, Y: np.ndarray) -> np.ndarray:
+    """Bit-rock torque on the BHA at each sample (eq. 20) [N m]; negative resists rotation.
+
+    Coupled model with Karnopp's stick band: the torque the compiled kernel
+    applies (inside the band the holding torque depends on the whole state).
+    Otherwise :func:`drillvib.physics.forces.bit_torque` with the regularised
+    sign at the bit speed (the axial-lateral model: at Omega, the torque the
+    prescribed rotation would meet; it does not enter its equations).
+    """
+    p = model.data.p
+    if model.layout.coupled and p.stick_model == KARNOPP:
+        return bit_torque_series_numba(np.ascontiguousarray(t, dtype=float), np.ascontiguousarray(Y, dtype=float), model.data)
+    _, spin, _ = rotation(model, t, Y)
+    P = axial_bit_force(model, t, Y)
+    return forces.bit_torque(
+        spin,
+        t,
+        forces.bit_weight_force(P, p.wob_static, p.bit_weight),
+        f0=p.f0,
+        ft=p.ft,
+        decay=p.decay,
+        law=p.bit_law,
+        speed_scale=p.regularisation_speed,
+    )
+
+
+def drive_torque(model: Model, t: np.ndarray, Y: np.ndarray) -> np.ndarray:
+    """Surface drive torque on the rotary table (eq. 18) [N m]; coupled model only."""
+    lay, p = model.layout, model.data.p
+    _, _, table = rotation(model, t, Y)
+    return forces.drive_torque(t, Y[:, lay.table], table, p.rotary_speed, p.drive_stiffness, p.drive_damping)
+
+
+def bit_axial_displacement(model: Model, t: np.ndarray, Y: np.ndarray) -> np.ndarray:
+    """Axial displacement of the bit u(l) [m], downwards positive.
+
+    The modal displacement sum_i phi_i(l) alpha_i plus the quasi-static
+    compression of the span under the bit force, P l1 / (EA).
+    """
+    P = axial_bit_force(model, t, Y)
+    return P * model.span_length / model.collar_axial_rigidity + Y[:, model.layout.alpha] @ model.bit_shapes
+
+
+def impact_peak_force(model: Model, penetration: np.ndarray) -> np.ndarray:
+    """Hertz force K_h pen^{3/2} (eq. 3) at the located peak penetrations [N]; NaN stays NaN."""
+    kh = model.data.p.hertz_stiffness
+    return np.where(np.isfinite(penetration), kh * np.clip(penetration, 0, None) ** 1.5, np.nan)
+
+
+def series(model: Model, t: np.ndarray, Y: np.ndarray) -> dict[str, np.ndarray]:
+    """Every derived time series of a result dataset, by variable name (units in its attrs)."""
+    lay = model.layout
+    x, y, xd, yd = monitor_kinematics(model, Y)
+    _, spin, table = rotation(model, t, Y)
+    fn, ft, tq = wall_contact(model, t, Y)
+    out = {
+        "x": x,
+        "y": y,
+        "radial_deflection": np.hypot(x, y),
+        "whirl_angle": np.unwrap(np.arctan2(y, x)),
+        "whirl_speed": whirl_speed(x, y, xd, yd),
+        "contact_force": fn,
+        "friction_force": ft,
+        "contact_torque": tq,
+        "bit_speed": spin,
+        "table_speed": table,
+        "bit_torque": bit_torque(model, t, Y),
+        "weight_on_bit": -axial_bit_force(model, t, Y),
+        "bit_axial_displacement": bit_axial_displacement(model, t, Y),
+    }
+    if lay.coupled:
+        out["pipe_twist"] = Y[:, lay.bha] - Y[:, lay.table]
+        out["drive_torque"] = drive_torque(model, t, Y)
+    return out
