@@ -12,13 +12,13 @@ import math
 import numpy as np
 import pytest
 
+from _support import cfg, conservative
 from drillvib.analysis import modal as linear
 from drillvib.analysis import whirl
 from drillvib.config.schema import Section, StringGeometry
 from drillvib.integrate.reference import integrate
 from drillvib.model.assembly import assemble
 from drillvib.model.initial import initial_state
-from helpers import cfg, conservative
 
 QUAD = 1e-10  # see the module docstring
 

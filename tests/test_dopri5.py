@@ -6,14 +6,14 @@ import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
 
-from drillvib.integrate import dopri5
+from _support import cfg
+from drillvib.analysis.metrics import summary
 from drillvib.integrate import compiled as ivp_compiled
+from drillvib.integrate import dopri5
+from drillvib.model.assembly import assemble
 from drillvib.model.initial import initial_state
 from drillvib.model.kernels import rhs_numba
-from drillvib.analysis.metrics import summary
-from drillvib.model.assembly import assemble
 from drillvib.simulate import simulate
-from helpers import cfg
 
 # no contact in 3 s, and the smooth (regularised) bit sign: Karnopp's switch is a discontinuity
 # of the right-hand side, where round-off may shift a rejection and so the step sequence

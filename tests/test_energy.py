@@ -16,11 +16,11 @@ import numpy as np
 import pytest
 from scipy.integrate import cumulative_simpson
 
-from drillvib.model import energy
-from drillvib.model.initial import initial_state
+from _support import cfg, conservative
 from drillvib.integrate.reference import integrate
+from drillvib.model import energy
 from drillvib.model.assembly import assemble
-from helpers import cfg, conservative
+from drillvib.model.initial import initial_state
 
 
 def _energies(m, res, **kw):

@@ -9,9 +9,9 @@ of order 1e3 we allow 1e-9 of the largest |dy/dt| component (about 1e4 ulps).
 import numpy as np
 import pytest
 
-from drillvib.model.kernels import rhs_numba, rhs_python
+from _support import cfg
 from drillvib.model.assembly import assemble
-from helpers import cfg
+from drillvib.model.kernels import rhs_numba, rhs_python
 
 ROUNDOFF = 1e-9  # see the module docstring
 

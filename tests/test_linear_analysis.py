@@ -17,16 +17,16 @@ import scipy.linalg
 import scipy.optimize
 from scipy.special import mathieu_a, mathieu_b
 
+from _support import cfg
 from drillvib.analysis import campbell as cb
 from drillvib.analysis import floquet as fq
-from drillvib.physics import forces
 from drillvib.analysis import modal as linear
-from drillvib.analysis import whirl
 from drillvib.analysis import torsion as ts
+from drillvib.analysis import whirl
 from drillvib.cli.main import main
-from drillvib.model.kernels import rhs_numba
 from drillvib.model.assembly import assemble
-from helpers import cfg
+from drillvib.model.kernels import rhs_numba
+from drillvib.physics import forces
 
 # --------------------------------------------------------------------------- helpers
 

@@ -264,8 +264,8 @@ def test_bad_arguments():
 
 
 def test_metrics_of_a_short_real_run():
+    from _support import cfg
     from drillvib.simulate import simulate
-    from helpers import cfg
 
     ds = simulate(cfg(**{"solver.duration": 2.0}))
     m = M.response_metrics(ds)
@@ -280,8 +280,8 @@ def test_metrics_of_a_short_real_run():
 
 def test_case_metrics_joins_summary_and_response_metrics():
     # the per-case record of a sweep: every key of both, response_metrics winning on overlaps
-    from drillvib.config.toml import override, preset
     from drillvib.analysis.metrics import case_metrics, response_metrics, summary
+    from drillvib.config.toml import override, preset
     from drillvib.simulate import simulate
 
     ds = simulate(override(preset("paper"), {"solver.duration": 2.0}))

@@ -3,15 +3,15 @@
 import numpy as np
 import pytest
 
+from _support import cfg
+from _support import into_the_wall as _into_the_wall
+from drillvib.config.schema import ConfigError
 from drillvib.integrate import dopri5
 from drillvib.integrate import reference as ivp_scipy
-from drillvib.model.initial import initial_state
 from drillvib.model.assembly import assemble
-from drillvib.config.schema import ConfigError
+from drillvib.model.initial import initial_state
 from drillvib.results.dataset import config_of, read_netcdf, write_netcdf
 from drillvib.simulate import simulate
-from helpers import cfg
-from test_energy import _into_the_wall
 
 REQUIRED = [
     "q", "qdot", "x", "y", "radial_deflection", "whirl_angle", "whirl_speed", "contact_force",
