@@ -32,6 +32,7 @@ TIERS = {
     "test_layers.py": "unit",
     "test_metrics.py": "unit",
     "test_examples.py": "unit",
+    "test_extras.py": "unit",
     "test_kernels.py": "analytic",
     "test_closed_forms.py": "analytic",
     "test_energy.py": "analytic",

@@ -8,7 +8,7 @@ per direction (M = N = 1):
   prescribed;
 * ``"coupled"``: q = (alpha, beta, gamma, phi_T, lambda), theta = lambda.
 
-Nothing here is taken from :mod:`drillvib.kernels`: the shape integrals are
+Nothing here is taken from :mod:`drillvib.model.kernels`: the shape integrals are
 done exactly by SymPy on the two-section string (collar on 0 <= s <= l1, pipe
 on l1 <= s <= l, s = l - x the distance above the bit), Lagrange's equations
 (eq. 11) are formed by differentiating T and V, and the non-conservative
@@ -30,8 +30,11 @@ Public API
 :func:`numeric`            lambdified M(t, q, qd), f(t, q, qd), qddot, dy/dt
 :func:`whirl_frequencies`  forward/backward whirl of the linearised derivation
 
-Everything is SI.  SymPy is a test dependency (``pip install .[test]``); this
-module is not imported by the simulation code.
+Everything is SI.  SymPy is an optional dependency, the extra ``verify``
+(``pip install drillvib[verify]``; the ``test`` extra has it too): without it,
+importing this module raises one ImportError that says so.  Nothing outside
+:mod:`drillvib.verification` imports SymPy, and the package never imports
+this module itself.
 """
 
 from __future__ import annotations
@@ -41,7 +44,11 @@ from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
-import sympy as sp
+
+try:
+    import sympy as sp
+except ImportError as exc:  # an optional extra: say which, in one line
+    raise ImportError("drillvib.verification needs SymPy: pip install drillvib[verify]") from exc
 
 __all__ = [
     "P",
