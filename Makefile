@@ -1,14 +1,17 @@
 # Two commands on a fresh machine:
 #   make demo   -- builds .venv, installs drillvib, runs the paper preset (fully coupled,
 #                  critical speed), writes out/demo.nc and out/demo.png, prints a summary
-#   make test   -- builds .venv with the test tools and runs the test suite
+#   make test   -- builds .venv with the test tools and runs the test suite but the slow tests
+#                  (under 60 s on a 2-core machine; the list is SLOW in tests/conftest.py)
+# and
+#   make test-all -- the whole suite, slow tests included (what .ci/run runs)
 
 PYTHON ?= python3
 VENV   ?= .venv
 BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed
 
-.PHONY: demo test lint bench clean
+.PHONY: demo test test-all lint bench clean
 
 $(STAMP): pyproject.toml
 	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
@@ -22,6 +25,9 @@ demo: $(STAMP)
 		--output out/demo.nc --plot out/demo.png
 
 test: $(STAMP)
+	$(BIN)/python -m pytest -q -m "not slow"
+
+test-all: $(STAMP)
 	$(BIN)/python -m pytest -q
 
 lint: $(STAMP)

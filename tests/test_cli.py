@@ -108,3 +108,15 @@ def test_console_script_exit_status():
     r = subprocess.run([sys.executable, "-m", "drillvib", "run", "--omega", "nan"], capture_output=True, text=True)
     assert r.returncode == 2
     assert r.stderr.count("\n") == 1 and "Traceback" not in r.stderr
+
+
+def test_the_cli_draws_with_agg_unless_told_otherwise():
+    # figures go to files: the CLI picks Agg before pyplot is imported; the library never does
+    import os
+
+    code = "from drillvib.cli import main; main(['config', 'show']); import matplotlib; print(matplotlib.get_backend())"
+    env = {k: v for k, v in os.environ.items() if k != "MPLBACKEND"}
+    r = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True, check=True)
+    assert r.stdout.strip().splitlines()[-1].lower() == "agg"
+    r = subprocess.run([sys.executable, "-c", code], env={**env, "MPLBACKEND": "svg"}, capture_output=True, text=True)
+    assert r.stdout.strip().splitlines()[-1].lower() == "svg"

@@ -9,14 +9,13 @@ from __future__ import annotations
 import json
 import os
 import sys
-import tomllib
 from pathlib import Path
 
 import click
 
 from drillvib._version import __version__
-from drillvib.config import toml as cfgmod
 from drillvib.cli.common import BadInput, base_config, check_writable, parse_value, source_options, with_progress
+from drillvib.config import toml as cfgmod
 from drillvib.config.schema import ConfigError
 
 
@@ -81,7 +80,7 @@ def run(config, preset, sets, model, omega, duration, sample_rate, output, plot,
     if output is not None:
         write_netcdf(ds, output)
     if plot is not None:
-        from drillvib.plotting.figures import plot_run
+        from drillvib.plotting import plot_run
 
         plot_run(ds, plot)
     s = summary(ds)
@@ -97,14 +96,22 @@ def _print_summary(s: dict, output: Path | None, plot: Path | None) -> None:
     from rich.console import Console
     from rich.table import Table
 
-    tab = Table(title=f"drillvib {__version__}: {s['model']} model at {s['rotary_speed_rad_s']:.4g} rad/s", show_header=False)
+    tab = Table(
+        title=f"drillvib {__version__}: {s['model']} model at {s['rotary_speed_rad_s']:.4g} rad/s", show_header=False
+    )
     rows = [
         ("status", s["message"]),
         ("simulated", f"{s['duration_s']:.4g} s in {s['wall_time_s']:.3g} s wall time"),
-        ("max radial deflection", f"{s['max_radial_deflection_m'] * 1e3:.2f} mm (clearance {s['clearance_m'] * 1e3:.1f} mm)"),
+        (
+            "max radial deflection",
+            f"{s['max_radial_deflection_m'] * 1e3:.2f} mm (clearance {s['clearance_m'] * 1e3:.1f} mm)",
+        ),
         ("impacts", f"{s['impacts']} ({s['impact_rate_per_s']:.3g} per s)"),
         ("peak contact force", f"{s['peak_contact_force_n'] / 1e3:.4g} kN"),
-        ("bit speed", f"mean {s['mean_bit_speed_rad_s']:.4g}, {s['min_bit_speed_rad_s']:.4g} .. {s['max_bit_speed_rad_s']:.4g} rad/s"),
+        (
+            "bit speed",
+            f"mean {s['mean_bit_speed_rad_s']:.4g}, {s['min_bit_speed_rad_s']:.4g} .. {s['max_bit_speed_rad_s']:.4g} rad/s",
+        ),
         ("forward whirl", f"{100 * s['forward_whirl_fraction']:.1f} % of the time"),
     ]
     if output:
@@ -146,8 +153,21 @@ def config_validate(path):
     click.echo(f"{path}: valid")
 
 
+def files_only_backend() -> None:
+    """Let matplotlib draw with Agg: the CLI writes figures to files and needs no display.
+
+    The library never chooses a backend (a Jupyter session keeps its inline
+    figures); the CLI does, before pyplot is imported, unless the user chose
+    one in ``MPLBACKEND``.  Nothing is imported here: a command that draws
+    nothing pays nothing.
+    """
+    if "matplotlib.pyplot" not in sys.modules:
+        os.environ.setdefault("MPLBACKEND", "Agg")
+
+
 def main(argv: list[str] | None = None) -> int:
     """Entry point: run the app, turning every input error into one line and status 2."""
+    files_only_backend()
     try:
         rc = app.main(args=argv, prog_name="drillvib", standalone_mode=False)
     except (ConfigError, BadInput, FileNotFoundError, IsADirectoryError, PermissionError) as exc:
@@ -163,10 +183,12 @@ def main(argv: list[str] | None = None) -> int:
     except Exception as exc:  # a bug, not bad input: one line, traceback on request
         if os.environ.get("DRILLVIB_DEBUG"):
             raise
-        print(f"drillvib: internal error: {type(exc).__name__}: {exc} (set DRILLVIB_DEBUG=1 for the traceback)", file=sys.stderr)
+        print(
+            f"drillvib: internal error: {type(exc).__name__}: {exc} (set DRILLVIB_DEBUG=1 for the traceback)",
+            file=sys.stderr,
+        )
         return 1
     return int(rc) if isinstance(rc, int) else 0
-
 
 
 # commands defined in their own modules (they import drillvib.cli.common, never this module)
