@@ -101,6 +101,7 @@ def test_two_dof_torsional_chain():
 def _period(t, x):
     """Mean period from upward zero crossings, each located by linear interpolation."""
     i = np.flatnonzero((x[:-1] < 0) & (x[1:] >= 0))
+    assert i.size >= 2, "fewer than two upward zero crossings: no period to measure"
     tc = t[i] - x[i] * (t[i + 1] - t[i]) / (x[i + 1] - x[i])
     return float(np.mean(np.diff(tc)))
 
@@ -120,7 +121,9 @@ def test_simulated_lateral_free_vibration_period():
         }
     )
     m = assemble(c)
-    res = integrate(m, initial_state(m), 12.0, 2000.0, method="DOP853", rtol=1e-10, atol=1e-14)
+    # 3.5 s: three upward crossings, two periods of 1.10 s (the error does not shrink with more:
+    # measured -7.03e-9 relative at 3.5 s and at 12 s, the cubic terms; at a third of the cost)
+    res = integrate(m, initial_state(m), 3.5, 2000.0, method="DOP853", rtol=1e-10, atol=1e-14)
     per = _period(res.t, res.y[:, m.layout.beta.start])
     want = 2 * math.pi / rayleigh_ss(1, c.collar, c.span.stabilizer_position, c.wob.static)[0]
     # linear interpolation of the crossings at 2 kHz: error ~ (dt w)^2 x''/x' ~ 1e-6 of a period
@@ -146,7 +149,8 @@ def test_simulated_torsional_free_vibration():
 
     w2, vec = scipy.linalg.eigh(K, J)
     y0[lay.table], y0[lay.bha] = 0.01 * vec[:, 1]
-    res = integrate(m, y0, 10.0, 2000.0, method="DOP853", rtol=1e-10, atol=1e-14)
+    # 4.5 s: three upward crossings, two periods of 1.41 s (measured error 1e-12 relative, 2e-13 over 10 s)
+    res = integrate(m, y0, 4.5, 2000.0, method="DOP853", rtol=1e-10, atol=1e-14)
     per = _period(res.t, res.y[:, lay.bha])
     assert per == pytest.approx(2 * math.pi / math.sqrt(w2[1]), rel=1e-5)  # as above
 

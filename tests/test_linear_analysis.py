@@ -26,6 +26,7 @@ from drillvib.analysis import whirl
 from drillvib.cli.main import main
 from drillvib.model.assembly import assemble
 from drillvib.model.kernels import rhs_numba
+from drillvib.model.statics import lateral_stiffness
 from drillvib.physics import forces
 
 # --------------------------------------------------------------------------- helpers
@@ -327,10 +328,33 @@ def test_critical_speed_rows_satisfy_their_conditions():
             assert n * r.rotary_speed == pytest.approx(fw[r.mode - 1] + bw[r.mode - 1], rel=1e-9)
     unb = [r for r in rows if r.kind == "unbalance"]
     assert unb[0].rotary_speed == pytest.approx(whirl.critical_whirl_speeds(m)[0], rel=1e-12)
-    par3 = [r for r in rows if r.kind == "parametric" and r.order == 3][0]
-    # the gyroscopic correction to 2 omega / n is (G/M Omega / omega)^2 ~ 1e-9: rel 1e-6
-    assert par3.rotary_speed == pytest.approx(linear.parametric_resonance_speeds(m)["3"], rel=1e-6)
+    # one parametric-speed formula: the table's rows are what ``drillvib modes`` reports, to the bit
+    summary = linear.parametric_resonance_speeds(m)
+    for n in (1, 2, 3):
+        par = [r for r in rows if r.kind == "parametric" and r.order == n and r.mode == 1][0]
+        assert par.rotary_speed == summary[str(n)]
     assert [r.rotary_speed for r in rows] == sorted(r.rotary_speed for r in rows)
+
+
+def test_one_whirl_solver_and_the_exact_parametric_speed():
+    # signed_whirl_roots and whirl_modes read the same eigenproblem: equal to the last bit
+    m = assemble(cfg(**{"model.lateral_modes": 3}))
+    K, M, G = lateral_stiffness(m), m.Ml, m.data.Gr
+    for om in (0.0, 5.725, 40.0):
+        f, _ = whirl.whirl_modes(K, M, G, om)
+        np.testing.assert_array_equal(whirl.signed_whirl_roots(K, M, G, om), np.concatenate([f[0], -f[1]]))
+    # the exact speed differs from 2 omega_1 / n by the gyroscopic correction, (G/M Omega/omega)^2
+    # ~ 1e-8 relative here: above the Brent tolerance (1e-14), below 1e-6
+    w1 = linear.lateral_natural_frequencies(m)[0]
+    for n in (1, 3):
+        exact = whirl.parametric_speed(K, M, G, n, 0)
+        fw, bw = whirl.whirl_modes(K, M, G, exact)[0]
+        assert n * exact == pytest.approx(fw[0] + bw[0], rel=1e-12)
+        assert 1e-10 < abs(exact / (2 * w1 / n) - 1) < 1e-6
+        # Floquet's refinement grid is centred on the same speeds (rounded to 1e-12 rad/s)
+        assert np.min(np.abs(fq.predicted_resonances(fq.lateral_system(m), n) - exact)) <= 1e-12
+    # the unbalance resonance is the order-1 forward synchronous speed
+    np.testing.assert_array_equal(whirl.critical_whirl_speeds(m), whirl.synchronous_speeds(K, M, G, 1.0, 1.0))
 
 
 # --------------------------------------------------------------------------- torsion

@@ -6,81 +6,10 @@ import math
 
 import numpy as np
 import pytest
-import xarray as xr
 
+from _support import IMPACTS, circular_orbit, synthetic_run
 from drillvib.analysis import metrics as M
-
-DC = 0.05  # clearance of the synthetic runs [m]
-
-
-def synthetic_run(
-    t: np.ndarray,
-    *,
-    x: np.ndarray | None = None,
-    y: np.ndarray | None = None,
-    xd: np.ndarray | None = None,
-    yd: np.ndarray | None = None,
-    bit_speed: np.ndarray | float = 5.0,
-    weight_on_bit: np.ndarray | float = 1e5,
-    impacts: dict[str, np.ndarray] | None = None,
-    rotary_speed: float = 5.0,
-    clearance: float = DC,
-) -> xr.Dataset:
-    """A Dataset shaped like a drillvib result, from hand-made signals.
-
-    ``whirl_speed`` is computed from the orbit as results.py does,
-    (x yd - y xd) / r^2, from the given positions and (analytic) velocities.
-    ``impacts``: columns start, end, peak_force (and optional station).
-    """
-    n = t.size
-    x = np.full(n, 0.01) if x is None else x
-    y = np.zeros(n) if y is None else y
-    xd = np.zeros(n) if xd is None else xd
-    yd = np.zeros(n) if yd is None else yd
-    r = np.hypot(x, y)
-    ws = np.where(r > 0, (x * yd - y * xd) / np.where(r > 0, r, 1.0) ** 2, 0.0)
-    bs = np.broadcast_to(np.asarray(bit_speed, dtype=float), (n,)).copy()
-    wob = np.broadcast_to(np.asarray(weight_on_bit, dtype=float), (n,)).copy()
-    imp = impacts or {"start": np.zeros(0), "end": np.zeros(0), "peak_force": np.zeros(0)}
-    start, end = np.asarray(imp["start"], float), np.asarray(imp["end"], float)
-    f = np.asarray(imp["peak_force"], float)
-    data = {
-        "x": ("time", x, {"units": "m"}),
-        "y": ("time", y, {"units": "m"}),
-        "radial_deflection": ("time", r, {"units": "m"}),
-        "whirl_angle": ("time", np.unwrap(np.arctan2(y, x)), {"units": "rad"}),
-        "whirl_speed": ("time", ws, {"units": "rad/s"}),
-        "bit_speed": ("time", bs, {"units": "rad/s"}),
-        "table_speed": ("time", np.full(n, rotary_speed), {"units": "rad/s"}),
-        "bit_torque": ("time", np.full(n, -1e4), {"units": "N m"}),
-        "weight_on_bit": ("time", wob, {"units": "N"}),
-        "contact_force": ("time", np.zeros(n), {"units": "N"}),
-        "impact_station": ("impact", np.asarray(imp.get("station", np.zeros(start.size)), dtype=np.int32)),
-        "impact_start": ("impact", start, {"units": "s"}),
-        "impact_end": ("impact", end, {"units": "s"}),
-        "impact_duration": ("impact", end - start, {"units": "s"}),
-        "impact_peak_time": ("impact", 0.5 * (start + end), {"units": "s"}),
-        "impact_peak_force": ("impact", f, {"units": "N"}),
-        "impact_peak_penetration": ("impact", (f / 6.71e11) ** (2 / 3), {"units": "m"}),
-    }
-    return xr.Dataset(
-        data,
-        coords={"time": ("time", t, {"units": "s"})},
-        attrs={
-            "title": "drillvib synthetic",
-            "model_kind": "coupled",
-            "rotary_speed": rotary_speed,
-            "clearance": clearance,
-            "status": 0,
-            "message": "finished",
-        },
-    )
-
-
-def circular_orbit(t, a, w):
-    """x = a cos wt, y = a sin wt and the analytic velocities."""
-    return dict(x=a * np.cos(w * t), y=a * np.sin(w * t), xd=-a * w * np.sin(w * t), yd=a * w * np.cos(w * t))
-
+from drillvib.analysis import windows as W
 
 T_GRID = np.linspace(0.0, 10.0, 10_001)  # dt = 1 ms
 
@@ -144,13 +73,6 @@ def test_direction_runs_ignore_undefined_samples():
 
 
 # ---------------------------------------------------------------- impacts
-
-
-IMPACTS = {
-    "start": np.array([1.0, 2.0, 3.5, 6.0, 8.0]),
-    "end": np.array([1.01, 2.02, 3.53, 6.04, 8.05]),
-    "peak_force": np.array([100e3, 300e3, 200e3, 500e3, 400e3]),
-}
 
 
 def test_impact_train_known_statistics():
@@ -263,29 +185,140 @@ def test_bad_arguments():
         M.response_metrics(ds, stick_threshold=-1.0)
 
 
-def test_metrics_of_a_short_real_run():
-    from _support import cfg
-    from drillvib.simulate import simulate
+# ---------------------------------------------------------------- one definition of each
 
-    ds = simulate(cfg(**{"solver.duration": 2.0}))
+
+def _same(a, b) -> bool:
+    """Equal, or both NaN."""
+    return a == b or (isinstance(a, float) and isinstance(b, float) and math.isnan(a) and math.isnan(b))
+
+
+def test_contact_open_at_the_start_is_no_impact_but_is_contact_time():
+    # rows: one contact open at the first sample t_0 = 0 (ends at 0.02 s), one located entry.
+    # The open one is not an entry (not counted, no duration, no peak force statistics) but its
+    # time in contact counts: union 0.02 + 0.03 s over 10 s (exact up to float sums, 1e-12).
+    imp = {"start": np.array([0.0, 5.0]), "end": np.array([0.02, 5.03]), "peak_force": np.array([9e5, 2e5])}
+    ds = synthetic_run(T_GRID, impacts=imp)
     m = M.response_metrics(ds)
+    assert m["impact_count"] == 1.0
+    assert m["impact_peak_force_max_n"] == 2e5
+    assert m["impact_duration_max_s"] == pytest.approx(0.03, abs=1e-12)
+    assert m["contact_time_fraction"] == pytest.approx(0.05 / 10.0, abs=1e-12)
+    # the headline is a selection of the same numbers, not a second definition
     s = M.summary(ds)
-    # same samples, same definitions: equal to the last bit
+    assert s["impacts"] == 1 and isinstance(s["impacts"], int)
+    assert s["peak_contact_force_n"] == 2e5 and s["contact_time_fraction"] == m["contact_time_fraction"]
+
+
+def test_summary_and_case_metrics_are_selections_of_the_one_set():
+    ds = synthetic_run(T_GRID, **circular_orbit(T_GRID, 0.03, -2.0), impacts=IMPACTS)
+    full = {**M.run_info(ds), **M.response_metrics(ds, discard=2.5)}
+    s = M.summary(ds, discard=2.5)
+    assert list(s) == list(M.SUMMARY)
+    for key, name in M.SUMMARY.items():
+        assert _same(float(s[key]) if key == "impacts" else s[key], full[name]), key
+    c = M.case_metrics(ds, discard=2.5)
+    assert set(c) == set(M.SUMMARY) | set(M.METRICS) | set(M.RUN_INFO)
+    for k, v in full.items():
+        assert _same(c[k], v), k
+    assert c["impacts"] == 3 and c["impact_count"] == 3.0  # entries at 3.5, 6 and 8 s
+    assert M.clearance_of(ds) == 0.05 and M._clearance is M.clearance_of  # the old name, until callers switch
+
+
+def test_reproduction_selection_and_sampled_counts():
+    # two contacts in the samples (one lasting 3 samples with one interior maximum), no located rows
+    t = np.arange(10) * 0.005
+    f = np.array([0, 0, 1, 3, 2, 0, 0, 5, 0, 0], dtype=float)
+    ds = synthetic_run(t).assign(contact_force=("time", f))
+    c = M.impact_counts(ds)
+    assert c == {
+        "located_entries": 0.0,
+        "sampled_contact_samples": 4.0,
+        "sampled_entries": 2.0,
+        "contact_force_local_maxima": 2.0,
+        "solver_steps_in_contact": c["solver_steps_in_contact"],
+    }
+    assert math.isnan(c["solver_steps_in_contact"])  # the integrators do not record it
+    r = M.reproduction_metrics(ds)
+    assert set(r) == set(M.REPRODUCTION) | {"counts", "status"}
+    m = M.response_metrics(ds)
+    for key, name in M.REPRODUCTION.items():
+        assert _same(r[key], m[name]), key
+    assert r["counts"]["sampled_entries"] == 2.0 and r["status"] == 0
+    assert math.isnan(M.response_metrics(ds.drop_vars("contact_force"))["sampled_contact_samples"])
+
+
+def test_tail_deflection_is_the_last_fifth_of_the_window():
+    # r grows linearly 0.01 -> 0.02 m over 10 s, then the tail maximum is r at the end, and with
+    # a spike of 0.04 m at t = 1 s the window maximum is the spike but the tail one is not
+    x = 0.01 + 0.001 * T_GRID
+    x[1000] = 0.04
+    m = M.response_metrics(synthetic_run(T_GRID, x=x))
+    assert m["max_radial_deflection_m"] == 0.04
+    assert m["tail_max_radial_deflection_m"] == pytest.approx(0.02, rel=1e-14)
+    w = M.response_metrics(synthetic_run(T_GRID, x=x), discard=5.0)  # the tail of [5, 10] s is [9, 10] s
+    assert w["tail_max_radial_deflection_m"] == pytest.approx(0.02, rel=1e-14)
+
+
+def _with_sticks(ds, start, end, **attrs):
+    out = ds.assign(stick_start=("stick", np.asarray(start, float)), stick_end=("stick", np.asarray(end, float)))
+    out.attrs.update(attrs)
+    return out
+
+
+def test_what_a_run_does_not_locate_is_nan_never_zero():
+    ds = synthetic_run(T_GRID, impacts=IMPACTS)
+    # located stick phases: one open at t_0 (no entry), two entries; 0.5 + 0.2 + 0.3 s of 10 s
+    located = M.response_metrics(_with_sticks(ds, [0.0, 4.0, 7.0], [0.5, 4.2, 7.3], locates_sticks=1))
+    assert located["stick_phase_count"] == 2.0
+    assert located["located_stick_time_fraction"] == pytest.approx(0.1, abs=1e-12)
+    none_found = M.response_metrics(_with_sticks(ds, [], []))
+    assert none_found["stick_phase_count"] == 0.0 and none_found["located_stick_time_fraction"] == 0.0
+    for not_located in (
+        ds,  # no stick table
+        _with_sticks(ds, [np.nan], [np.nan]),  # NaN-only rows
+        _with_sticks(ds, [], [], locates_sticks=0),  # the path declares it does not locate them
+    ):
+        m = M.response_metrics(not_located)
+        assert math.isnan(m["stick_phase_count"]) and math.isnan(m["located_stick_time_fraction"])
+    blind = ds.copy()
+    blind.attrs["locates_contacts"] = 0
+    m = M.response_metrics(blind)
+    for k in ("impact_count", "impact_rate_per_s", "impact_peak_force_max_n", "contact_time_fraction"):
+        assert math.isnan(m[k]), k
+    assert math.isnan(M.summary(blind)["impacts"])
+    assert np.isnan(M.impact_force_histogram(blind, bins=5)[0]).all()
+    assert M.locates(ds, "contacts") and not M.locates(ds, "sticks")
+    with pytest.raises(ValueError, match="contacts"):
+        M.locates(ds, "whirl")
+
+
+def test_metrics_of_a_short_real_run(paper_run):
+    m = M.response_metrics(paper_run)
+    s = M.summary(paper_run)
+    # the headline is a selection: the same numbers to the last bit
     assert m["max_radial_deflection_m"] == s["max_radial_deflection_m"]
-    assert m["stick_slip_severity"] == pytest.approx(s["stick_slip_severity"], rel=1e-12)
+    assert _same(m["stick_slip_severity"], s["stick_slip_severity"])
     assert m["window_duration_s"] == pytest.approx(2.0)
     assert 0.0 <= m["forward_whirl_fraction"] <= 1.0
     assert m["wob_loss_fraction"] == 0.0  # |Pf| < |P0| in the preset: W = -P(t) >= 50 kN
+    assert s["clearance_m"] == paper_run.attrs.get("clearance", s["clearance_m"]) > 0
+    c = M.case_metrics(paper_run)
+    assert set(c) == set(M.SUMMARY) | set(M.METRICS) | set(M.RUN_INFO)
 
 
-def test_case_metrics_joins_summary_and_response_metrics():
-    # the per-case record of a sweep: every key of both, response_metrics winning on overlaps
-    from drillvib.analysis.metrics import case_metrics, response_metrics, summary
-    from drillvib.config.toml import override, preset
-    from drillvib.simulate import simulate
+# ---------------------------------------------------------------- contact windows
 
-    ds = simulate(override(preset("paper"), {"solver.duration": 2.0}))
-    a, r, s = case_metrics(ds), response_metrics(ds), summary(ds)
-    assert set(a) == set(r) | set(s)
-    for k, v in r.items():
-        assert a[k] == v or (v != v and a[k] != a[k])  # equal, or both NaN
+
+def test_contact_windows_are_runs_of_grid_speeds_with_contact():
+    s = [3.0, 3.5, 4.0, 4.5, 5.0, 5.5]
+    w = W.contact_window(s, [0, 2, 3, 0, 1, 0])
+    assert w == {"low": 3.5, "high": 5.0, "intervals": [[3.5, 4.0], [5.0, 5.0]], "speeds": [3.5, 4.0, 5.0]}
+    none = W.contact_window(s, [0] * 6)
+    assert math.isnan(none["low"]) and math.isnan(none["high"]) and none["intervals"] == [] == none["speeds"]
+    # any order of the grid; NaN (no result) is no contact and splits a window; a threshold
+    assert W.contact_intervals([5.0, 4.5, 4.0, 6.0, 6.5, 7.0], [1, 1, 0, np.nan, 2, 3]) == [(4.5, 5.0), (6.5, 7.0)]
+    assert W.contact_intervals(s, [0, 2, 3, 0, 1, 0], threshold=2) == [(4.0, 4.0)]
+    assert W.contact_intervals(s, [1] * 6) == [(3.0, 5.5)]  # a window reaching the end of the grid
+    with pytest.raises(ValueError, match="equal"):
+        W.contact_intervals(s, [1, 2])
