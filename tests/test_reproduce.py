@@ -1,7 +1,10 @@
 """The reproduction of the paper (``drillvib reproduce``) and the findings our model reproduces.
 
 * the quick reproduction end to end in a temporary folder: every figure written, the JSON
-  valid, every finding with its paper value, ours, a verdict and a reason;
+  valid, every finding with its paper value, ours, a verdict and a reason; the CLI resuming
+  from the same case sweeps (no case run again) and rewriting only the generated section of
+  a docs file;
+* the findings table as data (every record says how ours is measured, the rule and why);
 * the pure helpers (contact window, impact counts) on hand-made data;
 * the paper's qualitative findings that our model reproduces, each with a threshold reasoned
   from the physics (not read off the output).  Findings it does not reproduce (the coupled
@@ -18,9 +21,11 @@ import numpy as np
 import pytest
 import xarray as xr
 
-from drillvib.config.toml import override, preset
 from drillvib.analysis.floquet import instability_intervals, lateral_system
 from drillvib.analysis.modal import modes_summary
+from drillvib.config.toml import override, preset
+from drillvib.paper.findings import FINDINGS as RECORDS
+from drillvib.paper.report import BEGIN, END
 from drillvib.paper.reproduce import MODELS, contact_window, impact_counts, reproduce
 from drillvib.simulate import simulate
 
@@ -74,14 +79,45 @@ def test_quick_reproduction_writes_everything(quick):
     assert "solver steps in contact" in md  # the count we cannot give is named, not dropped
 
 
-def test_cli_reproduce(tmp_path):
+def _index_lines(cases):
+    return {p.parent.name: len(p.read_text().splitlines()) for p in cases.glob("*/index.jsonl")}
+
+
+def test_cli_reproduce(quick, tmp_path):
+    """The CLI on the fixture's case sweeps: it resumes (no index line added, so no case run
+    again), gives the same verdicts, and rewrites only the generated section of --docs."""
     from drillvib.cli.main import main
 
-    assert main(["reproduce", "--output", str(tmp_path / "r"), "--quick", "--quiet"]) == 0
-    assert (tmp_path / "r" / "comparison.json").is_file()
+    out, R = quick
+    before = _index_lines(out / "cases")
+    assert len(before) == 4  # preset, variant and their parametric cases
+    doc = tmp_path / "reproduction.md"
+    doc.write_text(f"# by hand\n\nabove\n\n{BEGIN}\nstale\n{END}\n\nbelow\n")
+    args = ["reproduce", "--output", str(tmp_path / "r"), "--quick", "--quiet", "--cases", str(out / "cases")]
+    assert main([*args, "--docs", str(doc)]) == 0
+    assert _index_lines(out / "cases") == before
+    J = json.loads((tmp_path / "r" / "comparison.json").read_text())
+    assert [(f["id"], f["agree"], f["agree_variant"]) for f in J["findings"]] == [
+        (f["id"], f["agree"], f["agree_variant"]) for f in R["findings"]
+    ]
+    text = doc.read_text()
+    assert text.startswith("# by hand\n\nabove\n\n" + BEGIN) and text.endswith(END + "\n\nbelow\n")
+    assert "stale" not in text and text.count(BEGIN) == 1
+    for f in J["findings"]:
+        assert f["finding"] in text
     bad = tmp_path / "file"
     bad.write_text("x")
     assert main(["reproduce", "--output", str(bad), "--quick"]) == 2
+
+
+def test_findings_are_records():
+    """Every finding says what the paper reports, how ours is measured, the rule and why."""
+    ids = [f.id for f in RECORDS]
+    assert len(ids) == len(set(ids)) and set(ids) >= FINDINGS
+    for f in RECORDS:
+        for field in ("statement", "how", "rule", "why"):
+            assert getattr(f, field).strip(), (f.id, field)
+        assert f.paper not in (None, ""), f.id
 
 
 def test_contact_window_intervals():

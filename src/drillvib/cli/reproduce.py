@@ -1,7 +1,7 @@
 """``drillvib reproduce``: run every case of the paper, write figures and the comparison table.
 
 Registered on the main group in :mod:`drillvib.cli`.  The work is
-:func:`drillvib.reproduce.reproduce`; this module only parses and reports.
+:func:`drillvib.paper.reproduce.reproduce`; this module only parses and reports.
 """
 
 from __future__ import annotations
@@ -25,9 +25,31 @@ __all__ = ["reproduce"]
     help="folder for the PNG figures, comparison.md and comparison.json (created if missing)",
 )
 @click.option("--quick", is_flag=True, help="coarse sweep (1 rad/s), no sensitivity study, no Lyapunov exponents")
-@click.option("--workers", type=int, default=None, help="processes for the sweeps (default: up to 2; 1 with --quick)")
+@click.option("--workers", type=int, default=None, help="processes for the cases (default: up to 2; 1 with --quick)")
+@click.option("--scheduler", default=None, help="Dask: tcp://HOST:PORT of a running scheduler, or local-cluster")
+@click.option(
+    "--cases",
+    "cases_dir",
+    type=click.Path(path_type=Path, file_okay=False),
+    default=None,
+    help="folder of the case sweeps (default OUTPUT/cases); a rerun resumes from it",
+)
+@click.option(
+    "--docs",
+    type=click.Path(path_type=Path, dir_okay=False),
+    default=None,
+    help="rewrite the generated section of this Markdown file (docs/reproduction.md) from the run",
+)
 @click.option("--quiet", "-q", is_flag=True, help="no progress messages")
-def reproduce(output: Path, quick: bool, workers: int | None, quiet: bool) -> None:
+def reproduce(
+    output: Path,
+    quick: bool,
+    workers: int | None,
+    scheduler: str | None,
+    cases_dir: Path | None,
+    docs: Path | None,
+    quiet: bool,
+) -> None:
     """Reproduce the paper's Figs 4-15 and numbers, side by side with ours."""
     from drillvib.paper.reproduce import reproduce as run_reproduction
 
@@ -35,14 +57,18 @@ def reproduce(output: Path, quick: bool, workers: int | None, quiet: bool) -> No
         raise BadInput(f"--output {output}: exists and is not a folder")
     if workers is not None and workers < 1:
         raise BadInput(f"--workers {workers}: must be >= 1")
+    if docs is not None and not docs.parent.is_dir():
+        raise BadInput(f"--docs {docs}: no folder {docs.parent}")
 
     def say(msg: str) -> None:
         if not quiet:
             click.echo(f"reproduce: {msg}", err=True)
 
-    R = run_reproduction(output, progress=say, quick=quick, workers=workers)
+    R = run_reproduction(
+        output, progress=say, quick=quick, workers=workers, scheduler=scheduler, cases_dir=cases_dir, docs=docs
+    )
     agree = sum(f["agree"] == "agree" for f in R["findings"])
     click.echo(
         f"{len(R['figures'])} figures, {agree}/{len(R['findings'])} findings agree (preset); "
-        f"{R['wall_time_s']:.1f} s; see {output / 'comparison.md'}"
+        f"{R['wall_time_s']:.1f} s; see {output / 'comparison.md'}" + (f" and {docs}" if docs else "")
     )

@@ -1,11 +1,18 @@
 """The reproduction of the seed paper, a client of the library.
 
 Ahmadian, H., Nazari, S. & Jalali, H., "Drill string vibration modeling
-including coupling effects".
+including coupling effects".  ``drillvib reproduce`` (docs/reproduction.md).
 
 ==========  ===============================================================
 module      holds
 ==========  ===============================================================
-reproduce   every case of the paper, figures, comparison table
+cases       the paper's numbers, configurations, speed grids (data)
+measures    what is measured per run beyond the metric set; contact window
+findings    the findings as records: statement, paper, how ours is
+            measured, agreement rule and why; :func:`evaluate`
+running     the cases as sweeps of :mod:`drillvib.sweep` (resume, Dask)
+figures     one PNG per figure pair of the paper, the contact window
+report      ``comparison.md``, strict JSON, the generated docs section
+reproduce   :func:`reproduce`: the whole reproduction
 ==========  ===============================================================
 """
