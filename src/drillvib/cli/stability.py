@@ -13,10 +13,11 @@ from pathlib import Path
 import click
 
 from drillvib.analysis.campbell import critical_speed_table
-from drillvib.cli.common import BadInput, base_config, source_options
 from drillvib.analysis.floquet import SPEED_RANGE, instability_intervals, lateral_system
-from drillvib.config.schema import Config
 from drillvib.analysis.torsion import critical_bit_slope, torsional_stability
+from drillvib.cli.common import BadInput, base_config, source_options
+from drillvib.config.schema import Config
+from drillvib.model.assembly import assemble
 
 __all__ = ["stability", "stability_summary"]
 
@@ -35,8 +36,9 @@ def stability_summary(
     lo, hi = float(speed_range[0]), float(speed_range[1])
     if not 0.0 < lo < hi:
         raise BadInput(f"--range {lo:g} {hi:g}: must satisfy 0 < LOW < HIGH [rad/s]")
-    ivs = instability_intervals(lateral_system(cfg, axial_response=axial_response), n, (lo, hi))
-    tor = torsional_stability(cfg)
+    m = assemble(cfg)  # once, for every analysis below
+    ivs = instability_intervals(lateral_system(m, axial_response=axial_response), n, (lo, hi))
+    tor = torsional_stability(m)
     return {
         "bit_factor": n,
         "speed_range_rad_s": [lo, hi],
@@ -53,8 +55,8 @@ def stability_summary(
             }
             for iv in ivs
         ],
-        "critical_speeds": critical_speed_table(cfg),
-        "torsional_stability": tor.as_dict() | {"critical_bit_slope_n_m_s_per_rad": critical_bit_slope(cfg)},
+        "critical_speeds": critical_speed_table(m),
+        "torsional_stability": tor.as_dict() | {"critical_bit_slope_n_m_s_per_rad": critical_bit_slope(m)},
         "axial_response": axial_response,
         "notes": "lateral: axial-lateral linearisation about the straight span, "
         + ("P(t) G_l plus the forced axial modes' strain; " if axial_response else "P(t) G_l only; ")
@@ -131,11 +133,9 @@ def _plots(cfg: Config, bit_factor: int, speed_range, path: Path) -> None:
     """Campbell diagram and (Omega, Pf) stability chart of ``cfg``."""
     import numpy as np
 
-    from drillvib.analysis import campbell
-    from drillvib.analysis import floquet
-    from drillvib.plotting import figures as plots
+    from drillvib.analysis import campbell, floquet
     from drillvib.config.toml import override
-    from drillvib.model.assembly import assemble
+    from drillvib.plotting import linear as plots
 
     lo, hi = speed_range
     cfg_n = override(cfg, {"wob.bit_factor": bit_factor})
