@@ -29,7 +29,7 @@ def plot_campbell(cd: xr.Dataset, path: str | os.PathLike | None = None, *, ax: 
     Returns the Figure (of ``ax`` if given); writes it to ``path`` if given.
     """
     if "direction" not in cd.dims or "frequency" not in cd:
-        raise ValueError("plot_campbell needs the Dataset of drillvib.campbell.campbell")
+        raise ValueError("plot_campbell needs the Dataset of drillvib.analysis.campbell.campbell")
     om = cd["rotary_speed"].values
     n = int(cd.attrs.get("bit_factor", 1))
     with plt.rc_context(STYLE):
@@ -60,7 +60,7 @@ def plot_stability_chart(sc: xr.Dataset, path: str | os.PathLike | None = None, 
     Returns the Figure (of ``ax`` if given); writes it to ``path`` if given.
     """
     if "max_multiplier" not in sc:
-        raise ValueError("plot_stability_chart needs the Dataset of drillvib.floquet.stability_chart")
+        raise ValueError("plot_stability_chart needs the Dataset of drillvib.analysis.floquet.stability_chart")
     om = sc["rotary_speed"].values
     pf = np.abs(sc["fluctuation"].values) / 1e3
     mu = sc["max_multiplier"].values

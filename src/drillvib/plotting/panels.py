@@ -17,7 +17,7 @@ import xarray as xr
 from matplotlib.axes import Axes
 from matplotlib.figure import Figure
 
-from drillvib.analysis.metrics import _clearance
+from drillvib.analysis.metrics import clearance_of
 from drillvib.plotting.style import C_ALT, C_MAIN, C_WALL
 
 __all__ = [
@@ -25,7 +25,6 @@ __all__ = [
     "given_axes",
     "finish",
     "run_title",
-    "clearance",
     "wall_circle",
     "draw_orbit",
     "draw_deflection",
@@ -73,11 +72,6 @@ def run_title(ds: xr.Dataset, what: str) -> str:
     return f"{what}: {ds.attrs.get('model_kind', '')} model, Omega = {om:.4g} rad/s"
 
 
-def clearance(ds: xr.Dataset) -> float:
-    """Radial clearance of a result [m] (NaN if the Dataset does not say)."""
-    return _clearance(ds)
-
-
 def wall_circle(ax: Axes, dc: float) -> None:
     """The borehole wall, a circle of radius ``dc`` [m] drawn in [mm] (nothing if ``dc`` is NaN)."""
     if np.isfinite(dc):
@@ -93,7 +87,7 @@ def draw_orbit(ax: Axes, ds: xr.Dataset, *, last_revolutions: float = 2.0) -> No
     if om > 0 and last_revolutions > 0:
         tail = t >= t[-1] - last_revolutions * 2 * np.pi / om
         ax.plot(x[tail], y[tail], lw=1.2, color=C_ALT, label=f"last {last_revolutions:g} rev")
-    wall_circle(ax, clearance(ds))
+    wall_circle(ax, clearance_of(ds))
     ax.set_aspect("equal")
     ax.set_xlabel("X deflection [mm]")
     ax.set_ylabel("Y deflection [mm]")
@@ -104,7 +98,7 @@ def draw_orbit(ax: Axes, ds: xr.Dataset, *, last_revolutions: float = 2.0) -> No
 def draw_deflection(ax: Axes, ds: xr.Dataset) -> None:
     """Radial deflection [mm] against time, with the clearance as a dashed line."""
     ax.plot(ds["time"].values, ds["radial_deflection"].values * 1e3, lw=0.6, color=C_MAIN)
-    dc = clearance(ds)
+    dc = clearance_of(ds)
     if np.isfinite(dc):
         ax.axhline(dc * 1e3, color=C_WALL, lw=1, ls="--", label="clearance")
         ax.legend(loc="lower right")

@@ -16,9 +16,9 @@ import xarray as xr
 from matplotlib.axes import Axes
 from matplotlib.figure import Figure
 
-from drillvib.analysis.metrics import summary, whirl_direction
+from drillvib.analysis.metrics import clearance_of, summary
+from drillvib.analysis.series import whirl_direction
 from drillvib.plotting.panels import (
-    clearance,
     draw_contact,
     draw_deflection,
     draw_orbit,
@@ -147,7 +147,7 @@ def plot_deflection(ds: xr.Dataset, path: PathLike = None, *, ax: Axes | None = 
     with plt.rc_context(STYLE):
         fig, ax, owned = new_axes(ax, (10, 4))
         draw_deflection(ax, ds)
-        dc = clearance(ds)
+        dc = clearance_of(ds)
         if int(ds.sizes.get("impact", 0)) and np.isfinite(dc):
             pen = ds["impact_peak_penetration"].values
             ax.plot(

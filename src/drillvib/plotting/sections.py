@@ -16,7 +16,8 @@ from matplotlib.axes import Axes
 from matplotlib.figure import Figure
 
 from drillvib.analysis.diagnostics import poincare_section
-from drillvib.plotting.panels import clearance, finish, given_axes, run_title, wall_circle
+from drillvib.analysis.metrics import clearance_of
+from drillvib.plotting.panels import finish, given_axes, run_title, wall_circle
 from drillvib.plotting.style import C_MAIN, C_WALL, STYLE
 
 __all__ = ["plot_poincare", "plot_bifurcation"]
@@ -61,7 +62,7 @@ def plot_poincare(
             axs = given_axes(axes, 2, "plot_poincare")
             fig = axs[0].figure
         sc = axs[0].scatter(sec["x"].values * 1e3, sec["y"].values * 1e3, c=tk, s=8, cmap="viridis")
-        wall_circle(axs[0], clearance(ds))
+        wall_circle(axs[0], clearance_of(ds))
         axs[0].set_aspect("equal")
         axs[0].set_xlabel("X deflection [mm]")
         axs[0].set_ylabel("Y deflection [mm]")
@@ -87,13 +88,13 @@ def plot_bifurcation(
 ) -> Figure:
     """Bifurcation diagram: Poincare points against the rotary speed Omega [rad/s].
 
-    ``bd`` is the Dataset of :func:`drillvib.analysis.diagnostics.bifurcation_diagram`
+    ``bd`` is the Dataset of :func:`drillvib.sweep.bifurcation_diagram`
     (or of a sweep's bifurcation), over ``rotary_speed``.  ``axes``: one Axes per
     panel (radial deflection and bit speed, those that ``bd`` holds).
     Returns the Figure; writes it to ``path`` if given.
     """
     if "rotary_speed" not in bd.dims:
-        raise ValueError("kind 'bifurcation' needs the Dataset of drillvib.diagnostics.bifurcation_diagram")
+        raise ValueError("kind 'bifurcation' needs the Dataset of drillvib.sweep.bifurcation_diagram")
     om = bd["rotary_speed"].values
     panels = [v for v in ("radial_deflection", "bit_speed") if v in bd]
     with plt.rc_context(STYLE):
