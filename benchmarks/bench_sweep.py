@@ -32,7 +32,7 @@ import xarray as xr
 
 from drillvib._version import __version__
 from drillvib.config.toml import override, preset
-from drillvib.sweep.core import define, run
+from drillvib.sweep import define, run
 
 
 def main(argv: list[str] | None = None) -> int:

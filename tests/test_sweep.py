@@ -23,10 +23,13 @@ import numpy as np
 import pytest
 import xarray as xr
 
-from drillvib.sweep import core as S
-from drillvib.config.toml import dumps, override, preset
+import drillvib.sweep as S
 from drillvib.config.schema import ConfigError
+from drillvib.config.toml import dumps, override, preset
+from drillvib.plotting.sweep import plot_all
 from drillvib.results.dataset import read_netcdf
+from drillvib.sweep import case as sweep_case
+from drillvib.sweep import provenance
 
 
 def _base(**extra):
@@ -141,7 +144,7 @@ KILL_AXES = {"operation.rotary_speed": "3:9:0.2"}  # 31 cases
 CHILD = f"""
 import sys
 from drillvib.config.toml import dumps, override, preset
-from drillvib.sweep.core import define, run
+from drillvib.sweep import define, run
 sw = define(override(preset("paper"), {KILL_BASE!r}), {KILL_AXES!r})
 run(sw, sys.argv[1], workers=1, progress=False)
 """
@@ -212,14 +215,14 @@ def test_resume_after_sigkill_loses_duplicates_and_corrupts_nothing(tmp_path):
 
 @pytest.mark.filterwarnings("ignore:overflow encountered:RuntimeWarning")  # the 1e150 m case, on purpose
 def test_failing_cases_are_recorded_and_the_sweep_goes_on(tmp_path, monkeypatch):
-    real = S.simulate
+    real = sweep_case.simulate
 
     def flaky(cfg, **kw):
         if cfg.operation.rotary_speed == 7.0:
             raise RuntimeError("disk on fire")
         return real(cfg, **kw)
 
-    monkeypatch.setattr(S, "simulate", flaky)  # workers=0: the cases run in this process
+    monkeypatch.setattr(sweep_case, "simulate", flaky)  # workers=0: the cases run in this process
     sw = S.define(
         _base(),
         {
@@ -246,7 +249,7 @@ def test_failing_cases_are_recorded_and_the_sweep_goes_on(tmp_path, monkeypatch)
     assert "Traceback" in err["traceback"] and S.case_key(err["config_toml"], sw.version) == err["key"]
 
     # resume: the 6 errors are tried again, the solver failure (deterministic) is not
-    monkeypatch.setattr(S, "simulate", real)
+    monkeypatch.setattr(sweep_case, "simulate", real)
     again = S.run(sw, tmp_path / "f", workers=0, progress=False)
     assert again.n_run == 6 and again.n_skipped == 2  # the 6 errors again, not the 2 that ended
     assert again.n_errors == 4 and again.n_failed == 2  # 7 rad/s with RK45 now runs (and 1e150 fails)
@@ -265,7 +268,7 @@ def test_a_changed_config_or_version_is_detected_not_mixed(tmp_path, monkeypatch
         S.run(S.define(_base(), {"operation.rotary_speed": "5, 6, 7"}), folder, workers=0)
     with pytest.raises(S.SweepChanged, match=r"axes \['operation.rotary_speed'\] -> \['model.kind'"):
         S.run(S.define(_base(), {"model.kind": "both", **axes}), folder, workers=0)
-    monkeypatch.setattr(S, "_package_version", lambda: "9.9")
+    monkeypatch.setattr(provenance, "package_version", lambda: "9.9")
     with pytest.raises(S.SweepChanged, match=r"package version 0.1.0 -> 9.9"):
         S.run(S.define(_base(), axes), folder, workers=0)
     monkeypatch.undo()
@@ -310,10 +313,10 @@ def test_summary_dataset_round_trips_through_netcdf(tmp_path):
     direct = summary(read_netcdf(tmp_path / "r" / "cases" / f"{one['case'].item()}.nc"))
     assert one["impacts"].item() == direct["impacts"] > 0
     assert one["peak_contact_force_n"].item() == direct["peak_contact_force_n"]
-    figs = S.plot_all(on_disk, tmp_path / "plots")
+    figs = plot_all(on_disk, tmp_path / "plots")
     assert [p.name for p in figs] == ["metrics_vs_speed.png"] and figs[0].stat().st_size > 10_000
     # bifurcation diagrams: the Poincare points of each case file, one row per speed
-    from drillvib.analysis.diagnostics import poincare_section
+    from drillvib.analysis.poincare import poincare_section
 
     bd = S.bifurcation(tmp_path / "r", on_disk)
     assert set(bd) == {"coupled", "axial-lateral"}
@@ -346,7 +349,7 @@ def test_heat_maps_for_two_axes(tmp_path):
         },
         coords={"model.kind": ["coupled", "axial-lateral"], "operation.rotary_speed": speeds, "wob.static": wob},
     )
-    figs = S.plot_all(ds, tmp_path / "maps")
+    figs = plot_all(ds, tmp_path / "maps")
     assert sorted(p.name for p in figs) == [
         "heatmap_impact_rate_per_s.png",
         "heatmap_max_radial_deflection_m.png",
@@ -415,5 +418,5 @@ def test_one_speed_figure_per_value_of_a_text_axis(tmp_path):
         attrs={"base_config_toml": dumps(_base())},
     )
     ds["impact_rate_per_s"] = ds["impacts"] / 0.5
-    figs = S.plot_all(ds, tmp_path)
+    figs = plot_all(ds, tmp_path)
     assert [p.name for p in figs] == ["metrics_vs_speed_method=RK45.png"]  # Radau: no result, no figure

@@ -98,7 +98,7 @@ def sweep(
 
     Example: drillvib sweep --preset paper --omega 3:9:0.05 --model both --duration 100 --output map/
     """
-    from drillvib.sweep import core as sw
+    import drillvib.sweep as sw
 
     both = model is not None and ("," in model or model.strip() == "both")
     base = base_config(
@@ -138,10 +138,17 @@ def sweep(
         )
     for w in caught:
         click.echo(f"drillvib: warning: {w.message}", err=True)
-    figures = sw.plot_all(result.summary, result.folder / "plots") if plots else []
+    figures = []
     speed_only = sw.SPEED in result.summary.dims and all(d in (sw.SPEED, sw.MODEL) for d in result.summary.dims)
+    if plots:
+        import matplotlib
+
+        matplotlib.use("Agg")  # the CLI writes files; a library import never picks a backend
+        from drillvib.plotting.sweep import plot_all
+
+        figures = plot_all(result.summary, result.folder / "plots")
     if plots and speed_only:
-        from drillvib.plotting.figures import plot_bifurcation
+        from drillvib.plotting import plot_bifurcation
 
         # Poincare points of the second half of each run: the transient left out
         for model, bd in sw.bifurcation(result.folder, result.summary, discard=0.5 * base.solver.duration).items():
@@ -151,7 +158,7 @@ def sweep(
     if as_json:
         out = result.as_dict()
         out["figures"] = [str(p) for p in figures]
-        if sw.SPEED in result.summary.dims and all(d in (sw.SPEED, sw.MODEL) for d in result.summary.dims):
+        if speed_only:
             out["contact_windows"] = sw.contact_windows(result.summary)
         click.echo(json.dumps(out, indent=2))
     else:

@@ -1,8 +1,75 @@
 """Sweeps: many cases of one configuration, resumable, on local processes or Dask.
 
-==========  ===============================================================
-module      holds
-==========  ===============================================================
-core        axes and grids, storage, executors, summary
-==========  ===============================================================
+The only way drillvib runs many cases (docs/sweeps.md).  Modules, in data-flow order:
+
+============  ===============================================================
+module        holds
+============  ===============================================================
+errors        :class:`SweepError`, :class:`SweepChanged`, the source warning
+provenance    case keys, the package version, the source fingerprint
+axes          axis values (``"3:9:0.05"``), :class:`Axis`, :class:`Case`,
+              :class:`Sweep`, :func:`define` (the grid)
+case          one case: :func:`~drillvib.sweep.case.run_case`, its metrics
+store         the sweep folder: manifest, case files, index, resume, lock
+summary       :func:`summarize`: the metrics of every case over the axes
+executors     local processes, this process, Dask
+progress      the progress bar
+runner        :func:`run`, :class:`SweepResult`
+windows       :func:`contact_windows`, :func:`format_windows`
+report        :func:`summary_table`, the end-of-run table
+bifurcations  :func:`bifurcation` of a speed sweep, :func:`bifurcation_diagram`
+============  ===============================================================
+
+The figures of a sweep are in :mod:`drillvib.plotting.sweep` (plotting is the
+layer above).
+
+Examples
+--------
+>>> from drillvib.config import preset
+>>> from drillvib import sweep
+>>> sw = sweep.define(preset("paper"), {"model.kind": "both", "operation.rotary_speed": "3:9:0.5"})
+>>> sw.dims, sw.shape
+(('model.kind', 'operation.rotary_speed'), (2, 13))
 """
+
+from drillvib.sweep.axes import MODEL as MODEL
+from drillvib.sweep.axes import SPEED as SPEED
+from drillvib.sweep.axes import Axis as Axis
+from drillvib.sweep.axes import Case as Case
+from drillvib.sweep.axes import Sweep as Sweep
+from drillvib.sweep.axes import define as define
+from drillvib.sweep.axes import parse_values as parse_values
+from drillvib.sweep.bifurcations import bifurcation as bifurcation
+from drillvib.sweep.bifurcations import bifurcation_diagram as bifurcation_diagram
+from drillvib.sweep.errors import SourceChangedWarning as SourceChangedWarning
+from drillvib.sweep.errors import SweepChanged as SweepChanged
+from drillvib.sweep.errors import SweepError as SweepError
+from drillvib.sweep.provenance import case_key as case_key
+from drillvib.sweep.report import summary_table as summary_table
+from drillvib.sweep.runner import SweepResult as SweepResult
+from drillvib.sweep.runner import run as run
+from drillvib.sweep.summary import summarize as summarize
+from drillvib.sweep.windows import contact_windows as contact_windows
+from drillvib.sweep.windows import format_windows as format_windows
+
+__all__ = [
+    "SweepError",
+    "SweepChanged",
+    "SourceChangedWarning",
+    "Axis",
+    "Case",
+    "Sweep",
+    "SweepResult",
+    "SPEED",
+    "MODEL",
+    "parse_values",
+    "define",
+    "case_key",
+    "run",
+    "summarize",
+    "contact_windows",
+    "format_windows",
+    "summary_table",
+    "bifurcation",
+    "bifurcation_diagram",
+]

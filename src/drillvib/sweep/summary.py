@@ -1,0 +1,124 @@
+"""The summary Dataset of a sweep folder: every numeric metric of every case over the axes."""
+
+from __future__ import annotations
+
+import json
+import os
+from collections.abc import Mapping
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import xarray as xr
+
+from drillvib.config.schema import ConfigError
+from drillvib.config.toml import loads
+from drillvib.results.dataset import read_netcdf
+from drillvib.sweep.axes import MODEL
+from drillvib.sweep.case import metrics
+from drillvib.sweep.store import DONE_WITH_FILE, INDEX, Index, case_file, load_manifest
+
+
+def _coord_array(values: list[Any]) -> np.ndarray:
+    if all(isinstance(v, str) for v in values):
+        return np.array(values, dtype=object)
+    if all(isinstance(v, bool) for v in values):
+        return np.array(values, dtype=bool)
+    if all(isinstance(v, int) and not isinstance(v, bool) for v in values):
+        return np.array(values, dtype=np.int64)
+    return np.array(values, dtype=float)
+
+
+def summarize(
+    folder: str | os.PathLike,
+    *,
+    recompute: bool = False,
+    discard: float = 0.0,
+    records: Mapping[str, dict[str, Any]] | None = None,
+) -> xr.Dataset:
+    """The summary Dataset of a sweep folder: one variable per numeric metric over the sweep axes.
+
+    Dimensions and coordinates are the axes (dotted field names, SI values, their
+    units in attrs).  Variables: every numeric key of
+    :func:`drillvib.analysis.metrics.case_metrics` as float64 (integers such as
+    ``impacts`` included, so that a case without a result can be NaN),
+    ``outcome`` (``finished`` / ``failed`` / ``error`` / ``pending``), ``message``
+    and ``case`` (the key; the result is ``cases/<case>.nc``).  ``recompute=True``
+    reads every case file again and applies the metrics with ``discard`` [s]
+    (e.g. to drop a transient); the default uses the metrics in the index.
+    ``records``: the index records by key, when the caller holds them already
+    (:func:`~drillvib.sweep.runner.run`); default: read ``index.jsonl``.
+    """
+    folder = Path(folder)
+    man = load_manifest(folder)
+    if records is None:
+        records = Index(folder / INDEX).load()
+    keys = man["cases"]
+    shape = tuple(man["shape"])
+    records = {k: records[k] for k in keys if k in records}
+    if recompute:
+        for k, rec in records.items():
+            if rec.get("outcome") in DONE_WITH_FILE:
+                rec = dict(rec)
+                rec["metrics"] = metrics(read_netcdf(case_file(folder, k)), discard=discard)
+                records[k] = rec
+    names: list[str] = []
+    for rec in records.values():
+        for m in rec.get("metrics") or {}:
+            if m not in names:
+                names.append(m)
+    n = len(keys)
+    metric = {m: np.full(n, np.nan) for m in names}
+    outcome = np.array(["pending"] * n, dtype=object)
+    message = np.array([""] * n, dtype=object)
+    for i, k in enumerate(keys):
+        rec = records.get(k)
+        if rec is None or rec.get("outcome") == "interrupted":
+            continue
+        outcome[i], message[i] = rec["outcome"], rec.get("message") or ""
+        for m, v in (rec.get("metrics") or {}).items():
+            metric[m][i] = np.nan if v is None else v
+    dims = tuple(a["path"] for a in man["axes"])
+    coords = {
+        a["path"]: (a["path"], _coord_array(a["coords"]), {"units": a["unit"], "long_name": a["doc"]})
+        for a in man["axes"]
+    }
+    data = {m: (dims, v.reshape(shape), {"source": "drillvib.analysis.metrics.case_metrics"}) for m, v in metric.items()}
+    data["outcome"] = (
+        dims,
+        outcome.reshape(shape),
+        {"long_name": "finished | failed (solver status != 0) | error | pending"},
+    )
+    data["message"] = (dims, message.reshape(shape), {"long_name": "solver message or exception"})
+    data["case"] = (
+        dims,
+        np.array(keys, dtype=object).reshape(shape),
+        {"long_name": "case key; result in cases/<case>.nc"},
+    )
+    ds = xr.Dataset(data, coords=coords)
+    ds.attrs.update(
+        title="drillvib sweep summary",
+        drillvib_version=man["drillvib_version"],
+        sweep_id=man["sweep_id"],
+        axes=json.dumps([a["path"] for a in man["axes"]]),
+        n_cases=n,
+        n_finished=int(np.sum(outcome == "finished")),
+        metrics_discard_s=float(discard),
+        base_config_toml=man["base_config_toml"],
+    )
+    return ds
+
+
+def base_kind(summary: xr.Dataset) -> str:
+    """The model kind of a summary's base config (``"model"`` if it has none)."""
+    try:
+        return loads(summary.attrs["base_config_toml"]).model.kind
+    except (KeyError, ConfigError):
+        return "model"
+
+
+def model_groups(summary: xr.Dataset, by: str = MODEL) -> list[tuple[str, xr.Dataset]]:
+    """``(label, selection)`` per value of the axis ``by``; the whole summary if it is not an axis."""
+    if by in summary.dims:
+        return [(str(g), summary.sel({by: g})) for g in summary[by].values]
+    return [(base_kind(summary), summary)]
