@@ -443,7 +443,9 @@ def test_paper_preset_is_torsionally_stable_at_the_papers_speeds():
 
 
 def test_cli_stability_json(capsys):
-    rc = main(["stability", "--json", "--preset", "paper", "--bit-factor", "3"])
+    # --range around the n = 3 tongue: the CLI's plumbing and output, at half the scan of the
+    # full range (the full-range intervals are test_paper_preset_intervals)
+    rc = main(["stability", "--json", "--preset", "paper", "--bit-factor", "3", "--range", "3", "5"])
     out, _ = capsys.readouterr()
     assert rc == 0
     d = json.loads(out)
@@ -459,7 +461,7 @@ def test_cli_stability_json(capsys):
 
 
 def test_cli_stability_default_bit_factor_and_text(capsys):
-    rc = main(["stability", "--set", "wob.bit_factor=1"])
+    rc = main(["stability", "--set", "wob.bit_factor=1", "--range", "10", "13"])
     out, _ = capsys.readouterr()
     assert rc == 0 and "bit factor 1" in out and "critical speeds" in out and "torsion" in out
 
@@ -490,9 +492,9 @@ def test_cli_axial_response_narrows_the_tongue(capsys):
 
     from drillvib.cli.main import main
 
-    rc = main(["stability", "--json"])
+    rc = main(["stability", "--json", "--range", "10", "13"])  # the principal n = 1 tongue
     base = json.loads(capsys.readouterr()[0])
-    rc2 = main(["stability", "--json", "--axial-response"])
+    rc2 = main(["stability", "--json", "--axial-response", "--range", "10", "13"])
     full = json.loads(capsys.readouterr()[0])
     assert rc == rc2 == 0
     assert base["axial_response"] is False and full["axial_response"] is True
