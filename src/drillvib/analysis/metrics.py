@@ -185,7 +185,7 @@ REPRODUCTION: dict[str, str] = {
 }
 
 
-# ---------------------------------------------------------------- building blocks
+# ---------------------------------------------------------------- clearance and force histogram
 
 
 def clearance_of(ds: xr.Dataset) -> float:
@@ -200,7 +200,7 @@ def clearance_of(ds: xr.Dataset) -> float:
         return _NAN
 
 
-#: the old private name; plotting and paper import it until they switch to :func:`clearance_of`.
+#: the old private name, kept as an alias of :func:`clearance_of` for callers outside the package.
 _clearance = clearance_of
 
 
@@ -224,7 +224,7 @@ def impact_force_histogram(
     return counts, edges
 
 
-# ---------------------------------------------------------------- windows and event rows
+# ---------------------------------------------------------------- parts of the set
 
 
 def _stat(fn, a: np.ndarray) -> float:
