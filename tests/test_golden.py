@@ -87,7 +87,7 @@ def trajectory(name: str, pinned) -> dict[str, np.ndarray]:
     if CASES[name][1] == "compiled":
         integ = ivp_compiled.integrate(model, np.array(pinned["y0"]), s.duration, s.sample_rate, **opts)
     else:
-        integ = ivp_scipy.integrate(model, np.array(pinned["y0"]), s.duration, s.sample_rate, **opts)
+        integ = ivp_scipy.integrate(model, np.array(pinned["y0"]), s.duration, s.sample_rate, count_steps=False, **opts)
     return {
         "t": integ.t,
         "y": integ.y,

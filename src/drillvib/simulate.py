@@ -2,29 +2,64 @@
 
 from __future__ import annotations
 
+import dataclasses
+import warnings
 from collections.abc import Callable
 
 import numpy as np
 import xarray as xr
 
-from drillvib.integrate import compiled as ivp_compiled
-from drillvib.integrate import reference as ivp_scipy
-from drillvib.model.initial import initial_state
-from drillvib.model.assembly import assemble
 from drillvib.config.schema import Config
+from drillvib.integrate.common import step_budget
+from drillvib.integrate.result import result_attrs
+from drillvib.integrate.solvers import COMPILED_METHODS, Compiled, Scipy, solver_of
+from drillvib.integrate.status import SimulationError
+from drillvib.model.assembly import assemble
+from drillvib.model.initial import initial_state
 from drillvib.results.dataset import build_dataset
 
+__all__ = ["simulate", "PATHS", "COMPILED_METHODS"]
+
+#: the integrators' names (``solver=``)
 PATHS = ("compiled", "scipy")
-COMPILED_METHODS = ("RK45", "DOP853")
+
+
+def _strategy(solver, path, compiled):
+    if path is not None:
+        warnings.warn("simulate(path=...) is deprecated: use solver=...", DeprecationWarning, stacklevel=3)
+        if path not in PATHS:
+            raise ValueError(f"path = {path!r}: must be one of {', '.join(PATHS)}")
+        solver = path
+    strategy = solver_of(solver)
+    if compiled is not None:
+        warnings.warn(
+            "simulate(compiled=...) is deprecated: use solver=Scipy(compiled_rhs=...)", DeprecationWarning, stacklevel=3
+        )
+        if isinstance(strategy, Scipy):
+            strategy = dataclasses.replace(strategy, compiled_rhs=bool(compiled))
+    return strategy
+
+
+def _duration(t_span) -> float:
+    t0, t1 = (float(v) for v in t_span)
+    if t0 != 0.0:
+        raise ValueError(f"t_span = {tuple(t_span)}: runs start at t = 0 (the drive's reference angle is Omega t)")
+    if not t1 > 0.0:
+        raise ValueError(f"t_span = {tuple(t_span)}: the end must be > 0 [s]")
+    return t1
 
 
 def simulate(
     config: Config,
     *,
+    solver: str | Compiled | Scipy = "compiled",
     y0: np.ndarray | None = None,
-    path: str = "compiled",
-    compiled: bool = True,
+    t_span: tuple[float, float] | None = None,
+    max_steps: int | None = None,
     progress: Callable[[float], None] | None = None,
+    throw: bool = False,
+    path: str | None = None,
+    compiled: bool | None = None,
 ) -> xr.Dataset:
     """Simulate one run of ``config`` and return its result Dataset.
 
@@ -32,42 +67,61 @@ def simulate(
     ----------
     config : the complete parameter set (``config.model.kind`` picks the
         axial-lateral or the fully coupled model; ``config.solver`` the method,
-        tolerances, duration and output sample rate).
+        tolerances, duration, output sample rate, step bound and budget).
+    solver : the integrator: ``"compiled"`` (default; :class:`Compiled`, the
+        compiled Dormand-Prince loop with located events, ``solver.method``
+        RK45 or DOP853) or ``"scipy"`` (:class:`Scipy`,
+        :func:`scipy.integrate.solve_ivp` with ``config.solver.method`` on the
+        compiled right-hand side, the reference), or a strategy object such as
+        ``Scipy(method="Radau")``.
     y0 : initial state [q, qdot] in SI (see ``Dataset.dof`` for the order);
-        default :func:`drillvib.initial.initial_state`.
-    path : integration path. ``"compiled"`` (default): the compiled
-        Dormand-Prince 5(4) loop of :mod:`drillvib.dopri5` with located
-        contact events; ``"scipy"``: :func:`scipy.integrate.solve_ivp` with
-        ``config.solver.method`` on the compiled right-hand side (the
-        reference path).
-    compiled : scipy path only: use the Numba right-hand side (``False``: its
-        NumPy twin, slow).
-    progress : called with the simulated time reached after each chunk.
+        default :func:`drillvib.model.initial.initial_state`.
+    t_span : ``(0, T)``: simulate T [s] instead of ``config.solver.duration``
+        (the result's config records T).
+    max_steps : step budget, accepted + rejected steps [1]; default
+        ``max(1000, solver.max_steps_per_second * duration)``.
+    progress : called with the simulated time reached after each chunk; a
+        ``KeyboardInterrupt`` raised in it stops the run (status -2).
+    throw : raise :class:`~drillvib.integrate.status.SimulationError`, which
+        carries the partial result, instead of returning a failed or
+        interrupted one.
+    path : deprecated alias of ``solver`` (``"compiled"`` or ``"scipy"``).
+    compiled : deprecated: ``solver=Scipy(compiled_rhs=...)``.
 
     Returns
     -------
     xarray.Dataset
-        Time series, located impacts, ``attrs["status"]`` (0 finished, -1
-        solver failure, -2 interrupted) and ``attrs["message"]``; a failed or
-        interrupted run keeps everything computed before it stopped.
+        Time series, located impacts and stick phases; in ``attrs``:
+        ``status`` (0 finished, -1 solver failure, -2 interrupted),
+        ``result`` (the :class:`~drillvib.integrate.status.Status` label),
+        ``message``, the statistics ``nfev``, ``n_steps``,
+        ``n_rejected_steps``, ``wall_time_s`` (NaN where the integrator cannot
+        count them) and the declarations ``locates_contacts``,
+        ``locates_sticks`` (see :func:`drillvib.integrate.result.result_attrs`).
+        A failed or interrupted run keeps everything computed before it
+        stopped.
+
+    Raises
+    ------
+    SimulationError
+        With ``throw=True``, when the run did not succeed.
     """
-    if path not in PATHS:
-        raise ValueError(f"path = {path!r}: must be one of {', '.join(PATHS)}")
+    strategy = _strategy(solver, path, compiled)
+    if t_span is not None:
+        config = dataclasses.replace(config, solver=dataclasses.replace(config.solver, duration=_duration(t_span)))
+    s = config.solver
+    strategy.check(getattr(strategy, "method", None) or s.method)
     model = assemble(config)
     y0 = initial_state(model) if y0 is None else np.asarray(y0, dtype=float)
     if y0.shape != (2 * model.layout.nq,):
         raise ValueError(f"y0 has shape {y0.shape}: must be ({2 * model.layout.nq},) for {model.layout.names()}")
-    s = config.solver
-    common = dict(method=s.method, rtol=s.rtol, atol=s.atol, max_step=s.max_step, progress=progress)
-    if path == "compiled":
-        if s.method not in COMPILED_METHODS:
-            raise ValueError(
-                f"solver.method = {s.method!r}: the compiled path offers {', '.join(COMPILED_METHODS)}; "
-                "use path='scipy' for the others"
-            )
-        integ = ivp_compiled.integrate(
-            model, y0, s.duration, s.sample_rate, max_steps_per_second=s.max_steps_per_second, **common
-        )
-    else:
-        integ = ivp_scipy.integrate(model, y0, s.duration, s.sample_rate, compiled=compiled, **common)
-    return build_dataset(model, integ, y0)
+    budget = step_budget(s.max_steps_per_second, s.duration) if max_steps is None else float(max_steps)
+    integ = strategy.integrate(
+        model, y0, s.duration, s.sample_rate, method=s.method, rtol=s.rtol, atol=s.atol, max_step=s.max_step,
+        max_steps=budget, progress=progress,
+    )  # fmt: skip
+    ds = build_dataset(model, integ, y0)
+    ds.attrs.update(result_attrs(integ))  # until the results builder calls result_attrs itself
+    if throw and not integ.success:
+        raise SimulationError(ds, integ.result, integ.message)
+    return ds

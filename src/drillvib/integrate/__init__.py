@@ -1,13 +1,44 @@
 """Integration: one contract, two paths.
 
-==========  ===============================================================
-module      holds
-==========  ===============================================================
-common      the raw result :class:`Integration` and the contact step bound
-dopri5      compiled Dormand-Prince 5(4) and 8(5,3) steps, event scans
-compiled    the default path: chunked compiled loop with located events
-reference   the :func:`scipy.integrate.solve_ivp` reference path
-==========  ===============================================================
+============  =============================================================
+module        holds
+============  =============================================================
+status        :class:`Status` (how a run ended, with its message) and
+              :class:`SimulationError`
+result        the raw result :class:`Integration` and :func:`result_attrs`
+common        the step bound and budget, the contact bound, event pairing
+solvers       the strategies :class:`Compiled` and :class:`Scipy`
+compiled      the default path: chunked compiled loop with located events
+reference     the :func:`scipy.integrate.solve_ivp` reference path
+dopri5        the compiled chunk loop: step, event scans, sampling
+steps         compiled Dormand-Prince 5(4) and 8(5,3) steps, dense output
+event_scan    compiled event scans (contacts, stick phases) of one step
+sampling      compiled fixed-rate output sampling of one step
+tableaus      the tableaus, from SciPy's public RK45 and DOP853 classes
+initial_step  the initial step rule (Hairer, Norsett & Wanner II.4)
+============  =============================================================
 
 Imports the layers below (config, physics, model).
 """
+
+from drillvib.integrate.initial_step import initial_step as initial_step
+from drillvib.integrate.result import Integration as Integration
+from drillvib.integrate.result import result_attrs as result_attrs
+from drillvib.integrate.solvers import Compiled as Compiled
+from drillvib.integrate.solvers import Scipy as Scipy
+from drillvib.integrate.status import SimulationError as SimulationError
+from drillvib.integrate.status import Status as Status
+from drillvib.integrate.tableaus import DOP853_TABLEAU as DOP853_TABLEAU
+from drillvib.integrate.tableaus import Dop853Tableau as Dop853Tableau
+
+__all__ = [
+    "Compiled",
+    "DOP853_TABLEAU",
+    "Dop853Tableau",
+    "Integration",
+    "Scipy",
+    "SimulationError",
+    "Status",
+    "initial_step",
+    "result_attrs",
+]

@@ -1,17 +1,47 @@
-"""What the integration paths share: the raw result and the contact step bound."""
+"""What the integration paths share: the step bound and budget, the contact bound, event pairing.
+
+**The step bound and the budget mean the same on every path** (docs/solver.md):
+
+* ``max_step`` [s] (``solver.max_step``) is an upper bound on every step of
+  every path; 0 means no bound of the user's own.  A path adds the bound that
+  its event location needs (:func:`step_bound`): the SciPy path sees events
+  only as sign changes between step ends, so its steps are also bounded by the
+  shortest Hertz contact (:func:`auto_max_step`); the compiled path checks its
+  interpolant inside each step and needs no bound.  The bound applied is
+  recorded (``attrs["max_step_s"]``, inf: none).
+* The step budget ``max_steps`` counts attempted steps, accepted plus rejected
+  (as diffrax's ``max_steps``); by default :func:`step_budget` of
+  ``solver.max_steps_per_second``.  When it is spent the run stops with
+  :attr:`~drillvib.integrate.status.Status.STEP_BUDGET_SPENT` and keeps what it
+  computed.
+"""
 
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
 
 import numpy as np
 
+from drillvib.integrate.result import Integration
 from drillvib.model.assembly import Model
+
+__all__ = [
+    "APPROACH_SPEED_BOUND",
+    "MIN_STEP_BUDGET",
+    "Integration",
+    "auto_max_step",
+    "hertz_contact_duration",
+    "pair_events",
+    "pair_sticks",
+    "step_bound",
+    "step_budget",
+]
 
 #: approach speed [m/s] used to bound the shortest contact; 10 m/s is far above
 #: any whirl speed of the span (Omega (Dc + R) is below 3 m/s for the preset).
 APPROACH_SPEED_BOUND = 10.0
+#: the smallest step budget [1]: a short run is never stopped by the per-second rate
+MIN_STEP_BUDGET = 1000.0
 
 
 def hertz_contact_duration(mass: float, stiffness: float, speed: float) -> float:
@@ -30,10 +60,11 @@ def auto_max_step(model: Model) -> float:
     The shortest contact is that of the lightest modal mass seen at a station
     at the approach speed bound; with the step no longer than it, at least one
     Runge-Kutta stage lies inside any contact, the error estimate sees the
-    force and the step is rejected and refined.
+    force and the step is rejected and refined.  Infinite without contact
+    stiffness.
     """
     d = model.data
-    kh = model.config.contact.hertz_stiffness
+    kh = d.p.hertz_stiffness
     if kh == 0.0:  # no contact stiffness
         return math.inf
     # modal mass seen at station j: 1 / (z_j^T M^-1 z_j)
@@ -41,27 +72,22 @@ def auto_max_step(model: Model) -> float:
     return hertz_contact_duration(m_eff, kh, APPROACH_SPEED_BOUND)
 
 
-@dataclass
-class Integration:
-    """Raw output of an integration path (before it becomes a Dataset)."""
+def step_bound(max_step: float, contact_bound: float = math.inf) -> float:
+    """The step bound a path applies [s]: ``max_step`` (0: none) and the path's own contact bound.
 
-    t: np.ndarray
-    y: np.ndarray  # (n_samples, n_state)
-    impacts: np.ndarray  # (n, 5) rows: station, start, end (NaN: open), peak time, peak penetration
-    n_entries: int = 0  # located contact entries (== rows, but for an impact open at t = 0)
-    sticks: np.ndarray = field(default_factory=lambda: np.zeros((0, 2)))  # bit stick intervals (Karnopp)
-    status: int = 0  # 0 finished, -1 solver failure, -2 interrupted
-    message: str = ""
-    t_reached: float = 0.0  # last time with a good state (end of run, or last sample before a failure)
-    y_reached: np.ndarray = field(default_factory=lambda: np.zeros(0))
-    t_failed: float = math.nan  # time of the solver's last evaluation when it failed
-    nfev: int = 0
-    n_steps: int = -1  # accepted steps (-1: not reported by the path)
-    n_rejected: int = -1
-    wall_time: float = 0.0
-    method: str = ""
+    Parameters
+    ----------
+    max_step : the user's bound [s]; 0 means none.
+    contact_bound : the bound the path's event location needs [s] (inf: none).
+    """
+    if max_step < 0.0 or math.isnan(max_step):
+        raise ValueError(f"max_step = {max_step}: must be >= 0 (0: no bound)")
+    return min(max_step if max_step > 0.0 else math.inf, contact_bound)
 
 
+def step_budget(max_steps_per_second: float, duration: float) -> float:
+    """Default step budget [1]: ``max(1000, max_steps_per_second * duration)``."""
+    return max(MIN_STEP_BUDGET, max_steps_per_second * duration)
 
 
 def pair_events(model: Model, y0, entries, exits, peaks_t, peaks_y) -> np.ndarray:
@@ -72,7 +98,7 @@ def pair_events(model: Model, y0, entries, exits, peaks_t, peaks_y) -> np.ndarra
     zero crossings inside it.
     """
     d = model.data
-    Dc = model.config.contact.clearance
+    Dc = d.p.clearance
     lay = model.layout
     rows = []
     for j in range(d.Zc.shape[0]):
@@ -100,3 +126,24 @@ def pair_events(model: Model, y0, entries, exits, peaks_t, peaks_y) -> np.ndarra
                 rows.append((j, a, b, np.nan, np.nan))
     rows.sort(key=lambda r: r[1])
     return np.array(rows, dtype=float).reshape(-1, 5)
+
+
+def pair_sticks(stuck_at_start: bool, entries, exits) -> np.ndarray:
+    """Stick intervals (start, end [s]; end NaN: still stuck) from located band entries and exits.
+
+    A stick opens at an entry into the band ``|bit speed| < stick_band`` (or at
+    t = 0 if the run starts in it) and closes at the next exit, as the compiled
+    loop pairs them.
+    """
+    marks = sorted([(float(t), 1) for t in entries] + [(float(t), -1) for t in exits])
+    start = 0.0 if stuck_at_start else None
+    rows = []
+    for t, kind in marks:
+        if kind == 1 and start is None:
+            start = t
+        elif kind == -1 and start is not None:
+            rows.append((start, t))
+            start = None
+    if start is not None:
+        rows.append((start, math.nan))
+    return np.array(rows, dtype=float).reshape(-1, 2)

@@ -1,10 +1,13 @@
-"""Default integration path: the compiled Dormand-Prince 5(4) loop of :mod:`drillvib.dopri5`.
+"""Default integration path: the compiled Dormand-Prince loop of :mod:`drillvib.integrate.dopri5`.
 
 The run is integrated in chunks of simulated time (1 s by default); each chunk
-is one call into compiled code that steps, locates the contact events and
-writes the output samples.  Between chunks Python only collects the results,
-so memory is bounded by the output itself, a progress callback can report, and
-a failure or Ctrl-C keeps every finished chunk.
+is one call into compiled code that steps, locates the contact and stick
+events and writes the output samples.  Between chunks Python only collects the
+results, so memory is bounded by the output itself, a progress callback can
+report, and a failure or Ctrl-C keeps every finished chunk.
+
+Locates: wall contacts (entry, exit, deepest penetration) always; stick phases
+of the bit with the Karnopp model of the coupled equations.
 """
 
 from __future__ import annotations
@@ -13,23 +16,39 @@ import math
 import time
 
 import numpy as np
-from scipy.integrate._ivp.common import select_initial_step
 
-from drillvib.integrate import dopri5
-from drillvib.integrate.common import Integration, auto_max_step
-from drillvib.model.kernels import rhs_numba
+import drillvib.integrate.dopri5 as dopri5
+from drillvib.integrate.common import auto_max_step, step_bound, step_budget
+from drillvib.integrate.initial_step import initial_step
+from drillvib.integrate.result import Integration
+from drillvib.integrate.status import Status
 from drillvib.model.assembly import Model
+from drillvib.model.kernels import rhs_numba
+from drillvib.model.record import COUPLED, KARNOPP
+
+#: chunk status -> how the run ended
+_FAILURES = {
+    dopri5.FAIL_NONFINITE: Status.NONFINITE_STATE,
+    dopri5.FAIL_STEP: Status.STEP_TOO_SMALL,
+    dopri5.FAIL_BUDGET: Status.STEP_BUDGET_SPENT,
+}
 
 
 def check_interval(model: Model) -> float:
     """Spacing of the interpolant checks for contact entries [s].
 
     Half the shortest Hertz contact of the model
-    (:func:`drillvib.integration.auto_max_step`): a contact cannot begin and
+    (:func:`drillvib.integrate.common.auto_max_step`): a contact cannot begin and
     end between two checks.  Infinite (one check per step) without contact
     stiffness.
     """
     return 0.5 * auto_max_step(model)
+
+
+def locates_sticks(model: Model) -> bool:
+    """Whether stick phases are located: the Karnopp stick band of the coupled model."""
+    p = model.data.p
+    return p.kind == COUPLED and p.stick_model == KARNOPP
 
 
 def integrate(
@@ -43,62 +62,70 @@ def integrate(
     atol: float = 1e-9,
     max_step: float = 0.0,
     max_steps_per_second: float = 2e5,
+    max_steps: float | None = None,
     chunk: float = 1.0,
     progress=None,
 ) -> Integration:
     """Integrate ``model`` from ``y0`` over [0, duration]; samples at k / sample_rate.
 
-    ``method`` is ``"RK45"`` (Dormand-Prince 5(4), as scipy's RK45) or
-    ``"DOP853"`` (Dormand-Prince 8(5,3), as scipy's DOP853).  ``max_step`` [s]
-    bounds the step (0: no bound; contacts are found by the interpolant
-    checks, see :mod:`drillvib.dopri5`).  The run gives up with status -1 after
-    ``max_steps_per_second * duration`` steps (a runaway case cannot hang a sweep).
+    Parameters
+    ----------
+    model : the assembled model; y0 : initial state [SI]
+    duration : simulated time [s]; sample_rate : output rate [Hz]
+    method : ``"RK45"`` (Dormand-Prince 5(4), as scipy's RK45) or ``"DOP853"``
+        (Dormand-Prince 8(5,3), as scipy's DOP853)
+    rtol, atol : tolerances [1], [SI]
+    max_step : bound on every step [s] (0: none); this path needs no contact bound of
+        its own (its interpolant checks find contacts, see :mod:`drillvib.integrate.dopri5`)
+    max_steps : step budget, accepted + rejected steps (default
+        :func:`~drillvib.integrate.common.step_budget` of ``max_steps_per_second`` [1/s]);
+        when spent the run stops with :attr:`Status.STEP_BUDGET_SPENT`
+    chunk : simulated time per call into compiled code [s]
+    progress : optional callable(t_reached) called after each chunk
     """
     if method not in dopri5.METHODS:
         raise ValueError(f"method = {method!r}: the compiled path offers {', '.join(dopri5.METHODS)}")
     code_m = dopri5.METHODS[method]
-    runner = dopri5.RUNNERS[code_m]
     d = model.data
     nst = d.Zc.shape[0]
     y = np.array(y0, dtype=float)
     n = y.size
-    hmax = max_step if max_step > 0.0 else math.inf
-    dt_check = check_interval(model)
+    hmax = step_bound(max_step)
+    budget = step_budget(max_steps_per_second, duration) if max_steps is None else float(max_steps)
+    opts = dopri5.LoopOptions(float(duration), float(rtol), float(atol), hmax, check_interval(model), budget)
     n_samples = int(math.floor(duration * sample_rate + 1e-9)) + 1
-    t_all = np.arange(n_samples) / sample_rate
-    out = np.empty((n_samples, n))  # the output itself bounds the memory
-    out[0] = y
+    samples = dopri5.Samples(np.arange(n_samples) / sample_rate, np.empty((n_samples, n)))
+    samples.out[0] = y
     i_s = 1
 
     # contact state at t = 0
     lay = model.layout
-    Dc = model.config.contact.clearance
+    Dc = d.p.clearance
     in_contact = np.zeros(nst)
     open_imp = np.full((nst, 3), np.nan)
     for j, z in enumerate(d.Zc):
         if math.hypot(z @ y[lay.beta], z @ y[lay.gamma]) > Dc:
             in_contact[j] = 1.0
             open_imp[j] = (0.0, math.nan, -math.inf)
+    work = [np.empty(nst) for _ in range(4)]
 
     f = rhs_numba(0.0, y, d)
     st = np.zeros(dopri5.N_ST)
     st[dopri5.ST_NFEV] = 1.0
-    # scipy's own first-step rule (Hairer, Norsett & Wanner II.4), as solve_ivp uses it;
-    # the error estimator's order is 4 for RK45 and 7 for DOP853
+    # the first-step rule of Hairer, Norsett & Wanner II.4, as solve_ivp uses it
     with np.errstate(over="ignore", invalid="ignore"):  # a non-finite start fails in the loop, with a message
-        st[dopri5.ST_H] = select_initial_step(
-            lambda t, yy: rhs_numba(t, yy, d), 0.0, y, duration, hmax, f, 1.0,
-            4 if code_m == dopri5.RK45 else 7, rtol, atol,
-        )  # fmt: skip
+        st[dopri5.ST_H] = initial_step(
+            lambda t, yy: rhs_numba(t, yy, d), 0.0, y, duration, hmax, f, 1.0, dopri5.ORDER[code_m], rtol, atol
+        )
     st[dopri5.ST_NFEV] += 1.0
     rows = []
     cap = 4096
     stick = np.zeros(3)
-    if lay.coupled and abs(y[2 * lay.nq - 1]) < model.config.bit.stick_band and model.config.bit.stick_model == "karnopp":
+    sticky = locates_sticks(model)
+    if sticky and abs(y[2 * lay.nq - 1]) < d.p.stick_band:
         stick[:2] = (1.0, 0.0)
     stk = np.empty((4096, 2))
-    max_steps = max(1000.0, max_steps_per_second * duration)
-    status, message = 0, "finished"
+    result, detail = Status.SUCCESS, ""
     t0 = 0.0
     start = time.perf_counter()
     try:
@@ -106,11 +133,10 @@ def integrate(
             t_soft = min(duration, t0 + chunk)
             snap = (y.copy(), f.copy(), st.copy(), in_contact.copy(), open_imp.copy(), stick.copy())
             while True:
-                imp = np.empty((cap, 5))
-                code, n_imp, i_new = runner(
-                    d, y, f, st, t_soft, duration, rtol, atol, hmax, dt_check, t_all, out, i_s,
-                    in_contact, open_imp, imp, 0, stick, stk, max_steps,
-                )  # fmt: skip
+                contacts = dopri5.ContactState(in_contact, open_imp, np.empty((cap, 5)), *work)
+                code, n_imp, i_new = dopri5.RUNNERS[code_m](
+                    d, opts, y, f, st, t_soft, samples, i_s, contacts, 0, dopri5.StickState(stick, stk)
+                )
                 if code != dopri5.FULL:
                     break
                 # more impacts or stick phases in this chunk than room: redo it with larger buffers
@@ -119,22 +145,23 @@ def integrate(
                     stk = np.concatenate([stk, np.empty((3 * stk.shape[0], 2))])
                 y, f, st, in_contact, open_imp, stick = (a.copy() for a in snap)
             i_s = i_new
-            rows.append(imp[:n_imp].copy())
+            rows.append(contacts.imp[:n_imp].copy())
             t0 = float(st[dopri5.ST_T])
             if code != dopri5.OK:
-                status = -1
-                what = {
-                    dopri5.FAIL_NONFINITE: "non-finite state",
-                    dopri5.FAIL_STEP: "step size too small",
-                    dopri5.FAIL_BUDGET: f"step budget of {max_steps:.3g} steps spent (solver.max_steps_per_second)",
-                }[code]
-                message = f"solver failed at t = {t0:.6g} s: {what}"
+                result = _FAILURES[code]
+                detail = f"{budget:.3g}" if result is Status.STEP_BUDGET_SPENT else ""
                 break
             if progress is not None:
                 progress(min(t0, duration))
     except KeyboardInterrupt:
-        status, message = -2, f"interrupted at t = {t0:.6g} s; the finished part is kept"
+        result = Status.INTERRUPTED
     wall = time.perf_counter() - start
+    if result is Status.SUCCESS:
+        message = result.message()
+    elif result is Status.INTERRUPTED:
+        message = f"interrupted at t = {t0:.6g} s; the finished part is kept"
+    else:
+        message = f"solver failed at t = {t0:.6g} s: {result.message(detail)}"
     impacts = np.concatenate(rows) if rows else np.zeros((0, 5))
     # impacts still open at the end
     for j in range(nst):
@@ -146,22 +173,27 @@ def integrate(
     if stick[0] == 1.0:
         sticks = np.vstack([sticks, [stick[1], math.nan]])
     order = np.argsort(impacts[:, 1], kind="stable")
-    t_out = t_all[:i_s]
-    y_out = out[:i_s]
+    t_out = samples.t[:i_s]
+    y_out = samples.out[:i_s]
+    ok = result is Status.SUCCESS
     return Integration(
         t=t_out,
         y=y_out,
         impacts=impacts[order],
         sticks=sticks,
         n_entries=int(np.sum(impacts[:, 1] > 0.0)) if impacts.size else 0,
-        status=status,
+        result=result,
         message=message,
-        t_reached=float(t_out[-1]) if status != 0 else duration,
-        y_reached=y_out[-1].copy() if status != 0 else y.copy(),
-        t_failed=float(st[dopri5.ST_T]) if status == -1 else math.nan,
-        nfev=int(st[dopri5.ST_NFEV]),
-        n_steps=int(st[dopri5.ST_NACC]),
-        n_rejected=int(st[dopri5.ST_NREJ]),
+        t_reached=duration if ok else float(t_out[-1]),
+        y_reached=y.copy() if ok else y_out[-1].copy(),
+        t_failed=float(st[dopri5.ST_T]) if result.failed else math.nan,
+        nfev=float(st[dopri5.ST_NFEV]),
+        n_accepted=float(st[dopri5.ST_NACC]),
+        n_rejected_steps=float(st[dopri5.ST_NREJ]),
         wall_time=wall,
+        locates_contacts=True,
+        locates_sticks=sticky,
+        max_step=hmax,
+        max_steps=budget,
         method=f"drillvib.dopri5 compiled {method}",
     )
