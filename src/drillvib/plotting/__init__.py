@@ -9,6 +9,7 @@ run         overview, time series, orbit, deflection, whirl, contact of one run
 spectra     Welch spectra and the spectrogram
 sections    Poincare sections and bifurcation diagrams
 linear      Campbell diagram and Floquet stability chart
+sweep       metrics of a sweep against speed, heat maps, every figure of a sweep
 dispatch    :func:`plot` (``plot(ds, kind)``) and its :data:`KINDS`
 figures     the former single module: re-exports only (kept for old imports)
 ==========  ===============================================================
@@ -39,6 +40,9 @@ from drillvib.plotting.style import C_GREY as C_GREY
 from drillvib.plotting.style import C_MAIN as C_MAIN
 from drillvib.plotting.style import C_WALL as C_WALL
 from drillvib.plotting.style import STYLE as STYLE
+from drillvib.plotting.sweep import plot_all as plot_all
+from drillvib.plotting.sweep import plot_heatmap as plot_heatmap
+from drillvib.plotting.sweep import plot_vs_speed as plot_vs_speed
 
 __all__ = [
     "KINDS",
@@ -55,6 +59,9 @@ __all__ = [
     "plot_bifurcation",
     "plot_campbell",
     "plot_stability_chart",
+    "plot_vs_speed",
+    "plot_heatmap",
+    "plot_all",
     "STYLE",
     "C_WALL",
     "C_MAIN",
