@@ -68,24 +68,31 @@ SLOW = {
 }
 
 
-def _is_slow(nodeid: str) -> bool:
+def _slow_key(nodeid: str) -> str | None:
+    """The entry of :data:`SLOW` that covers ``nodeid``, if any."""
     for key in SLOW:
         if nodeid == key or nodeid.startswith((key + "::", key + "[")):
-            return True
-    return False
+            return key
+    return None
 
 
 def pytest_collection_modifyitems(config, items):
-    untiered = set()
+    untiered, used, modules = set(), set(), set()
     for item in items:
         module = item.path.name
+        modules.add(item.nodeid.split("::", 1)[0])
         tier = TIERS.get(module)
         if tier is not None:
             item.add_marker(getattr(pytest.mark, tier))
         elif not any(item.get_closest_marker(t) for t in TIER_NAMES):
             untiered.add(module)
-        if _is_slow(item.nodeid):
+        key = _slow_key(item.nodeid)
+        if key is not None:
             item.add_marker(pytest.mark.slow)
+            used.add(key)
+    # an entry of SLOW whose module was collected but which matches no test: renamed or gone
+    for key in sorted(k for k in SLOW if k.split("::", 1)[0] in modules and k not in used):
+        warnings.warn(f"SLOW in tests/conftest.py: {key} matches no test", pytest.PytestWarning, stacklevel=1)
     for module in sorted(untiered):
         warnings.warn(
             f"{module}: no test tier; add it to TIERS in tests/conftest.py", pytest.PytestWarning, stacklevel=1
