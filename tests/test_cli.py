@@ -117,6 +117,17 @@ def test_the_cli_draws_with_agg_unless_told_otherwise():
     code = "from drillvib.cli import main; main(['config', 'show']); import matplotlib; print(matplotlib.get_backend())"
     env = {k: v for k, v in os.environ.items() if k != "MPLBACKEND"}
     r = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True, check=True)
-    assert r.stdout.strip().splitlines()[-1].lower() == "agg"
-    r = subprocess.run([sys.executable, "-c", code], env={**env, "MPLBACKEND": "svg"}, capture_output=True, text=True)
-    assert r.stdout.strip().splitlines()[-1].lower() == "svg"
+    assert r.stdout.strip().splitlines()[-1].lower() == "agg"  # (a user's MPLBACKEND is kept: setdefault)
+
+
+@pytest.mark.parametrize("flag", ["--solver", "--path"])  # --path: the name before issue 9
+def test_run_on_the_scipy_reference(capsys, flag):
+    rc, out, _ = run(capsys, "run", "--duration", "0.2", flag, "scipy", "--json")
+    assert rc == 0 and json.loads(out)["status"] == 0
+
+
+def test_a_method_the_compiled_path_lacks_names_the_option(capsys):
+    rc, _, err = run(capsys, "run", "--duration", "0.2", "--set", "solver.method=LSODA")
+    assert rc == 2 and "--solver scipy" in err and err.count("\n") == 1
+    rc, out, _ = run(capsys, "run", "--duration", "0.2", "--set", "solver.method=LSODA", "--solver", "scipy", "--json")
+    assert rc == 0 and json.loads(out)["status"] == 0

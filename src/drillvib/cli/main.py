@@ -42,16 +42,17 @@ def config_app() -> None:
 @click.option("--output", "-o", type=click.Path(path_type=Path), default=None, help="write the result as netCDF")
 @click.option("--plot", type=click.Path(path_type=Path), default=None, help="write an overview figure (PNG)")
 @click.option(
+    "--solver",
     "--path",
-    "ipath",
+    "solver",
     type=click.Choice(["compiled", "scipy"]),
     default="compiled",
     show_default=True,
-    help="integrator: compiled Dormand-Prince loop, or scipy solve_ivp (reference)",
+    help="integrator: compiled Dormand-Prince loop, or scipy solve_ivp (reference); --path is the old name",
 )
 @click.option("--json", "as_json", is_flag=True, help="print the summary as JSON")
 @click.option("--quiet", "-q", is_flag=True, help="no progress bar")
-def run(config, preset, sets, model, omega, duration, sample_rate, output, plot, ipath, as_json, quiet):
+def run(config, preset, sets, model, omega, duration, sample_rate, output, plot, solver, as_json, quiet):
     """Simulate one run and print a summary."""
     from drillvib.analysis.metrics import summary
     from drillvib.results.dataset import write_netcdf
@@ -72,11 +73,16 @@ def run(config, preset, sets, model, omega, duration, sample_rate, output, plot,
         check_writable(output, "--output")
     if plot is not None:
         check_writable(plot, "--plot")
-    from drillvib.simulate import COMPILED_METHODS
+    from drillvib.integrate.solvers import COMPILED_METHODS, solver_of
 
-    if ipath == "compiled" and cfg.solver.method not in COMPILED_METHODS:
-        raise BadInput(f"solver.method = {cfg.solver.method!r} needs --path scipy (compiled: RK45, DOP853)")
-    ds = with_progress(lambda cb: simulate(cfg, path=ipath, progress=cb), cfg.solver.duration, quiet or as_json)
+    try:  # the integrator's own check, worded for the command line
+        solver_of(solver).check(cfg.solver.method)
+    except ValueError:
+        raise BadInput(
+            f"solver.method = {cfg.solver.method!r}: the compiled path offers {', '.join(COMPILED_METHODS)}; "
+            "use --solver scipy for the others"
+        ) from None
+    ds = with_progress(lambda cb: simulate(cfg, solver=solver, progress=cb), cfg.solver.duration, quiet or as_json)
     if output is not None:
         write_netcdf(ds, output)
     if plot is not None:
