@@ -18,6 +18,7 @@ from hypothesis import strategies as st
 
 import drillvib
 from drillvib.config import toml as C
+from drillvib.config import units
 from drillvib.config.schema import Config, ConfigError, Section
 
 REL = 1e-12  # unit conversions: float round-off of pint's factors
@@ -208,7 +209,7 @@ def test_si_unit_strings_are_exact():
 
 
 def test_quantity_objects_are_accepted():
-    q = C._ureg().Quantity(3000, "ft")
+    q = units.ureg().Quantity(3000, "ft")
     cfg = C.override(Config(), {"string.sections.1.length": q})
     assert cfg.string.sections[1].length == pytest.approx(3000 * FOOT, rel=REL)
 

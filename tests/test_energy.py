@@ -24,7 +24,7 @@ from drillvib.model.initial import initial_state
 
 
 def _energies(m, res, **kw):
-    return np.array([energy.mechanical_energy(m, t, y, **kw) for t, y in zip(res.t, res.y, strict=True)])
+    return energy.mechanical_energy(m, res.t, res.y, **kw)  # vectorised over the samples
 
 
 def _into_the_wall(m, y0):
@@ -83,8 +83,9 @@ def test_power_balance_coupled_everything_on():
     res = integrate(m, _into_the_wall(m, initial_state(m)), 1.5, fs, method="DOP853", rtol=1e-11, atol=1e-13)
     assert res.status == 0 and res.n_entries >= 1
     e = _energies(m, res, include_wob=False)
-    p = np.array([sum(energy.powers(m, t, y).values()) for t, y in zip(res.t, res.y, strict=True)])
-    pabs = np.array([sum(abs(v) for v in energy.powers(m, t, y).values()) for t, y in zip(res.t, res.y, strict=True)])
+    terms = energy.powers(m, res.t, res.y)  # each term an array over the samples
+    p = sum(terms.values())
+    pabs = sum(np.abs(v) for v in terms.values())
     work = cumulative_simpson(p, x=res.t, initial=0.0)
     exchanged = cumulative_simpson(pabs, x=res.t, initial=0.0)[-1]
     resid = np.max(np.abs((e - e[0]) - work))
@@ -99,3 +100,32 @@ def test_powers_are_dissipative_where_they_should_be():
     p = energy.powers(m, 0.0, y)
     for k in ("damping", "drag", "friction", "pipe_damping"):
         assert p[k] <= 0.0, k
+
+
+@pytest.mark.parametrize("kind", ["coupled", "axial-lateral"])
+def test_vectorised_energy_matches_one_state_at_a_time(kind):
+    # the same formulas for samples and for one state, at random states (two lateral modes, nine
+    # stations, contact at some): agreement to rounding, 1e-13 of the largest magnitude (einsum
+    # and the per-state products sum in different orders: measured differences ~1e-16)
+    c = cfg(**{"model.kind": kind, "model.lateral_modes": 2})
+    m = assemble(c)
+    rng = np.random.default_rng(9)
+    t = np.linspace(0.0, 1.0, 12)
+    Y = initial_state(m) + rng.normal(scale=0.02, size=(t.size, 2 * m.layout.nq))  # 4 and 6 of 12 in contact
+    lay = m.layout
+    r = np.hypot(Y[:, lay.beta] @ m.data.Zc.T, Y[:, lay.gamma] @ m.data.Zc.T)
+    assert 0 < np.sum(np.any(r > m.clearance, axis=1)) < t.size  # some samples in contact, some not
+    for f in (energy.kinetic_energy, energy.elastic_energy, energy.wob_potential, energy.mechanical_energy):
+        many = f(m, t, Y)
+        one = np.array([f(m, a, b) for a, b in zip(t, Y, strict=True)])
+        assert many.shape == t.shape and isinstance(f(m, t[0], Y[0]), float)
+        np.testing.assert_allclose(many, one, rtol=0, atol=1e-13 * np.max(np.abs(one)), err_msg=f.__name__)
+    many = energy.powers(m, t, Y)
+    for k, v in many.items():
+        one = np.array([energy.powers(m, a, b)[k] for a, b in zip(t, Y, strict=True)])
+        np.testing.assert_allclose(v, one, rtol=0, atol=1e-13 * max(np.max(np.abs(one)), 1e-300), err_msg=k)
+    # the mass matrix's quadratic form is the kinetic energy
+    nq = m.layout.nq
+    Mm = energy.mass_matrix(m, t, Y)
+    T2 = 0.5 * np.einsum("ni,nij,nj->n", Y[:, nq:], Mm, Y[:, nq:])
+    np.testing.assert_allclose(T2, energy.kinetic_energy(m, t, Y), rtol=1e-12)

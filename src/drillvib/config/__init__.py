@@ -3,27 +3,32 @@
 ==========  ===============================================================
 module      holds
 ==========  ===============================================================
-schema      the frozen parameter groups of :class:`Config`, each field with
-            its unit, source and allowed range; :class:`ConfigError`
-toml        TOML and dict round trip, pint unit conversion, ``override``,
-            ``describe``, the built-in presets (``presets/*.toml``)
+fields      field metadata (unit, doc, source, allowed range), the range
+            checks of every group, :class:`ConfigError`
+choices     the named choices (model kind, bit law...) as integer enums
+geometry    the string's sections and the lateral span
+schema      the other frozen parameter groups and :class:`Config`
+units       strings with units to SI floats (pint, imported on first use)
+dicts       nested dict round trip, ``describe``, the walk over the fields
+override    ``override``: a new config with dotted-path fields replaced
+toml        TOML in and out, the built-in presets (``presets/*.toml``)
 ==========  ===============================================================
 
 The lowest layer: it imports nothing else of drillvib.
 """
 
+from drillvib.config.dicts import describe as describe
+from drillvib.config.dicts import from_dict as from_dict
+from drillvib.config.dicts import to_dict as to_dict
+from drillvib.config.fields import ConfigError as ConfigError
+from drillvib.config.override import override as override
 from drillvib.config.schema import Config as Config
-from drillvib.config.schema import ConfigError as ConfigError
-from drillvib.config.toml import describe as describe
 from drillvib.config.toml import dumps as dumps
-from drillvib.config.toml import from_dict as from_dict
 from drillvib.config.toml import load as load
 from drillvib.config.toml import loads as loads
-from drillvib.config.toml import override as override
 from drillvib.config.toml import preset as preset
 from drillvib.config.toml import preset_names as preset_names
 from drillvib.config.toml import save as save
-from drillvib.config.toml import to_dict as to_dict
 
 __all__ = [
     "Config", "ConfigError", "describe", "dumps", "from_dict", "load", "loads", "override", "preset",

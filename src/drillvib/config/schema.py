@@ -16,8 +16,11 @@ All values are SI: m, kg, s, N, rad.  Units are converted only at the edges
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field, fields
-from typing import Any
+from dataclasses import dataclass, field
+
+from drillvib.config.choices import BitLaw, BitWeight, ModelKind, StickModel
+from drillvib.config.fields import ConfigError, Group, flag, param
+from drillvib.config.geometry import Section, Span, StringGeometry
 
 __all__ = [
     "ConfigError",
@@ -44,275 +47,33 @@ __all__ = [
     "STICK_MODELS",
 ]
 
-MODEL_KINDS = ("coupled", "axial-lateral")
-BIT_TORQUE_LAWS = ("velocity-weakening", "time-decay")
-WEIGHT_MODES = ("dynamic", "static")
-STICK_MODELS = ("regularised", "karnopp")
+MODEL_KINDS = ModelKind.labels()
+BIT_TORQUE_LAWS = BitLaw.labels()
+WEIGHT_MODES = (BitWeight.DYNAMIC.label, BitWeight.STATIC.label)
+STICK_MODELS = StickModel.labels()
 SOLVER_METHODS = ("RK45", "DOP853", "Radau", "BDF", "LSODA", "RK23")
-
-
-class ConfigError(ValueError):
-    """A parameter is missing, unknown, of the wrong unit, or out of range.
-
-    The message is one line that names the field, the value and what is allowed.
-    """
-
-
-def _p(
-    unit: str,
-    doc: str,
-    source: str,
-    *,
-    gt: float | None = None,
-    ge: float | None = None,
-    lt: float | None = None,
-    le: float | None = None,
-    choices: tuple[str, ...] | None = None,
-    integer: bool = False,
-) -> dict[str, Any]:
-    """Field metadata: unit, description, source and the allowed range."""
-    return {
-        "unit": unit,
-        "doc": doc,
-        "source": source,
-        "gt": gt,
-        "ge": ge,
-        "lt": lt,
-        "le": le,
-        "choices": choices,
-        "integer": integer,
-    }
-
-
-def _allowed(meta: dict[str, Any]) -> str:
-    parts = []
-    if meta.get("choices"):
-        return "one of " + ", ".join(repr(c) for c in meta["choices"])
-    if meta.get("gt") is not None:
-        parts.append(f"> {meta['gt']:g}")
-    if meta.get("ge") is not None:
-        parts.append(f">= {meta['ge']:g}")
-    if meta.get("lt") is not None:
-        parts.append(f"< {meta['lt']:g}")
-    if meta.get("le") is not None:
-        parts.append(f"<= {meta['le']:g}")
-    kind = "an integer" if meta.get("integer") else "a finite number"
-    return kind + (" " + " and ".join(parts) if parts else "")
-
-
-def _flag(doc: str, source: str) -> dict[str, Any]:
-    """Metadata of a true/false option."""
-    return {"unit": "", "doc": doc, "source": source, "kind": "bool"}
-
-
-def _fmt(value: Any, unit: str) -> str:
-    if isinstance(value, float):
-        return f"{value:g}" + (f" {unit}" if unit and unit != "1" else "")
-    return repr(value)
-
-
-def check_field(path: str, value: Any, meta: dict[str, Any]) -> None:
-    """Raise :class:`ConfigError` unless ``value`` satisfies ``meta``'s range."""
-    unit = meta.get("unit", "")
-    if meta.get("kind") == "bool":
-        if not isinstance(value, bool):
-            raise ConfigError(f"{path} = {value!r}: must be true or false")
-        return
-    if meta.get("kind") == "str":
-        if not isinstance(value, str) or not value.strip():
-            raise ConfigError(f"{path} = {value!r}: must be a non-empty string")
-        return
-    if isinstance(value, bool) and not meta.get("choices"):
-        raise ConfigError(f"{path} = {value!r}: must be {_allowed(meta)}")
-    if meta.get("choices"):
-        if value not in meta["choices"]:
-            raise ConfigError(f"{path} = {value!r}: must be {_allowed(meta)}")
-        return
-    if meta.get("integer"):
-        if not isinstance(value, int):
-            raise ConfigError(f"{path} = {value!r}: must be {_allowed(meta)}")
-    elif not isinstance(value, (int, float)) or not math.isfinite(value):
-        raise ConfigError(f"{path} = {_fmt(value, unit)}: must be {_allowed(meta)}")
-    bad = (
-        (meta.get("gt") is not None and not value > meta["gt"])
-        or (meta.get("ge") is not None and not value >= meta["ge"])
-        or (meta.get("lt") is not None and not value < meta["lt"])
-        or (meta.get("le") is not None and not value <= meta["le"])
-    )
-    if bad:
-        raise ConfigError(f"{path} = {_fmt(value, unit)}: must be {_allowed(meta)}")
-
-
-class _Group:
-    """Mixin: per-field range checks after construction."""
-
-    def __post_init__(self) -> None:
-        for f in fields(self):  # type: ignore[arg-type]
-            if "unit" in f.metadata:
-                v = getattr(self, f.name)
-                if (
-                    not f.metadata.get("kind")
-                    and not f.metadata.get("integer")
-                    and not f.metadata.get("choices")
-                    and isinstance(v, int)
-                    and not isinstance(v, bool)
-                ):
-                    object.__setattr__(self, f.name, float(v))
-                    v = float(v)
-                check_field(f"{self._path}.{f.name}", v, dict(f.metadata))
-
-    _path = "?"
-
-
-# --------------------------------------------------------------------------- string
-
-
-@dataclass(frozen=True)
-class Section(_Group):
-    """One uniform tubular section of the string (listed from the bit up)."""
-
-    name: str = field(
-        default="collar",
-        metadata={
-            "unit": "",
-            "doc": "label of the section (a name containing 'pipe' marks drill pipe for the torsion model)",
-            "source": "preset",
-            "kind": "str",
-        },
-    )
-    outer_diameter: float = field(
-        default=0.2,
-        metadata=_p("m", "outer diameter", "preset, docs/parameters.md", gt=0.0),
-    )
-    inner_diameter: float = field(
-        default=0.049725,
-        metadata=_p("m", "inner (bore) diameter", "preset, docs/parameters.md", ge=0.0),
-    )
-    length: float = field(
-        default=20.0, metadata=_p("m", "length along the axis", "preset (Table 1: l1, l)", gt=0.0)
-    )
-    density: float = field(
-        default=7800.0, metadata=_p("kg/m^3", "material density", "Table 1 (rho)", gt=0.0)
-    )
-    youngs_modulus: float = field(
-        default=210e9, metadata=_p("Pa", "Young's modulus", "Table 1 (E)", gt=0.0)
-    )
-    poissons_ratio: float = field(
-        default=0.29,
-        metadata=_p("1", "Poisson's ratio (gives the shear modulus)", "steel, handbook", ge=0.0, lt=0.5),
-    )
-
-    _path = "string.sections[?]"
-
-    def __post_init__(self) -> None:
-        super().__post_init__()
-        if not self.inner_diameter < self.outer_diameter:
-            raise ConfigError(
-                f"{self._path}.inner_diameter = {self.inner_diameter:g} m: must be < "
-                f"outer_diameter = {self.outer_diameter:g} m"
-            )
-
-    # Derived section properties [SI]
-    @property
-    def area(self) -> float:
-        """Cross-section area A [m^2]."""
-        return math.pi / 4.0 * (self.outer_diameter**2 - self.inner_diameter**2)
-
-    @property
-    def second_moment(self) -> float:
-        """Area moment of inertia I about a diameter [m^4]."""
-        return math.pi / 64.0 * (self.outer_diameter**4 - self.inner_diameter**4)
-
-    @property
-    def polar_moment(self) -> float:
-        """Polar area moment J = 2 I [m^4]."""
-        return 2.0 * self.second_moment
-
-    @property
-    def shear_modulus(self) -> float:
-        """G = E / (2 (1 + nu)) [Pa]."""
-        return self.youngs_modulus / (2.0 * (1.0 + self.poissons_ratio))
-
-    @property
-    def outer_radius(self) -> float:
-        """R [m]."""
-        return 0.5 * self.outer_diameter
-
-
-def _paper_sections() -> tuple[Section, ...]:
-    return (
-        Section(name="collar", outer_diameter=0.2, inner_diameter=0.049725, length=20.0),
-        Section(name="drill pipe", outer_diameter=0.127, inner_diameter=0.1086, length=980.0),
-    )
-
-
-@dataclass(frozen=True)
-class StringGeometry(_Group):
-    """The string as an ordered list of sections from the bit up to the hook."""
-
-    sections: tuple[Section, ...] = field(default_factory=_paper_sections)
-
-    _path = "string"
-
-    def __post_init__(self) -> None:
-        if len(self.sections) == 0:
-            raise ConfigError("string.sections = []: must list at least one section")
-        object.__setattr__(self, "sections", tuple(self.sections))
-
-    @property
-    def length(self) -> float:
-        """Total length l from the bit to the hook [m]."""
-        return float(sum(s.length for s in self.sections))
-
-    def section_at(self, s: float) -> Section:
-        """The section at distance ``s`` [m] above the bit."""
-        top = 0.0
-        for sec in self.sections:
-            top += sec.length
-            if s <= top + 1e-12:
-                return sec
-        return self.sections[-1]
-
-    def bounds(self) -> list[tuple[float, float, Section]]:
-        """(bottom, top, section) in distance above the bit [m]."""
-        out, b = [], 0.0
-        for sec in self.sections:
-            out.append((b, b + sec.length, sec))
-            b += sec.length
-        return out
-
-
-@dataclass(frozen=True)
-class Span(_Group):
-    """The lateral span: a simply supported Rayleigh beam from the bit to a stabilizer."""
-
-    stabilizer_position: float = field(
-        default=20.0,
-        metadata=_p("m", "distance from the bit to the first stabilizer, l1", "Table 1 (l1)", gt=0.0),
-    )
-    _path = "span"
 
 
 # --------------------------------------------------------------------------- forces
 
 
 @dataclass(frozen=True)
-class Contact(_Group):
+class Contact(Group):
     """Borehole wall contact: Hertz normal force and Coulomb friction (eqs. 3-6, 21)."""
 
     clearance: float = field(
-        default=0.05, metadata=_p("m", "radial clearance collar-borehole, Dc", "Table 1 (Dc)", gt=0.0)
+        default=0.05, metadata=param("m", "radial clearance collar-borehole, Dc", "Table 1 (Dc)", gt=0.0)
     )
     hertz_stiffness: float = field(
         default=6.71e11,
-        metadata=_p("N/m^1.5", "Hertz contact stiffness, K_h", "Table 1 (K_h)", ge=0.0),
+        metadata=param("N/m^1.5", "Hertz contact stiffness, K_h", "Table 1 (K_h)", ge=0.0),
     )
     friction_coefficient: float = field(
-        default=0.1, metadata=_p("1", "wall friction coefficient, mu", "Table 1 (mu)", ge=0.0)
+        default=0.1, metadata=param("1", "wall friction coefficient, mu", "Table 1 (mu)", ge=0.0)
     )
     slip_regularisation: float = field(
         default=1e-3,
-        metadata=_p(
+        metadata=param(
             "m/s",
             "slip speed scale of the regularised sign(V_pc) = tanh(V_pc/scale)",
             "chosen, docs/parameters.md",
@@ -321,7 +82,7 @@ class Contact(_Group):
     )
     stations: int = field(
         default=0,
-        metadata=_p(
+        metadata=param(
             "1",
             "contact stations along the span (0: mid-span for one mode, 4N+1 for N modes)",
             "chosen, model-notes §2",
@@ -333,53 +94,53 @@ class Contact(_Group):
 
 
 @dataclass(frozen=True)
-class Mud(_Group):
+class Mud(Group):
     """Drilling mud: quadratic hydrodynamic drag on the span (eq. 7)."""
 
     density: float = field(
-        default=1500.0, metadata=_p("kg/m^3", "mud density, rho_f", "Table 1 (rho_f)", ge=0.0)
+        default=1500.0, metadata=param("kg/m^3", "mud density, rho_f", "Table 1 (rho_f)", ge=0.0)
     )
     drag_coefficient: float = field(
         default=1.0,
-        metadata=_p("1", "drag coefficient of a cylinder in cross flow, C_D", "chosen, docs/parameters.md", ge=0.0),
+        metadata=param("1", "drag coefficient of a cylinder in cross flow, C_D", "chosen, docs/parameters.md", ge=0.0),
     )
     _path = "mud"
 
 
 @dataclass(frozen=True)
-class Unbalance(_Group):
+class Unbalance(Group):
     """Mass unbalance of the span: centre of mass offset from the geometric axis."""
 
     eccentricity: float = field(
-        default=0.0065, metadata=_p("m", "mass eccentricity, e0", "Table 1 (e0)", ge=0.0)
+        default=0.0065, metadata=param("m", "mass eccentricity, e0", "Table 1 (e0)", ge=0.0)
     )
     _path = "unbalance"
 
 
 @dataclass(frozen=True)
-class WeightOnBit(_Group):
+class WeightOnBit(Group):
     """Bit axial force P(t) = P0 + Pf sin(n theta) (eq. 9); compression negative."""
 
     static: float = field(
-        default=-1e5, metadata=_p("N", "static axial bit force, P0 (compression < 0)", "Table 1 (P0)", le=0.0)
+        default=-1e5, metadata=param("N", "static axial bit force, P0 (compression < 0)", "Table 1 (P0)", le=0.0)
     )
     fluctuation: float = field(
-        default=-5e4, metadata=_p("N", "amplitude of the fluctuating part, Pf", "Table 1 (Pf)")
+        default=-5e4, metadata=param("N", "amplitude of the fluctuating part, Pf", "Table 1 (Pf)")
     )
     bit_factor: int = field(
         default=1,
-        metadata=_p("1", "bit factor n (1: one per rev, 3: three-cone bit)", "paper §3", ge=0, integer=True),
+        metadata=param("1", "bit factor n (1: one per rev, 3: three-cone bit)", "paper §3", ge=0, integer=True),
     )
     _path = "wob"
 
 
 @dataclass(frozen=True)
-class BitTorque(_Group):
+class BitTorque(Group):
     """Bit-rock torque (eq. 20), Abbassian & Dunayevsky's decaying friction law."""
 
     law: str = field(
         default="velocity-weakening",
-        metadata=_p(
+        metadata=param(
             "",
             "velocity-weakening: T = -W (f0 + ft exp(-gamma |w|)) sgn(w); "
             "time-decay: T = -W (f0 + ft exp(-gamma_t t)) sgn(w) (eq. 20 as printed)",
@@ -389,22 +150,22 @@ class BitTorque(_Group):
     )
     f0: float = field(
         default=0.0254,
-        metadata=_p("m", "static bit-torque factor f0 (torque per unit WOB)", "chosen, docs/parameters.md", ge=0.0),
+        metadata=param("m", "static bit-torque factor f0 (torque per unit WOB)", "chosen, docs/parameters.md", ge=0.0),
     )
     ft: float = field(
-        default=0.0762, metadata=_p("m", "decaying bit-torque factor f_t", "Table 1 (f_t)", ge=0.0)
+        default=0.0762, metadata=param("m", "decaying bit-torque factor f_t", "Table 1 (f_t)", ge=0.0)
     )
     decay: float = field(
         default=0.02,
-        metadata=_p("s/rad", "decay parameter gamma of the velocity-weakening law", "Table 1 (gamma)", ge=0.0),
+        metadata=param("s/rad", "decay parameter gamma of the velocity-weakening law", "Table 1 (gamma)", ge=0.0),
     )
     time_decay: float = field(
         default=0.02,
-        metadata=_p("1/s", "decay parameter gamma of the time-decay law (eq. 20 as printed)", "Table 1 (gamma)", ge=0.0),
+        metadata=param("1/s", "decay parameter gamma of the time-decay law (eq. 20 as printed)", "Table 1 (gamma)", ge=0.0),
     )
     weight: str = field(
         default="dynamic",
-        metadata=_p(
+        metadata=param(
             "",
             "W in eq. 20: dynamic = -P(t) (fluctuating WOB), static = -P0",
             "model-notes §3 (dynamic); docs/parameters.md",
@@ -413,11 +174,11 @@ class BitTorque(_Group):
     )
     regularisation_speed: float = field(
         default=0.05,
-        metadata=_p("rad/s", "speed scale of the regularised sgn(bit speed) = tanh(w/scale)", "chosen, docs/parameters.md", gt=0.0),
+        metadata=param("rad/s", "speed scale of the regularised sgn(bit speed) = tanh(w/scale)", "chosen, docs/parameters.md", gt=0.0),
     )
     stick_model: str = field(
         default="karnopp",
-        metadata=_p(
+        metadata=param(
             "",
             "treatment of sgn(bit speed): regularised tanh(w/scale), or karnopp (stick band with the holding torque)",
             "issue 3, docs/solver.md",
@@ -426,7 +187,7 @@ class BitTorque(_Group):
     )
     stick_band: float = field(
         default=1e-3,
-        metadata=_p(
+        metadata=param(
             "rad/s",
             "karnopp: |bit speed| below which the bit sticks if the holding torque is within the static torque",
             "chosen, docs/solver.md",
@@ -446,12 +207,12 @@ class BitTorque(_Group):
 
 
 @dataclass(frozen=True)
-class Drive(_Group):
+class Drive(Group):
     """Surface drive (eq. 18): torque K_up (Omega t - phi_T) + C_up (Omega - dphi_T/dt)."""
 
     table_inertia: float = field(
         default=500.0,
-        metadata=_p(
+        metadata=param(
             "kg m^2",
             "inertia of rotary table/top drive; J_T adds 2/3 of the pipe's",
             "chosen, docs/parameters.md",
@@ -460,61 +221,61 @@ class Drive(_Group):
     )
     stiffness: float = field(
         default=90.0,
-        metadata=_p("N m/rad", "integral gain of the speed control, K_up", "Table 1 (K_up)", ge=0.0),
+        metadata=param("N m/rad", "integral gain of the speed control, K_up", "Table 1 (K_up)", ge=0.0),
     )
     damping: float = field(
         default=1342.0,
-        metadata=_p("N m s/rad", "proportional gain of the speed control, C_up", "Table 1 (C_up)", ge=0.0),
+        metadata=param("N m s/rad", "proportional gain of the speed control, C_up", "Table 1 (C_up)", ge=0.0),
     )
     _path = "drive"
 
 
 @dataclass(frozen=True)
-class Torsion(_Group):
+class Torsion(Group):
     """Pipe torsion between rotary table and BHA (eqs. 18-19)."""
 
     pipe_damping: float = field(
         default=200.0,
-        metadata=_p("N m s/rad", "viscous damping across the pipe twist, c_dp", "chosen, docs/parameters.md", ge=0.0),
+        metadata=param("N m s/rad", "viscous damping across the pipe twist, c_dp", "chosen, docs/parameters.md", ge=0.0),
     )
     bha_extra_inertia: float = field(
         default=0.0,
-        metadata=_p("kg m^2", "inertia added to J_C (bit, subs)", "chosen: none", ge=0.0),
+        metadata=param("kg m^2", "inertia added to J_C (bit, subs)", "chosen: none", ge=0.0),
     )
     _path = "torsion"
 
 
 @dataclass(frozen=True)
-class Damping(_Group):
+class Damping(Group):
     """Structural (modal) damping ratios; the paper names none."""
 
     axial_ratio: float = field(
-        default=0.05, metadata=_p("1", "modal damping ratio of the axial modes", "chosen, docs/parameters.md", ge=0.0, lt=1.0)
+        default=0.05, metadata=param("1", "modal damping ratio of the axial modes", "chosen, docs/parameters.md", ge=0.0, lt=1.0)
     )
     lateral_ratio: float = field(
         default=0.01,
-        metadata=_p("1", "modal damping ratio of the lateral modes (non-rotating)", "chosen, docs/parameters.md", ge=0.0, lt=1.0),
+        metadata=param("1", "modal damping ratio of the lateral modes (non-rotating)", "chosen, docs/parameters.md", ge=0.0, lt=1.0),
     )
     _path = "damping"
 
 
 @dataclass(frozen=True)
-class Operation(_Group):
+class Operation(Group):
     """Operating point."""
 
     rotary_speed: float = field(
-        default=5.725, metadata=_p("rad/s", "motor (surface) rotary speed, Omega", "paper §3", ge=0.0)
+        default=5.725, metadata=param("rad/s", "motor (surface) rotary speed, Omega", "paper §3", ge=0.0)
     )
     _path = "operation"
 
 
 @dataclass(frozen=True)
-class ModelOptions(_Group):
+class ModelOptions(Group):
     """Which model and which terms."""
 
     kind: str = field(
         default="coupled",
-        metadata=_p(
+        metadata=param(
             "",
             "coupled: theta = lambda is a DOF; axial-lateral: theta = Omega t",
             "paper §2",
@@ -522,19 +283,19 @@ class ModelOptions(_Group):
         ),
     )
     axial_modes: int = field(
-        default=1, metadata=_p("1", "number of axial modes M", "paper §3", ge=1, le=50, integer=True)
+        default=1, metadata=param("1", "number of axial modes M", "paper §3", ge=1, le=50, integer=True)
     )
     lateral_modes: int = field(
         default=1,
-        metadata=_p("1", "number of lateral modes N per direction", "paper §3", ge=1, le=20, integer=True),
+        metadata=param("1", "number of lateral modes N per direction", "paper §3", ge=1, le=20, integer=True),
     )
     cubic_stiffening: bool = field(
         default=True,
-        metadata=_flag("keep the (1/8) EA (v'^2 + w'^2)^2 term of eq. 2 (the appendix drops it)", "model-notes §3"),
+        metadata=flag("keep the (1/8) EA (v'^2 + w'^2)^2 term of eq. 2 (the appendix drops it)", "model-notes §3"),
     )
     static_axial_equilibrium: bool = field(
         default=True,
-        metadata=_flag(
+        metadata=flag(
             "axial modes move about the static state in which the string's weight balances P0", "paper §3, docs/model.md"
         ),
     )
@@ -542,34 +303,34 @@ class ModelOptions(_Group):
 
 
 @dataclass(frozen=True)
-class InitialState(_Group):
+class InitialState(Group):
     """Initial state: steady rotation at the operating point plus a lateral perturbation."""
 
     lateral_displacement: float = field(
         default=1e-3,
-        metadata=_p("m", "initial X deflection of the span at mid-span", "chosen, docs/model.md", ge=0.0),
+        metadata=param("m", "initial X deflection of the span at mid-span", "chosen, docs/model.md", ge=0.0),
     )
     steady_twist: bool = field(
         default=True,
-        metadata=_flag("start with the static pipe twist and drive wind-up of steady rotation", "issue 2"),
+        metadata=flag("start with the static pipe twist and drive wind-up of steady rotation", "issue 2"),
     )
     _path = "initial"
 
 
 @dataclass(frozen=True)
-class SolverOptions(_Group):
+class SolverOptions(Group):
     """Time integration and output sampling."""
 
     method: str = field(
-        default="RK45", metadata=_p("", "scipy solve_ivp method", "paper §3 (ode45)", choices=SOLVER_METHODS)
+        default="RK45", metadata=param("", "scipy solve_ivp method", "paper §3 (ode45)", choices=SOLVER_METHODS)
     )
-    rtol: float = field(default=1e-6, metadata=_p("1", "relative tolerance", "chosen", gt=0.0, lt=1.0))
-    atol: float = field(default=1e-9, metadata=_p("1", "absolute tolerance (SI state units)", "chosen", gt=0.0))
-    duration: float = field(default=20.0, metadata=_p("s", "simulated time", "chosen", gt=0.0))
-    sample_rate: float = field(default=200.0, metadata=_p("Hz", "output sample rate", "chosen", gt=0.0))
+    rtol: float = field(default=1e-6, metadata=param("1", "relative tolerance", "chosen", gt=0.0, lt=1.0))
+    atol: float = field(default=1e-9, metadata=param("1", "absolute tolerance (SI state units)", "chosen", gt=0.0))
+    duration: float = field(default=20.0, metadata=param("s", "simulated time", "chosen", gt=0.0))
+    sample_rate: float = field(default=200.0, metadata=param("Hz", "output sample rate", "chosen", gt=0.0))
     max_step: float = field(
         default=0.0,
-        metadata=_p(
+        metadata=param(
             "s",
             "largest solver step (0: path default; scipy: the shortest-contact bound, compiled: none)",
             "chosen, docs/parameters.md",
@@ -578,7 +339,7 @@ class SolverOptions(_Group):
     )
     max_steps_per_second: float = field(
         default=2e5,
-        metadata=_p(
+        metadata=param(
             "1/s",
             "compiled path: give up (status -1) after this many steps per simulated second",
             "chosen, docs/solver.md: the preset needs 50-500; dense contact chatter ~2e4",

@@ -1,0 +1,280 @@
+"""The configuration as nested plain dicts, and the walk over the schema's fields.
+
+* :func:`to_dict` / :func:`from_dict` -- a nested plain dict that mirrors the
+  parameter groups; ``string.sections`` is a list of tables, from the bit up.
+  Values given as strings with units are converted to SI
+  (:func:`drillvib.config.units.convert`).
+* :func:`describe` -- (path, value, unit, doc, source) of every parameter.
+* :func:`groups`, :func:`leaf_fields` -- the schema's groups and their leaf
+  fields, which the TOML writer and :func:`drillvib.config.override.override`
+  walk.
+
+Every error is a one-line :class:`~drillvib.config.fields.ConfigError` that
+names the field, the value and what is allowed.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import difflib
+import math
+import numbers
+import typing
+from collections.abc import Iterable, Mapping
+from functools import cache
+from typing import Any, NamedTuple
+
+from drillvib.config.fields import ConfigError, one_line
+from drillvib.config.schema import Config, Section, StringGeometry
+from drillvib.config.units import convert, is_quantity, show
+
+__all__ = [
+    "Field",
+    "Parameter",
+    "SECTIONS_PATH",
+    "groups",
+    "leaf_fields",
+    "known",
+    "unknown_key",
+    "table",
+    "build_sections",
+    "section_dict",
+    "to_dict",
+    "from_dict",
+    "describe",
+]
+
+SECTIONS_PATH = "string.sections"
+
+
+# --------------------------------------------------------------------------- schema
+
+
+class Field(NamedTuple):
+    """One leaf field of a group: its name, kind and metadata."""
+
+    name: str
+    kind: str  # "float", "int", "bool", "str" (free text or one of meta["choices"])
+    meta: dict[str, Any]
+
+
+@cache
+def groups() -> dict[str, type]:
+    """Group name -> dataclass, in the order of :class:`Config`'s fields."""
+    hints = typing.get_type_hints(Config)
+    return {f.name: hints[f.name] for f in dataclasses.fields(Config)}
+
+
+@cache
+def leaf_fields(cls: type) -> tuple[Field, ...]:
+    """The leaf fields of a group (or of :class:`Section`) with their kind."""
+    hints = typing.get_type_hints(cls)
+    out = []
+    for f in dataclasses.fields(cls):
+        t = hints[f.name]
+        if t is bool:
+            kind = "bool"
+        elif t is int:
+            kind = "int"
+        elif t is float:
+            kind = "float"
+        elif t is str:
+            kind = "str"
+        elif cls is StringGeometry and f.name == "sections":
+            continue  # handled on its own: a list of Section tables
+        else:  # a new kind of field in the schema: teach this module about it
+            raise TypeError(f"drillvib.config: {cls.__name__}.{f.name} has type {t!r}, which it cannot read or write")
+        out.append(Field(f.name, kind, dict(f.metadata)))
+    return tuple(out)
+
+
+def known(names: Iterable[str]) -> str:
+    return ", ".join(names)
+
+
+def unknown_key(path: str, key: Any, names: list[str]) -> ConfigError:
+    """The error for an unknown key, with the known ones and the closest match."""
+    key = str(key)
+    full = f"{path}.{key}" if path else key
+    msg = f"unknown key {full!s} (known: {known(names)})"
+    close = difflib.get_close_matches(key, names, n=1)
+    if close:
+        msg += f"; did you mean {close[0]!r}?"
+    return ConfigError(one_line(msg))
+
+
+
+
+# --------------------------------------------------------------------------- values
+
+
+def _coerce(path: str, value: Any, f: Field) -> Any:
+    """Check the type of one leaf value and convert unit strings to SI."""
+    meta, kind = f.meta, f.kind
+    unit = meta.get("unit", "")
+    if kind == "bool":
+        if not isinstance(value, bool):
+            raise ConfigError(f"{path} = {show(value)}: must be true or false")
+        return value
+    if kind == "str":
+        if not isinstance(value, str):
+            allowed = meta.get("choices")
+            what = "one of " + ", ".join(repr(c) for c in allowed) if allowed else "a string"
+            raise ConfigError(f"{path} = {show(value)}: must be {what}")
+        return value  # choices are checked by the schema
+    if kind == "int":
+        if isinstance(value, bool) or not isinstance(value, numbers.Integral):
+            raise ConfigError(f"{path} = {show(value)}: must be an integer")
+        return int(value)
+    # float
+    if isinstance(value, bool):
+        raise ConfigError(f"{path} = {show(value)}: must be a number in {unit}, not a boolean")
+    if isinstance(value, str) or is_quantity(value):
+        if unit in ("", "1"):
+            raise ConfigError(
+                f"{path} = {show(value)}: a dimensionless field takes a plain number, not a string with a unit"
+            )
+        x = convert(path, value, unit)
+    elif isinstance(value, numbers.Real):
+        try:
+            x = float(value)
+        except OverflowError:
+            raise ConfigError(f"{path} = {show(value)}: must be a finite number") from None
+    else:
+        raise ConfigError(f"{path} = {show(value)}: must be a number in {unit}")
+    if not math.isfinite(x):
+        raise ConfigError(
+            f"{path} = {show(value)}: must be a finite number" + (f" in {unit}" if unit not in ("", "1") else "")
+        )
+    return x
+
+
+def table(path: str, value: Any) -> Mapping[str, Any]:
+    """``value`` if it is a table (a mapping), else the error naming ``path``."""
+    if not isinstance(value, Mapping):
+        raise ConfigError(f"{path} = {show(value)}: must be a table of parameters")
+    return value
+
+
+def _build(cls: type, path: str, data: Mapping[str, Any], error_path: str | None = None) -> Any:
+    schema = leaf_fields(cls)
+    by_name = {f.name: f for f in schema}
+    kwargs = {}
+    for key, value in data.items():
+        f = by_name.get(key)
+        if f is None:
+            raise unknown_key(path, key, list(by_name))
+        kwargs[key] = _coerce(f"{path}.{key}", value, f)
+    try:
+        return cls(**kwargs)
+    except ConfigError as exc:
+        if error_path is None:
+            raise
+        # Section's own checks name "string.sections[?]": give the real index.
+        raise ConfigError(str(exc).replace(error_path, path)) from None
+
+
+def build_sections(value: Any) -> tuple[Section, ...]:
+    """Validated sections from a list of tables (or of :class:`Section`)."""
+    if isinstance(value, (str, bytes)) or not isinstance(value, Iterable) or isinstance(value, Mapping):
+        raise ConfigError(f"{SECTIONS_PATH} = {show(value)}: must be a list of tables ([[string.sections]])")
+    out = []
+    for i, item in enumerate(value):
+        path = f"{SECTIONS_PATH}[{i}]"
+        if isinstance(item, Section):
+            item = section_dict(item)
+        out.append(_build(Section, path, table(path, item), error_path=getattr(Section, "_path", None)))
+    return tuple(out)
+
+
+# --------------------------------------------------------------------------- dicts
+
+
+def section_dict(sec: Section) -> dict[str, Any]:
+    """One section as a plain dict of SI values."""
+    return {f.name: getattr(sec, f.name) for f in leaf_fields(Section)}
+
+
+def to_dict(cfg: Config) -> dict[str, Any]:
+    """The config as a nested plain dict ``{group: {key: value}}`` of SI values.
+
+    ``d["string"]["sections"]`` is a list of dicts, one per section from the bit up.
+    """
+    out: dict[str, Any] = {}
+    for name, cls in groups().items():
+        group = getattr(cfg, name)
+        if cls is StringGeometry:
+            out[name] = {"sections": [section_dict(s) for s in group.sections]}
+        else:
+            out[name] = {f.name: getattr(group, f.name) for f in leaf_fields(cls)}
+    return out
+
+
+def from_dict(d: Mapping[str, Any]) -> Config:
+    """A validated :class:`Config` from a nested dict (as :func:`to_dict` or TOML gives).
+
+    Missing groups and keys take their defaults (``Config()``, the paper preset);
+    a section table that lacks keys takes them from ``Section()``.  Values are SI
+    numbers or strings with units.
+    """
+    d = table("config", d)
+    by_name = groups()
+    kwargs: dict[str, Any] = {}
+    for name, value in d.items():
+        cls = by_name.get(name)
+        if cls is None:
+            raise unknown_key("", name, list(by_name))
+        tab = table(name, value)
+        if cls is StringGeometry:
+            for key in tab:
+                if key != "sections":
+                    raise unknown_key(name, key, ["sections"])
+            if "sections" in tab:
+                kwargs[name] = StringGeometry(sections=build_sections(tab["sections"]))
+            else:
+                kwargs[name] = StringGeometry()
+        else:
+            kwargs[name] = _build(cls, name, tab)
+    return Config(**kwargs)
+
+
+# --------------------------------------------------------------------------- describe
+
+
+class Parameter(NamedTuple):
+    """One parameter as :func:`describe` lists it."""
+
+    path: str
+    value: Any
+    unit: str
+    doc: str
+    source: str
+
+
+def _describe_obj(prefix: str, obj: Any, schema: tuple[Field, ...]) -> list[Parameter]:
+    return [
+        Parameter(
+            f"{prefix}.{f.name}",
+            getattr(obj, f.name),
+            f.meta.get("unit", ""),
+            f.meta.get("doc", ""),
+            f.meta.get("source", ""),
+        )
+        for f in schema
+    ]
+
+
+def describe(cfg: Config) -> list[Parameter]:
+    """(dotted path, SI value, unit, doc, source) of every parameter, in file order.
+
+    Section paths are ``string.sections.<i>.<field>``, which :func:`override` accepts.
+    """
+    out: list[Parameter] = []
+    for name, cls in groups().items():
+        group = getattr(cfg, name)
+        if cls is StringGeometry:
+            for i, sec in enumerate(group.sections):
+                out += _describe_obj(f"{SECTIONS_PATH}.{i}", sec, leaf_fields(Section))
+        else:
+            out += _describe_obj(name, group, leaf_fields(cls))
+    return out

@@ -1,0 +1,123 @@
+"""The unit edge of the configuration: strings with units to SI floats, with pint.
+
+A value may be given as a string with a unit, e.g. ``"8 in"``, ``"100 kN"``,
+``"55 rpm"`` or ``"7.8 g/cm^3"``; :func:`convert` turns it into the SI unit in
+the field's metadata.  Plain numbers are SI.  pint treats the radian as
+dimensionless; here the angle is checked as if it were a dimension, so
+``"1 Hz"`` is refused for a field in rad/s (it would silently be 1 rad/s) and
+``"55 rpm"`` is refused for a field in Hz.  pint is imported on first use.
+"""
+
+from __future__ import annotations
+
+import re
+from functools import cache
+from typing import Any
+
+from drillvib.config.fields import ConfigError, one_line
+
+__all__ = ["convert", "ureg", "is_quantity", "show"]
+
+_UREG: Any = None
+
+_NUMBER = re.compile(
+    r"^\s*([+-]?(?:(?:\d+\.?\d*|\.\d+)(?:[eE][+-]?\d+)?|nan|inf(?:inity)?))\s*(.*?)\s*$",
+    re.IGNORECASE,
+)
+
+
+def ureg() -> Any:
+    """The module's one pint UnitRegistry, created on first use."""
+    global _UREG
+    if _UREG is None:
+        import pint
+
+        _UREG = pint.UnitRegistry()
+    return _UREG
+
+
+@cache
+def _target(unit: str) -> tuple[Any, int]:
+    """pint unit of a metadata unit string and its power of the radian."""
+    reg = ureg()
+    u = reg.parse_units(unit)
+    _, root = reg.get_root_units(u)
+    return u, _radian_power(root)
+
+
+def _radian_power(units: Any) -> float:
+    return dict(units._units).get("radian", 0)
+
+
+def convert(path: str, value: Any, unit: str) -> float:
+    """Convert a string with a unit, e.g. ``"8 in"``, to a float in ``unit`` (SI).
+
+    ``path`` only names the field in the error message.
+    """
+    expected = f"a number in {unit} or a string with a unit convertible to {unit}"
+    reg = ureg()
+    if is_quantity(value):
+        try:  # possibly from another registry: rebuild it in ours
+            q = value if isinstance(value, reg.Quantity) else reg.Quantity(value.magnitude, str(value.units))
+        except Exception as exc:
+            raise ConfigError(one_line(f"{path} = {show(value)}: {exc}; must be {expected}")) from None
+    elif not isinstance(value, str):
+        raise ConfigError(one_line(f"{path} = {show(value)}: must be {expected}"))
+    else:
+        m = _NUMBER.match(value)
+        if m is None:
+            raise ConfigError(one_line(f"{path} = {value!r}: not a number with a unit; must be {expected}"))
+        mag_text, unit_text = m.groups()
+        if not unit_text:
+            raise ConfigError(
+                one_line(
+                    f"{path} = {value!r}: a string needs a unit (e.g. '{mag_text} {unit}'); write a plain number for SI"
+                )
+            )
+        try:
+            u = reg.parse_expression(unit_text)
+        except Exception as exc:  # pint raises many kinds (UndefinedUnitError, TokenError, AssertionError, ...)
+            raise ConfigError(
+                one_line(f"{path} = {value!r}: unknown unit {unit_text!r} ({type(exc).__name__}); must be {expected}")
+            ) from None
+        if not isinstance(u, reg.Quantity) or u.magnitude != 1:
+            raise ConfigError(one_line(f"{path} = {value!r}: {unit_text!r} is not a unit; must be {expected}"))
+        try:
+            q = reg.Quantity(float(mag_text), u.units)
+        except Exception as exc:
+            raise ConfigError(one_line(f"{path} = {value!r}: {exc}; must be {expected}")) from None
+    target, rad = _target(unit)
+    try:
+        if q.dimensionality != target.dimensionality:
+            raise ConfigError(
+                one_line(
+                    f"{path} = {show(value)}: wrong unit, {q.units:~} is {q.dimensionality} "
+                    f"but the field is in {unit} ({target.dimensionality})"
+                )
+            )
+        _, root = reg.get_root_units(q.units)
+        if _radian_power(root) != rad:
+            raise ConfigError(
+                one_line(
+                    f"{path} = {show(value)}: wrong unit, {q.units:~} has angle^{_radian_power(root):g} "
+                    f"but the field is in {unit} (angle^{rad:g}); write the angle explicitly (rad, deg, revolution, rpm)"
+                )
+            )
+        out = float(q.to(target).magnitude)
+    except ConfigError:
+        raise
+    except Exception as exc:
+        raise ConfigError(one_line(f"{path} = {show(value)}: cannot convert to {unit} ({exc})")) from None
+    return out
+
+
+def is_quantity(value: Any) -> bool:
+    """Whether ``value`` is a pint quantity (of any registry)."""
+    return hasattr(value, "magnitude") and hasattr(value, "units") and hasattr(value, "dimensionality")
+
+
+def show(value: Any) -> str:
+    """``value`` as an error message quotes it (strings with their quotes)."""
+    if isinstance(value, str):
+        return repr(value)
+    return one_line(str(value))
