@@ -48,7 +48,7 @@ class Section(Group):
     )
     poissons_ratio: float = field(
         default=0.29,
-        metadata=param("1", "Poisson's ratio (gives the shear modulus)", "steel, handbook", ge=0.0, lt=0.5),
+        metadata=param("1", "Poisson's ratio (gives the shear modulus)", "chosen (steel), docs/parameters.md", ge=0.0, lt=0.5),
     )
 
     _path = "string.sections[?]"

@@ -85,7 +85,7 @@ class Contact(Group):
         metadata=param(
             "1",
             "contact stations along the span (0: mid-span for one mode, 4N+1 for N modes)",
-            "chosen, model-notes §2",
+            "chosen, docs/model.md §11.5",
             ge=0,
             integer=True,
         ),
@@ -144,7 +144,7 @@ class BitTorque(Group):
             "",
             "velocity-weakening: T = -W (f0 + ft exp(-gamma |w|)) sgn(w); "
             "time-decay: T = -W (f0 + ft exp(-gamma_t t)) sgn(w) (eq. 20 as printed)",
-            "model-notes §3",
+            "docs/model.md §11.3",
             choices=BIT_TORQUE_LAWS,
         ),
     )
@@ -168,7 +168,7 @@ class BitTorque(Group):
         metadata=param(
             "",
             "W in eq. 20: dynamic = -P(t) (fluctuating WOB), static = -P0",
-            "model-notes §3 (dynamic); docs/parameters.md",
+            "docs/model.md §11.3 (dynamic); docs/parameters.md",
             choices=WEIGHT_MODES,
         ),
     )
@@ -181,7 +181,7 @@ class BitTorque(Group):
         metadata=param(
             "",
             "treatment of sgn(bit speed): regularised tanh(w/scale), or karnopp (stick band with the holding torque)",
-            "issue 3, docs/solver.md",
+            "docs/solver.md, docs/model.md §7",
             choices=STICK_MODELS,
         ),
     )
@@ -291,7 +291,7 @@ class ModelOptions(Group):
     )
     cubic_stiffening: bool = field(
         default=True,
-        metadata=flag("keep the (1/8) EA (v'^2 + w'^2)^2 term of eq. 2 (the appendix drops it)", "model-notes §3"),
+        metadata=flag("keep the (1/8) EA (v'^2 + w'^2)^2 term of eq. 2 (the appendix drops it)", "docs/model.md §11.2"),
     )
     static_axial_equilibrium: bool = field(
         default=True,
@@ -312,7 +312,7 @@ class InitialState(Group):
     )
     steady_twist: bool = field(
         default=True,
-        metadata=flag("start with the static pipe twist and drive wind-up of steady rotation", "issue 2"),
+        metadata=flag("start with the static pipe twist and drive wind-up of steady rotation", "docs/model.md §6"),
     )
     _path = "initial"
 

@@ -9,7 +9,7 @@ This is the edge where text becomes parameters (units are converted by
   floats with :func:`repr`, so ``load(save(cfg)) == cfg`` exactly.
 * :func:`preset` -- named configurations; ``"paper"`` is ``Config()``.  The
   files ``presets/<name>.toml`` of the built-in presets are regenerated with
-  ``python -m drillvib.config.toml``.
+  ``python -m drillvib.config`` (:func:`write_builtin_presets`).
 
 For compatibility it re-exports the dict round trip and :func:`describe`
 (:mod:`drillvib.config.dicts`), :func:`override`
@@ -47,6 +47,7 @@ __all__ = [
     "preset",
     "preset_names",
     "convert",
+    "write_builtin_presets",
 ]
 
 
@@ -213,7 +214,7 @@ def preset(name: str) -> Config:
     raise ConfigError(f"preset {name!r}: unknown (known: {known(preset_names())})")
 
 
-def _write_builtin_presets(folder: str | Path | None = None) -> list[Path]:
+def write_builtin_presets(folder: str | Path | None = None) -> list[Path]:
     """(Re)generate ``presets/<name>.toml`` of the built-in presets from :func:`dumps`."""
     folder = Path(folder) if folder is not None else Path(__file__).with_name("presets")
     folder.mkdir(parents=True, exist_ok=True)
@@ -223,8 +224,3 @@ def _write_builtin_presets(folder: str | Path | None = None) -> list[Path]:
         save(make(), p)
         written.append(p)
     return written
-
-
-if __name__ == "__main__":  # python -m drillvib.config.toml: regenerate the preset files
-    for p in _write_builtin_presets():
-        print(p)
