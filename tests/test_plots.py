@@ -100,16 +100,24 @@ def test_linear_charts_take_an_axes_and_return_the_figure():
         plt.close(fig)
 
 
-def test_importing_the_plots_keeps_the_backend():
-    # a Jupyter user keeps inline figures: the package never calls matplotlib.use
-    import os
-    import subprocess
-    import sys
+def test_the_library_never_chooses_a_backend():
+    # a Jupyter user keeps inline figures: no module outside the CLI calls matplotlib.use or
+    # pyplot.switch_backend (read from the source, so late imports inside functions count too);
+    # the CLI's own choice is tested in test_cli.py
+    import ast
+    from pathlib import Path
 
-    code = "import matplotlib, drillvib.plotting, drillvib.cli; print(matplotlib.get_backend())"
-    env = {**os.environ, "MPLBACKEND": "svg"}
-    out = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True, check=True).stdout
-    assert out.strip().lower() == "svg"
+    src = Path(plots.__file__).resolve().parents[1]
+    bad = []
+    for path in src.rglob("*.py"):
+        if path.relative_to(src).parts[0] == "cli":
+            continue
+        for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
+            if isinstance(node, ast.Call) and isinstance(node.func, ast.Attribute):
+                name = ast.unparse(node.func)
+                if name in ("matplotlib.use", "mpl.use") or name.endswith("switch_backend"):
+                    bad.append(f"{path.relative_to(src)}:{node.lineno}: {name}")
+    assert not bad, "\n".join(bad)
 
 
 def test_bifurcation_plot_and_kind_errors(tmp_path, real_run):
