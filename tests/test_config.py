@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import re
 from pathlib import Path
 
 import pytest
@@ -474,3 +475,30 @@ def test_unknown_preset():
     with pytest.raises(ConfigError) as e:
         C.preset("nope")
     one_line_error(e, "'nope'", "paper")
+
+
+def test_choices_are_the_enums():
+    # each string choice of the schema is spelt by one enum of drillvib.config.choices, whose
+    # integer codes the kernel record carries; the codes are frozen into the compiled kernels
+    from drillvib.config import choices, schema
+
+    assert schema.MODEL_KINDS == choices.ModelKind.labels() == ("coupled", "axial-lateral")
+    assert schema.BIT_TORQUE_LAWS == choices.BitLaw.labels() == ("velocity-weakening", "time-decay")
+    assert set(schema.WEIGHT_MODES) == set(choices.BitWeight.labels()) == {"dynamic", "static"}
+    assert schema.STICK_MODELS == choices.StickModel.labels() == ("regularised", "karnopp")
+    assert [int(m) for m in choices.BitWeight] == [0, 1] and choices.BitWeight.DYNAMIC == 1
+    for enum in (choices.ModelKind, choices.BitLaw, choices.BitWeight, choices.StickModel):
+        for m in enum:
+            assert enum.of(m.label) is m and enum.of(int(m)) is m
+        with pytest.raises(ValueError, match="is not one of"):
+            enum.of("nope")
+
+
+def test_sources_cite_the_repository():
+    # parameter sources cite the paper (its sections and Table 1) or this repository's docs, never
+    # a document outside it (issue 9)
+    root = Path(__file__).resolve().parents[1]
+    for p in C.describe(Config()):
+        for doc in re.findall(r"docs/[\w.-]+\.md", p.source):
+            assert (root / doc).is_file(), (p.path, p.source)
+        assert not re.search(r"model-notes|shared|spec/|issue \d|handbook", p.source), (p.path, p.source)

@@ -116,6 +116,38 @@ def test_bit_torque_laws():
         forces.bit_torque(5.0, 0.0, -w, law="nope", **kw)
 
 
+def test_bit_friction_is_the_one_choice_of_the_law():
+    from drillvib.config.choices import BitLaw
+
+    kw = dict(f0=0.0254, ft=0.0762, decay=0.02)
+    speed, time = np.array([-3.0, 0.0, 2.0, 8.0]), np.array([0.0, 1.0, 10.0, 50.0])
+    # codes (as the kernel record carries them) and labels (as the config spells them) agree exactly
+    for law in BitLaw:
+        assert np.array_equal(
+            forces.bit_friction(speed, time, law=int(law), **kw), forces.bit_friction(speed, time, law=law.label, **kw)
+        )
+    vw = forces.bit_friction(speed, time, law=BitLaw.VELOCITY_WEAKENING, **kw)
+    td = forces.bit_friction(speed, time, law=BitLaw.TIME_DECAY, **kw)
+    np.testing.assert_allclose(vw, 0.0254 + 0.0762 * np.exp(-0.02 * np.abs(speed)), rtol=1e-15)
+    np.testing.assert_allclose(td, 0.0254 + 0.0762 * np.exp(-0.02 * time), rtol=1e-15)
+    # the sliding torques are -W mu_b sgn(omega); the Karnopp static torque is W mu_b at rest
+    w = 1e5
+    slide = forces.karnopp_bit_torque(speed, time, -w, 0.0, band=1e-3, law="time-decay", **kw)
+    np.testing.assert_array_equal(slide[speed != 0], (-w * td * np.sign(speed))[speed != 0])
+    held = forces.karnopp_bit_torque(0.0, time, -w, 1e9, band=1e-3, law="time-decay", **kw)
+    np.testing.assert_array_equal(held, w * td)
+
+
+def test_bit_weight_force():
+    from drillvib.config.choices import BitWeight
+
+    P = np.array([-1.5e5, -5e4, 2e4])
+    assert forces.bit_weight_force(P, -1e5, BitWeight.DYNAMIC) is P
+    np.testing.assert_array_equal(forces.bit_weight_force(P, -1e5, "static"), np.full(3, -1e5))
+    with pytest.raises(ValueError):
+        forces.bit_weight_force(P, -1e5, "nope")
+
+
 def test_drive_torque():
     assert forces.drive_torque(2.0, 10.0, 5.0, 5.0, 90.0, 1342.0) == pytest.approx(0.0)  # on the reference
     assert forces.drive_torque(0.0, -1.0, 4.0, 5.0, 90.0, 1342.0) == pytest.approx(90.0 + 1342.0)

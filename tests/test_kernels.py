@@ -66,3 +66,46 @@ def test_twin_detects_a_changed_term():
     y = next(_states(m, np.random.default_rng(1), 1))[1]
     d2 = m.data._replace(Gr=m.data.Gr * 1.001)
     assert not np.allclose(rhs_numba(1.0, y, d2), rhs_python(1.0, y, m.data), rtol=0, atol=ROUNDOFF * 1e3)
+
+
+@pytest.mark.parametrize("overrides", CASES, ids=[str(i) for i in range(len(CASES))])
+def test_derived_bit_torque_matches_the_twin(overrides):
+    # model.derived.bit_torque (vectorised: the compiled kernel's torque with Karnopp's band, the
+    # force law otherwise) against the twin's bit torque one state at a time; round-off as above
+    # (the holding torque is a Schur complement in one and an LU solve in the other)
+    from drillvib.model.derived import bit_torque
+    from drillvib.model.kernels import bit_torque_of_state
+
+    m = assemble(cfg(**overrides))
+    if not m.layout.coupled:
+        pytest.skip("the axial-lateral model has no bit torque in its equations")
+    t, Y = zip(*_states(m, np.random.default_rng(7), 40), strict=True)
+    t, Y = np.array(t), np.array(Y)
+    want = np.array([bit_torque_of_state(a, y, m.data) for a, y in zip(t, Y, strict=True)])
+    np.testing.assert_allclose(bit_torque(m, t, Y), want, rtol=0, atol=ROUNDOFF * np.max(np.abs(want)))
+
+
+def test_derived_series_from_the_force_laws():
+    # the contact series of model.derived are the force laws summed over the stations, sample by sample
+    from drillvib.model import derived
+    from drillvib.physics import forces
+
+    m = assemble(cfg(**{"model.lateral_modes": 2}))
+    p, lay = m.data.p, m.layout
+    t, Y = zip(*_states(m, np.random.default_rng(3), 30), strict=True)
+    t, Y = np.array(t), np.array(Y)
+    fn, ft, tq = derived.wall_contact(m, t, Y)
+    assert np.count_nonzero(fn) > 5
+    for i in range(t.size):
+        q, qd = Y[i, : lay.nq], Y[i, lay.nq :]
+        z = m.data.Zc
+        _, _, tq1, fn1, ft1 = forces.wall_contact_forces(
+            z @ q[lay.beta], z @ q[lay.gamma], z @ qd[lay.beta], z @ qd[lay.gamma], qd[lay.bha],
+            clearance=p.clearance, stiffness=p.hertz_stiffness, friction=p.friction, radius=p.collar_radius,
+            slip_scale=p.slip_speed,
+        )  # fmt: skip
+        # one station at a time vs all at once: the same products, summed in another order (a few ulps)
+        np.testing.assert_allclose([fn[i], ft[i], tq[i]], [fn1.sum(), ft1.sum(), tq1.sum()], rtol=1e-12, atol=1e-9)
+    s = derived.series(m, t, Y)
+    assert set(s) >= {"contact_force", "bit_torque", "drive_torque", "whirl_speed", "bit_axial_displacement"}
+    assert all(v.shape == t.shape for v in s.values())

@@ -27,7 +27,7 @@ import xarray as xr
 
 from drillvib._version import __version__
 from drillvib.config.toml import dumps
-from drillvib.integrate.common import Integration
+from drillvib.integrate.result import Integration, result_attrs
 from drillvib.model import derived
 from drillvib.model.assembly import Model
 from drillvib.model.record import BitLaw, StickModel
@@ -123,17 +123,9 @@ def build_dataset(model: Model, integ: Integration, y0: np.ndarray) -> xr.Datase
         friction_treatment="wall: regularised tanh(V/scale); bit: " + StickModel(p.stick_model).label,
         rotary_speed=p.rotary_speed,
         clearance=p.clearance,
-        solver=integ.method,
         rtol=model.config.solver.rtol,  # solver options: not part of the model
         atol=model.config.solver.atol,
-        status=int(integ.status),
-        message=integ.message,
-        success=int(integ.status == 0),
-        t_reached=float(integ.t_reached),
-        nfev=int(integ.nfev),
-        n_steps=int(integ.n_steps),
-        n_rejected_steps=int(integ.n_rejected),
-        wall_time_s=float(integ.wall_time),
+        **result_attrs(integ),  # status, message, statistics, what the path locates
         n_impacts=n_imp,
         impact_definition=(
             "one entry of a contact station into contact (r - Dc crossing zero upwards), "
