@@ -4,9 +4,15 @@
 :class:`Model`: constant modal matrices computed by Gauss quadrature over the
 piecewise string (so more modes and other geometries need no new code), the
 shape values at the quadrature points of the lateral span and at the contact
-stations, and the scalar parameters, packed in the plain arrays that the
-compiled right-hand side (:mod:`drillvib.model.kernels`) takes.  The equations are in
-docs/model.md; the names of the matrices follow it.
+stations, and the scalar parameters as the named record
+:class:`~drillvib.model.record.KernelParams`, packed in the
+:class:`KernelData` that the compiled right-hand side
+(:mod:`drillvib.model.kernels`) takes.  The :class:`Model` also holds the
+derived quantities that consumers read (clearance, collar radius and axial
+rigidity, BHA inertia, station positions, the shapes at the monitor station
+and at the bit...), so that nothing downstream reads the configuration for a
+number of the model.  The equations are in docs/model.md; the names of the
+matrices follow it.
 """
 
 from __future__ import annotations

@@ -6,7 +6,7 @@ module      holds
 shapes      assumed-mode shape functions and Gauss quadrature
 forces      force laws: Hertz wall contact and Coulomb friction, mud drag,
             weight on bit, bit torque (velocity-weakening, time-decay,
-            Karnopp), drive torque
+            Karnopp; the law chosen in ``bit_friction``), drive torque
 ==========  ===============================================================
 
 Imports only :mod:`drillvib.config`.
