@@ -15,7 +15,11 @@ judged on the preset; the variant's verdict is reported beside it.
 
 The cases run as sweeps (:mod:`drillvib.paper.running`, one folder per
 configuration under ``OUTPUT/cases``), so a reproduction resumes where it
-stopped and runs on a Dask cluster as any sweep does.
+stopped and runs on a Dask cluster as any sweep does.  Only the cases that a
+figure draws keep their time series; the others (the contact-window grids, the
+sensitivity study) keep their metrics only.  Ctrl-C stops the reproduction
+(:class:`KeyboardInterrupt`; ``drillvib reproduce`` exits 130) with every
+finished case kept for the next run.
 """
 
 from __future__ import annotations
@@ -51,6 +55,7 @@ from drillvib.paper.findings import evaluate
 from drillvib.paper.measures import contact_window, impact_counts, run_metrics
 from drillvib.paper.report import comparison_md, json_safe, update_docs
 from drillvib.paper.running import MODEL, SPEED, CaseRunner
+from drillvib.sweep import interrupt_guard
 
 __all__ = [
     "PAPER",
@@ -85,9 +90,9 @@ def _sensitivity(runner: CaseRunner, base, step: float) -> list[dict]:
     speeds = window_speeds(step)
     rows = []
     for name, (changes, why) in SENSITIVITY.items():
-        folder, summ = runner.sweep(f"sensitivity {name}", base_config(base, changes), MODELS, case_speeds(step))
-        at = {k: run_metrics(runner.dataset(folder, summ, {MODEL: k, SPEED: CRITICAL_SPEED})) for k in MODELS}
-        sw = _window_sweep(summ, speeds)
+        res = runner.sweep(f"sensitivity {name}", base_config(base, changes), MODELS, case_speeds(step))
+        at = {k: runner.metrics(res, k, CRITICAL_SPEED) for k in MODELS}
+        sw = _window_sweep(res.summary, speeds)
         rows.append(
             {
                 "variant": name,
@@ -131,6 +136,13 @@ def reproduce(
         rewritten from this run; ``None``: no docs are touched.
     dpi : resolution of the PNG files.
 
+    Raises
+    ------
+    KeyboardInterrupt
+        On Ctrl-C, at once or at the end of the running case (also where
+        Python lost the exception in a finalizer: :func:`drillvib.sweep.interrupt_guard`);
+        the finished cases are kept, a second call resumes.
+
     Returns
     -------
     dict
@@ -139,12 +151,26 @@ def reproduce(
         ``agree_variant``, ``reason``), ``runs``, ``sweep``, ``linear``,
         ``parametric``, ``sensitivity``, ``figures``, ``wall_time_s``.
     """
+    with interrupt_guard() as interrupt:
+
+        def say(msg: str) -> None:  # every stage starts here: a Ctrl-C that was lost stops it
+            interrupt.check()
+            if progress is not None:
+                progress(msg)
+
+        R = _reproduce(output_dir, say, quick, workers, scheduler, cases_dir, dpi)
+        interrupt.check()
+    if docs is not None:
+        update_docs(docs, R)
+    return R
+
+
+def _reproduce(output_dir, say, quick, workers, scheduler, cases_dir, dpi) -> dict:
     from drillvib._version import __version__
 
     t_start = time.perf_counter()
     out = Path(output_dir)
     out.mkdir(parents=True, exist_ok=True)
-    say = progress or (lambda msg: None)
     workers = (1 if quick else min(2, os.cpu_count() or 1)) if workers is None else int(workers)
     runner = CaseRunner(
         out / "cases" if cases_dir is None else cases_dir, workers=workers, scheduler=scheduler, progress=say
@@ -162,25 +188,30 @@ def reproduce(
     R["runs"], R["parametric"] = {c: {} for c in CONFIGS}, {c: {} for c in CONFIGS}
     R["sweep_step"], R["sweep"] = step, {}
     for c, changes in CONFIGS.items():
-        folder, summ = runner.sweep(c, base_config(base, changes), MODELS, case_speeds(step))
+        # the figures draw every figure speed of the preset and the critical speed of the variant
+        drawn = {(k, om) for om in FIGURE_SPEEDS for k in MODELS if c == "preset" or om == CRITICAL_SPEED}
+        res = runner.sweep(c, base_config(base, changes), MODELS, case_speeds(step), datasets=drawn)
         for om in FIGURE_SPEEDS:
             for k in MODELS:
-                ds = runner.dataset(folder, summ, {MODEL: k, SPEED: om})
-                if c == "preset" or om == CRITICAL_SPEED:
-                    D[f"{'' if c == 'preset' else 'var:'}d{om:g}:{k}"] = ds
-                R["runs"][c][f"{k}@{om:g}"] = run_metrics(ds)
-        R["sweep"][c] = _window_sweep(summ, speeds)
-        folder, summ = runner.sweep(
-            f"{c} parametric n=3 e0=0", base_config(base, {**changes, **PARAMETRIC}), MODELS, [PARAMETRIC_SPEED]
+                if (k, om) in drawn:
+                    D[f"{'' if c == 'preset' else 'var:'}d{om:g}:{k}"] = runner.dataset(res, k, om)
+                R["runs"][c][f"{k}@{om:g}"] = runner.metrics(res, k, om)
+        R["sweep"][c] = _window_sweep(res.summary, speeds)
+        drawn = {(k, PARAMETRIC_SPEED) for k in MODELS} if c == "preset" else set()
+        res = runner.sweep(
+            f"{c} parametric n=3 e0=0",
+            base_config(base, {**changes, **PARAMETRIC}),
+            MODELS,
+            [PARAMETRIC_SPEED],
+            datasets=drawn,
         )
         for k in MODELS:
-            ds = runner.dataset(folder, summ, {MODEL: k, SPEED: PARAMETRIC_SPEED})
-            if c == "preset":
-                D[f"par:{k}"] = ds
-            R["parametric"][c][k] = run_metrics(ds)
+            if drawn:
+                D[f"par:{k}"] = runner.dataset(res, k, PARAMETRIC_SPEED)
+            R["parametric"][c][k] = runner.metrics(res, k, PARAMETRIC_SPEED)
 
     if not quick:
-        from drillvib.analysis.diagnostics import model_lyapunov
+        from drillvib.analysis.lyapunov import model_lyapunov
 
         say(f"Lyapunov exponents at {CRITICAL_SPEED:g} rad/s")
         R["lyapunov"] = {
@@ -204,6 +235,4 @@ def reproduce(
     R = json_safe(R)
     (out / "comparison.json").write_text(json.dumps(R, indent=1))
     (out / "comparison.md").write_text(comparison_md(R))
-    if docs is not None:
-        update_docs(docs, R)
     return R

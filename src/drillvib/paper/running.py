@@ -6,20 +6,25 @@ in its own folder under the reproduction's case folder, so an interrupted
 reproduction resumes where it stopped and the cases run on local processes or
 a Dask cluster like any sweep (:func:`drillvib.sweep.run`).  Two configurations
 that are the same sweep (same case keys) run once.
+
+A case keeps its time series (``keep="dataset"``, a netCDF file) only if a
+figure draws it; every other case keeps its metrics only (``keep="metrics"``:
+its line of the sweep's index), which is all the findings read
+(:func:`drillvib.paper.measures.run_metrics_of`, the same numbers to the bit).
 """
 
 from __future__ import annotations
 
 import re
-from collections.abc import Callable, Mapping, Sequence
+from collections.abc import Callable, Collection, Sequence
 from pathlib import Path
 from typing import Any
 
 import xarray as xr
 
 from drillvib.config.schema import Config
-from drillvib.results.dataset import read_netcdf
-from drillvib.sweep import MODEL, SPEED, SweepError, define, run
+from drillvib.paper.measures import run_metrics_of
+from drillvib.sweep import MODEL, SPEED, Case, SweepError, SweepResult, define, run
 
 __all__ = ["SPEED", "MODEL", "CaseRunner"]
 
@@ -29,7 +34,7 @@ def _slug(name: str) -> str:
 
 
 class CaseRunner:
-    """Runs configurations as sweeps under ``folder`` and hands back their summaries and results.
+    """Runs configurations as sweeps under ``folder`` and hands back their results.
 
     Parameters
     ----------
@@ -51,13 +56,34 @@ class CaseRunner:
         self.workers = workers
         self.scheduler = scheduler
         self.say = progress or (lambda msg: None)
-        self._done: dict[str, tuple[Path, xr.Dataset]] = {}  # sweep id -> (folder, summary)
+        # sweep id -> (the result, the (model, speed) cases that kept their dataset)
+        self._done: dict[str, tuple[SweepResult, frozenset[tuple[str, float]]]] = {}
 
-    def sweep(self, name: str, base: Config, models: Sequence[str], speeds: Sequence[float]) -> tuple[Path, xr.Dataset]:
-        """Run ``base`` for ``models`` x ``speeds`` [rad/s]; (sweep folder, summary Dataset)."""
+    def sweep(
+        self,
+        name: str,
+        base: Config,
+        models: Sequence[str],
+        speeds: Sequence[float],
+        *,
+        datasets: Collection[tuple[str, float]] = (),
+    ) -> SweepResult:
+        """Run ``base`` for ``models`` x ``speeds`` [rad/s]; the sweep's result.
+
+        ``datasets``: the ``(model, speed)`` cases whose time series are kept
+        (the figures' cases); the others keep their metrics only.
+        """
         sw = define(base, {MODEL: list(models), SPEED: [float(s) for s in speeds]})
+        want = frozenset((str(k), float(om)) for k, om in datasets)
         if sw.sweep_id in self._done:
-            return self._done[sw.sweep_id]
+            res, kept = self._done[sw.sweep_id]
+            if want <= kept:
+                return res
+            want |= kept
+
+        def keep(case: Case) -> str:
+            return "dataset" if (case.coords[MODEL], case.coords[SPEED]) in want else "metrics"
+
         self.say(f"{name}: {len(speeds)} speeds x {len(models)} models")
         res = run(
             sw,
@@ -66,12 +92,13 @@ class CaseRunner:
             scheduler=self.scheduler,
             progress=False,
             if_changed="new",
+            keep=keep,
         )
         bad = [f for f in res.failures if f["outcome"] == "error"]
         if bad:
             raise SweepError(f"{name}: {len(bad)} case(s) raised; first: {bad[0]['message']}")
-        self._done[sw.sweep_id] = (res.folder, res.summary)
-        return self._done[sw.sweep_id]
+        self._done[sw.sweep_id] = (res, want)
+        return res
 
     def _workers(self) -> int | None:
         """``workers`` as :func:`drillvib.sweep.run` takes it: 1 or fewer is this process."""
@@ -82,7 +109,12 @@ class CaseRunner:
         return None  # a running cluster has its own workers
 
     @staticmethod
-    def dataset(folder: Path, summary: xr.Dataset, coords: Mapping[str, Any]) -> xr.Dataset:
-        """The result of one case of a sweep (read from its file, ``cases/<case>.nc``)."""
-        key = str(summary["case"].sel(coords).item())
-        return read_netcdf(folder / "cases" / f"{key}.nc")
+    def dataset(result: SweepResult, model: str, speed: float) -> xr.Dataset:
+        """The time series of one case (one that kept its dataset: :meth:`sweep`'s ``datasets``)."""
+        return result.dataset({MODEL: model, SPEED: speed})
+
+    @staticmethod
+    def metrics(result: SweepResult, model: str, speed: float) -> dict:
+        """What the reproduction records of one case, from the sweep's summary (any case)."""
+        one = result.summary.sel({MODEL: model, SPEED: speed})
+        return run_metrics_of({str(v): one[v].item() for v in one.data_vars})

@@ -9,12 +9,14 @@ errors        :class:`SweepError`, :class:`SweepChanged`, the source warning
 provenance    case keys, the package version, the source fingerprint
 axes          axis values (``"3:9:0.05"``), :class:`Axis`, :class:`Case`,
               :class:`Sweep`, :func:`define` (the grid)
-case          one case: :func:`~drillvib.sweep.case.run_case`, its metrics
+case          one case: :func:`~drillvib.sweep.case.run_case`, its metrics,
+              what it keeps (:data:`KEEP`: ``"dataset"`` or ``"metrics"``)
 store         the sweep folder: manifest, case files, index, resume, lock
 summary       :func:`summarize`: the metrics of every case over the axes
 executors     local processes, this process, Dask
 progress      the progress bar
-runner        :func:`run`, :class:`SweepResult`
+interrupt     a Ctrl-C that is not lost (:func:`interrupt_guard`)
+runner        :func:`run`, :class:`SweepResult` (``.dataset(coords)``: one case)
 windows       :func:`contact_windows`, :func:`format_windows`
 report        :func:`summary_table`, the end-of-run table
 bifurcations  :func:`bifurcation` of a speed sweep, :func:`bifurcation_diagram`
@@ -41,9 +43,11 @@ from drillvib.sweep.axes import define as define
 from drillvib.sweep.axes import parse_values as parse_values
 from drillvib.sweep.bifurcations import bifurcation as bifurcation
 from drillvib.sweep.bifurcations import bifurcation_diagram as bifurcation_diagram
+from drillvib.sweep.case import KEEP as KEEP
 from drillvib.sweep.errors import SourceChangedWarning as SourceChangedWarning
 from drillvib.sweep.errors import SweepChanged as SweepChanged
 from drillvib.sweep.errors import SweepError as SweepError
+from drillvib.sweep.interrupt import interrupt_guard as interrupt_guard
 from drillvib.sweep.provenance import case_key as case_key
 from drillvib.sweep.report import summary_table as summary_table
 from drillvib.sweep.runner import SweepResult as SweepResult
@@ -62,10 +66,12 @@ __all__ = [
     "SweepResult",
     "SPEED",
     "MODEL",
+    "KEEP",
     "parse_values",
     "define",
     "case_key",
     "run",
+    "interrupt_guard",
     "summarize",
     "contact_windows",
     "format_windows",

@@ -44,8 +44,9 @@ def bifurcation(
 ) -> dict[str, xr.Dataset]:
     """Bifurcation diagrams of a speed sweep folder, one per model: Poincare points against Omega.
 
-    Each case with a result file (finished, or failed with its partial result)
-    is read back from ``cases/<key>.nc`` and cut once per ``1 / per_revolution``
+    Each case with a result (finished, or failed with its partial result)
+    is read back from its file ``cases/<key>.nc`` (a sweep run with
+    ``keep="metrics"`` has none: :class:`~drillvib.sweep.errors.SweepError`) and cut once per ``1 / per_revolution``
     motor revolution by :func:`drillvib.analysis.poincare.poincare_section`,
     after ``discard`` [s].  Needs the rotary speed as the only numeric axis.
 
@@ -90,7 +91,13 @@ def _diagram(
         one = sub.isel({SPEED: i})
         sec = None
         if str(one["outcome"].values) in DONE_WITH_FILE:
-            ds = read_netcdf(case_file(folder, str(one["case"].values)))
+            path = case_file(folder, str(one["case"].values))
+            if not path.exists():
+                raise SweepError(
+                    f"{folder}: the case at {speeds[i]:g} rad/s ({label}) kept its metrics only; "
+                    "bifurcation diagrams read the case files (run the sweep with keep='dataset')"
+                )
+            ds = read_netcdf(path)
             sec = poincare_section(ds, per_revolution=per_revolution, discard=discard, variables=variables)
             status[i], n_imp[i] = int(ds.attrs["status"]), int(ds.attrs["n_impacts"])
             rmax[i] = float(ds["radial_deflection"].max())

@@ -2,6 +2,9 @@
 
 :func:`run_case` is the one function the executors send to workers; it never
 raises for a problem of the case: an exception becomes an ``"error"`` outcome.
+What a case keeps (:data:`KEEP`): ``"dataset"``, its result file and its
+metrics; ``"metrics"``, its metrics only (the index record; no file is
+written and no Dataset travels back).
 """
 
 from __future__ import annotations
@@ -21,6 +24,9 @@ from drillvib.results.dataset import write_netcdf
 from drillvib.simulate import simulate
 from drillvib.sweep.errors import SweepError
 
+#: what a case can keep: its result file and metrics, or its metrics only
+KEEP = ("dataset", "metrics")
+
 
 def metrics(ds: xr.Dataset, *, discard: float = 0.0) -> dict[str, float]:
     """The metrics a sweep records per case: the numeric entries of
@@ -38,9 +44,11 @@ def outcome_of(status: int) -> str:
     return "finished" if status == 0 else ("interrupted" if status == -2 else "failed")
 
 
-def run_case(toml: str, key: str, out: str | None) -> dict[str, Any]:
-    """Run one case (in a worker); write its file when ``out`` is given, else return the Dataset.
+def run_case(toml: str, key: str, out: str | None, keep: str = "dataset") -> dict[str, Any]:
+    """Run one case (in a worker) and return its outcome and metrics.
 
+    ``keep="dataset"``: write the result file when ``out`` is given, else
+    return the Dataset (the driver writes it); ``keep="metrics"``: neither.
     Never raises for a problem of the case: an exception becomes an ``"error"`` outcome.
     """
     start = time.perf_counter()
@@ -62,7 +70,7 @@ def run_case(toml: str, key: str, out: str | None) -> dict[str, Any]:
             "source": provenance.source_fingerprint(),
             "dataset": None,
         }
-        if res["outcome"] != "interrupted":
+        if res["outcome"] != "interrupted" and keep == "dataset":
             if out is not None:
                 write_netcdf(ds, out)
             else:

@@ -26,7 +26,8 @@ from drillvib.sweep.axes import Case
 from drillvib.sweep.case import error_result, run_case
 from drillvib.sweep.errors import SweepError
 
-Task = tuple[Case, str | None]  # a case and where its worker writes it (None: the driver writes)
+#: a case, where its worker writes its file (None: the driver writes it) and what it keeps
+Task = tuple[Case, str | None, str]
 
 
 def _cpu_count() -> int:
@@ -73,8 +74,8 @@ def _main_not_reimported() -> Iterator[None]:
 
 
 def _serial(tasks: list[Task]) -> Iterator[tuple[Case, dict[str, Any]]]:
-    for case, out in tasks:
-        yield case, run_case(case.toml, case.key, out)
+    for case, out, keep in tasks:
+        yield case, run_case(case.toml, case.key, out, keep)
 
 
 def _processes(tasks: list[Task], workers: int) -> Iterator[tuple[Case, dict[str, Any]]]:
@@ -92,13 +93,14 @@ def _processes(tasks: list[Task], workers: int) -> Iterator[tuple[Case, dict[str
         )
         try:
             with _main_not_reimported():  # the workers start on submit
-                futures = {pool.submit(run_case, c.toml, c.key, out): (c, out) for c, out in pending}
+                futures = {pool.submit(run_case, c.toml, c.key, out, keep): (c, out, keep) for c, out, keep in pending}
             for fut in as_completed(futures):
-                case, out = futures.pop(fut)
+                task = futures.pop(fut)
+                case = task[0]
                 try:
                     yield case, fut.result()
                 except BrokenProcessPool:
-                    broken.append((case, out))
+                    broken.append(task)
                 except Exception as exc:  # pickling and the like: the case's failure, not the sweep's
                     yield case, error_result(case.key, exc)
         finally:
@@ -106,7 +108,7 @@ def _processes(tasks: list[Task], workers: int) -> Iterator[tuple[Case, dict[str
         if not broken:
             return
         pending = broken
-    for case, _ in pending:
+    for case, _, _ in pending:
         yield (
             case,
             error_result(case.key, RuntimeError("a worker process died three times running the remaining cases")),
@@ -117,12 +119,12 @@ def _dask(tasks: list[Task], client: Any) -> Iterator[tuple[Case, dict[str, Any]
     from distributed import as_completed
 
     futures = {
-        client.submit(run_case, c.toml, c.key, out, key=f"drillvib-case-{c.key}", pure=False, retries=0): (c, out)
-        for c, out in tasks
+        client.submit(run_case, c.toml, c.key, out, keep, key=f"drillvib-case-{c.key}", pure=False, retries=0): c
+        for c, out, keep in tasks
     }
     try:
         for fut in as_completed(list(futures)):
-            case, _ = futures.pop(fut)
+            case = futures.pop(fut)
             try:
                 res = fut.result()
             except Exception as exc:  # KilledWorker, a lost connection...: recorded, the sweep goes on

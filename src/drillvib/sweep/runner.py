@@ -6,7 +6,7 @@ import os
 import time
 import traceback
 import warnings
-from collections.abc import Callable
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -14,11 +14,12 @@ from typing import Any
 import xarray as xr
 
 import drillvib.sweep.provenance as provenance
-from drillvib.results.dataset import write_netcdf
+from drillvib.results.dataset import read_netcdf, write_netcdf
 from drillvib.sweep.axes import Case, Sweep
-from drillvib.sweep.case import error_result
-from drillvib.sweep.errors import SourceChangedWarning
+from drillvib.sweep.case import KEEP, error_result
+from drillvib.sweep.errors import SourceChangedWarning, SweepError
 from drillvib.sweep.executors import check_executor, executor
+from drillvib.sweep.interrupt import interrupt_guard
 from drillvib.sweep.progress import progress_bar
 from drillvib.sweep.store import (
     CASES,
@@ -35,10 +36,14 @@ from drillvib.sweep.store import (
 )
 from drillvib.sweep.summary import summarize
 
+#: what :func:`run` takes as ``keep``: one of :data:`~drillvib.sweep.case.KEEP` for every
+#: case, or a function of the case that returns one
+Keep = str | Callable[[Case], str]
+
 
 @dataclass
 class SweepResult:
-    """What :func:`run` did: counts, timing and the summary Dataset."""
+    """What :func:`run` did: counts, timing and the summary Dataset; :meth:`dataset` reads one case."""
 
     folder: Path
     n_cases: int
@@ -65,6 +70,27 @@ class SweepResult:
         d["failures"] = self.failures
         return json_safe(d)
 
+    def dataset(self, coords: Mapping[str, Any] | None = None, /, **kw: Any) -> xr.Dataset:
+        """The result Dataset of one case, by its coordinates on the axes (where it was kept).
+
+        ``result.dataset({"model.kind": "coupled", "operation.rotary_speed": 5.725})``;
+        axes that are plain names may be given as keywords.  Raises
+        :class:`~drillvib.sweep.errors.SweepError` for a case that kept its
+        metrics only, or that ended without a result (error, pending).
+        """
+        where = {**(coords or {}), **kw}
+        missing = [d for d in self.summary.dims if d not in where]
+        if missing:
+            raise SweepError(f"dataset: give a value of every axis (missing: {', '.join(map(str, missing))})")
+        one = self.summary.sel(where)
+        key, outcome = str(one["case"].item()), str(one["outcome"].item())
+        path = case_file(self.folder, key)
+        if outcome not in DONE_WITH_FILE:
+            raise SweepError(f"dataset: the case at {where} has no result (outcome {outcome})")
+        if not path.exists():
+            raise SweepError(f"dataset: the case at {where} kept its metrics only (run it with keep='dataset')")
+        return read_netcdf(path)
+
 
 def run(
     sweep: Sweep,
@@ -77,6 +103,7 @@ def run(
     if_changed: str = "error",
     retry_errors: bool = True,
     on_case: Callable[[dict[str, Any]], None] | None = None,
+    keep: Keep = "dataset",
 ) -> SweepResult:
     """Run the cases of ``sweep`` that ``folder`` does not hold yet; write each as it ends.
 
@@ -104,13 +131,22 @@ def run(
     retry_errors : run again the cases that raised an exception last time
         (solver failures, status != 0, are deterministic and are not rerun).
     on_case : called in this process with each index record as it is written.
+    keep : what a case keeps: ``"dataset"`` (its result file ``cases/KEY.nc``
+        and its metrics), ``"metrics"`` (its metrics in the index only: no
+        file, nothing travels back but the metrics), or a function of the
+        :class:`~drillvib.sweep.axes.Case` that returns one of the two.  Not
+        part of the case keys: a case that kept its metrics is done for a later
+        run that asks metrics only, and is run again by one that asks its dataset.
 
     A solver failure (status -1) is recorded with its message and partial
     result; an exception in a case is recorded as an ``"error"`` outcome; the
-    sweep goes on.  Ctrl-C stops it, keeping every finished case.
+    sweep goes on.  Ctrl-C stops it (:class:`KeyboardInterrupt`), keeping every
+    finished case, even where Python lost the exception in a finalizer
+    (:mod:`drillvib.sweep.interrupt`).
     """
     t0 = time.perf_counter()
     check_executor(workers, scheduler, write_on)
+    keeps = _keeps(keep)
     folder, manifest = resolve_folder(Path(folder), sweep, if_changed)
     folder.mkdir(parents=True, exist_ok=True)
     with locked(folder):
@@ -126,15 +162,15 @@ def run(
                 stacklevel=2,
             )
         index = Index(folder / INDEX)
-        done = reconcile(folder, sweep, index, retry_errors)
+        done = reconcile(folder, sweep, index, retry_errors, keeps)
         todo = sorted((c for c in sweep.cases if c.key not in done), key=lambda c: c.key)  # mixed order: honest ETA
         n_bad = sum(r.get("outcome") != "finished" for r in done.values())
         n_run = 0
-        with executor(workers, scheduler, write_on) as (name, execute, on_worker):
-            tasks = [(c, str(case_file(folder, c.key)) if on_worker else None) for c in todo]
+        with interrupt_guard() as interrupt, executor(workers, scheduler, write_on) as (name, execute, on_worker):
+            tasks = [(c, str(case_file(folder, c.key)) if on_worker else None, keeps(c)) for c in todo]
             with progress_bar(progress, len(todo), len(done)) as bar:
                 for case, res in execute(tasks):
-                    rec = _record(folder, case, res)
+                    rec = _record(folder, case, res, keeps(case))
                     index.append(rec)
                     n_run += 1
                     if rec["outcome"] == "interrupted":  # Ctrl-C reached a case run in this process
@@ -144,6 +180,8 @@ def run(
                     bar.update(n_bad)
                     if on_case is not None:
                         on_case(rec)
+                    interrupt.check()  # a Ctrl-C whose exception a finalizer swallowed
+            interrupt.check()
         for tmp in (folder / CASES).glob("*.tmp"):
             tmp.unlink(missing_ok=True)
         summ = summarize(folder, records=done)
@@ -167,7 +205,23 @@ def run(
     )
 
 
-def _record(folder: Path, case: Case, res: dict[str, Any]) -> dict[str, Any]:
+def _keeps(keep: Keep) -> Callable[[Case], str]:
+    """``keep`` as a checked function of the case."""
+    if not callable(keep):
+        if keep not in KEEP:
+            raise SweepError(f"keep = {keep!r}: must be one of {', '.join(map(repr, KEEP))} or a function of the case")
+        return lambda case, k=keep: k
+
+    def checked(case: Case) -> str:
+        k = keep(case)
+        if k not in KEEP:
+            raise SweepError(f"keep({case.coords}) = {k!r}: must be one of {', '.join(map(repr, KEEP))}")
+        return k
+
+    return checked
+
+
+def _record(folder: Path, case: Case, res: dict[str, Any], keep: str = "dataset") -> dict[str, Any]:
     """The index record of a case that ended (the driver writes the file if the worker did not)."""
     outcome = res["outcome"]
     ds = res.pop("dataset", None)
@@ -177,6 +231,7 @@ def _record(folder: Path, case: Case, res: dict[str, Any]) -> dict[str, Any]:
             write_netcdf(ds, path)
         except Exception as exc:
             res, outcome = error_result(case.key, exc, traceback.format_exc(limit=8)), "error"
+    with_file = outcome in DONE_WITH_FILE and keep == "dataset"
     rec = {
         "key": case.key,
         "index": list(case.index),
@@ -184,7 +239,8 @@ def _record(folder: Path, case: Case, res: dict[str, Any]) -> dict[str, Any]:
         "outcome": outcome,
         "status": res.get("status"),
         "message": res.get("message", ""),
-        "file": f"{CASES}/{case.key}.nc" if outcome in DONE_WITH_FILE else None,
+        "file": f"{CASES}/{case.key}.nc" if with_file else None,
+        "kept": keep if outcome in DONE_WITH_FILE else None,
         "metrics": res.get("metrics", {}),
         "drillvib_version": res.get("drillvib_version", provenance.package_version()),
         "source": res.get("source"),

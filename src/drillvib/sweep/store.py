@@ -5,8 +5,9 @@ Storage, one folder per sweep (docs/sweeps.md)::
     SWEEP_DIR/
       sweep.json      manifest: format, package version, base config, axes, case keys (written once)
       base.toml       the base config (for people; sweep.json is the reference)
-      index.jsonl     one JSON line per case that ended, appended and fsync'd by the driver
-      cases/KEY.nc    one result per finished case (its full config TOML and the version in attrs)
+      index.jsonl     one JSON line per case that ended (its metrics), appended and fsync'd by the driver
+      cases/KEY.nc    the result of each finished case that keeps its dataset (its full config
+                      TOML and the version in attrs); none for a case that keeps its metrics only
       summary.nc      the summary Dataset over the axes (rewritten at the end of each run)
       sweep.lock      flock: one run at a time on a folder
 
@@ -23,6 +24,12 @@ written atomically (temporary file + ``os.replace``), exists and its attrs hash
 to its key.  A file without an index line (killed between the two writes) is
 recovered from the file; an index line whose file is missing or damaged is run
 again.  Nothing is lost, nothing is counted twice.
+
+A case that keeps its metrics only (``keep="metrics"``: no file) is done when
+its index line says so (``"kept": "metrics"``): the line, appended and fsync'd
+in one write, is then its one truth; a torn line is cut and the case run again.
+Such a case counts as done for a later run that asks metrics only of it; a run
+that asks its dataset runs it again and writes the file (the last line wins).
 """
 
 from __future__ import annotations
@@ -32,7 +39,7 @@ import json
 import math
 import os
 import time
-from collections.abc import Iterator, Mapping
+from collections.abc import Callable, Iterator, Mapping
 from pathlib import Path
 from typing import Any
 
@@ -54,7 +61,7 @@ MANIFEST, BASE, INDEX, CASES, SUMMARY, LOCK = (
     "summary.nc",
     "sweep.lock",
 )
-#: outcomes of a case that ended; "finished" and "failed" (solver status != 0) have a file
+#: outcomes of a case that ended with a result (solver status 0 or not); a file if it keeps its dataset
 DONE_WITH_FILE = ("finished", "failed")
 
 
@@ -274,6 +281,7 @@ def _record_from_dataset(case: Case, ds: xr.Dataset, outcome: str) -> dict[str, 
         "status": int(ds.attrs.get("status", 0)),
         "message": str(ds.attrs.get("message", "")),
         "file": f"{CASES}/{case.key}.nc",
+        "kept": "dataset",
         "metrics": metrics(ds),
         "drillvib_version": str(ds.attrs.get("drillvib_version", "")),
         "source": None,  # unknown: the code that wrote it is not in the file
@@ -281,8 +289,23 @@ def _record_from_dataset(case: Case, ds: xr.Dataset, outcome: str) -> dict[str, 
     }
 
 
-def reconcile(folder: Path, sweep: Sweep, index: Index, retry_errors: bool) -> dict[str, dict[str, Any]]:
-    """Records of the cases that are done; recovers files that have no index line yet."""
+def has_dataset(rec: Mapping[str, Any]) -> bool:
+    """Whether an index record's case has a result file (it ended with a result and kept its dataset)."""
+    return rec.get("outcome") in DONE_WITH_FILE and rec.get("kept", "dataset") == "dataset"
+
+
+def reconcile(
+    folder: Path,
+    sweep: Sweep,
+    index: Index,
+    retry_errors: bool,
+    keeps: Callable[[Case], str] = lambda case: "dataset",
+) -> dict[str, dict[str, Any]]:
+    """Records of the cases that are done; recovers files that have no index line yet.
+
+    ``keeps(case)`` is what this run asks a case to keep: a case whose record
+    kept metrics only is done unless its dataset is asked now.
+    """
     cases_dir = folder / CASES
     cases_dir.mkdir(exist_ok=True)
     for tmp in cases_dir.glob("*.tmp"):  # an atomic write that SIGKILL stopped before its rename
@@ -297,6 +320,9 @@ def reconcile(folder: Path, sweep: Sweep, index: Index, retry_errors: bool) -> d
             os.replace(path, path.with_name(path.name + ".damaged"))
         if rec is not None and rec.get("outcome") in DONE_WITH_FILE and has_file:
             done[case.key] = rec
+        elif rec is not None and rec.get("kept") == "metrics" and rec.get("outcome") in DONE_WITH_FILE:
+            if keeps(case) == "metrics":
+                done[case.key] = rec
         elif rec is not None and rec.get("outcome") == "error" and not retry_errors:
             done[case.key] = rec
         elif has_file:  # killed between the file and its index line

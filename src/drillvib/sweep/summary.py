@@ -16,7 +16,8 @@ from drillvib.config.toml import loads
 from drillvib.results.dataset import read_netcdf
 from drillvib.sweep.axes import MODEL
 from drillvib.sweep.case import metrics
-from drillvib.sweep.store import DONE_WITH_FILE, INDEX, Index, case_file, load_manifest
+from drillvib.sweep.errors import SweepError
+from drillvib.sweep.store import INDEX, Index, case_file, has_dataset, load_manifest
 
 
 def _coord_array(values: list[Any]) -> np.ndarray:
@@ -43,9 +44,12 @@ def summarize(
     :func:`drillvib.analysis.metrics.case_metrics` as float64 (integers such as
     ``impacts`` included, so that a case without a result can be NaN),
     ``outcome`` (``finished`` / ``failed`` / ``error`` / ``pending``), ``message``
-    and ``case`` (the key; the result is ``cases/<case>.nc``).  ``recompute=True``
-    reads every case file again and applies the metrics with ``discard`` [s]
-    (e.g. to drop a transient); the default uses the metrics in the index.
+    and ``case`` (the key; the result, where the case kept it, is
+    ``cases/<case>.nc``).  The same to the bit whatever the cases kept.
+    ``recompute=True`` reads every case file again and applies the metrics with
+    ``discard`` [s] (e.g. to drop a transient); a sweep with cases that kept
+    their metrics only has no files to read them from (:class:`SweepError`).
+    The default uses the metrics in the index.
     ``records``: the index records by key, when the caller holds them already
     (:func:`~drillvib.sweep.runner.run`); default: read ``index.jsonl``.
     """
@@ -57,8 +61,14 @@ def summarize(
     shape = tuple(man["shape"])
     records = {k: records[k] for k in keys if k in records}
     if recompute:
+        no_file = [k for k, rec in records.items() if rec.get("kept") == "metrics"]
+        if no_file:
+            raise SweepError(
+                f"{folder}: recompute needs the case files; {len(no_file)} case(s) kept their metrics only "
+                "(run the sweep again with keep='dataset')"
+            )
         for k, rec in records.items():
-            if rec.get("outcome") in DONE_WITH_FILE:
+            if has_dataset(rec):
                 rec = dict(rec)
                 rec["metrics"] = metrics(read_netcdf(case_file(folder, k)), discard=discard)
                 records[k] = rec
@@ -93,7 +103,7 @@ def summarize(
     data["case"] = (
         dims,
         np.array(keys, dtype=object).reshape(shape),
-        {"long_name": "case key; result in cases/<case>.nc"},
+        {"long_name": "case key; result in cases/<case>.nc where kept"},
     )
     ds = xr.Dataset(data, coords=coords)
     ds.attrs.update(
