@@ -8,11 +8,13 @@ cores.  Three runs of the same sweep, each into a fresh folder:
 * Dask LocalCluster, 2 workers   -> Td, efficiency T1 / (2 Td)
 
 Times are end to end as a user sees them (worker start-up, writing every case file, the
-summary), so a small sweep understates the efficiency.  The three summaries are also
+summary), so a small sweep understates the efficiency.  ``--cases-keep metrics`` runs the
+same sweeps keeping the metrics only (no case files, docs/sweeps.md "What a case keeps").  The three summaries are also
 compared to the bit (timings aside).  Prints one JSON line.
 
     python benchmarks/bench_sweep.py                     # the issue's size
     python benchmarks/bench_sweep.py --speeds 20         # a few minutes on 2 cores
+    python benchmarks/bench_sweep.py --speeds 20 --cases-keep metrics
 """
 
 from __future__ import annotations
@@ -44,6 +46,12 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--workers", type=int, default=2, help="workers of the parallel runs (default 2)")
     ap.add_argument("--skip-dask", action="store_true", help="leave out the Dask LocalCluster run")
     ap.add_argument("--keep", type=Path, default=None, help="keep the sweep folders under this folder")
+    ap.add_argument(
+        "--cases-keep",
+        choices=("dataset", "metrics"),
+        default="dataset",
+        help="what each case keeps: its netCDF file and metrics (default), or its metrics only",
+    )
     a = ap.parse_args(argv)
 
     speeds = [float(f"{w:.6g}") for w in np.linspace(a.omega_min, a.omega_max, a.speeds)]
@@ -62,6 +70,7 @@ def main(argv: list[str] | None = None) -> int:
         "speeds": a.speeds,
         "models": 2,
         "duration_s": a.duration,
+        "cases_keep": a.cases_keep,
         "cpu_count": os.cpu_count(),
         "python": platform.python_version(),
     }
@@ -69,7 +78,7 @@ def main(argv: list[str] | None = None) -> int:
     try:
         for name, kw in runs:
             t = time.perf_counter()
-            res = run(sw, root / name, progress=False, **kw)
+            res = run(sw, root / name, progress=False, keep=a.cases_keep, **kw)
             wall = time.perf_counter() - t
             assert res.n_run == sw.size, f"{name}: {res.n_run} of {sw.size} cases ran"
             integ = float(np.nansum(res.summary["wall_time_s"].values))

@@ -43,7 +43,8 @@ def _no_timing(ds: xr.Dataset) -> xr.Dataset:
 
 
 def _assert_same_results(a, b) -> None:
-    """Two sweep folders hold the same cases, to the bit (timings aside)."""
+    """Two sweep folders hold the same cases, to the bit (timings aside); no case files for
+    cases that kept their metrics only (both folders then have none)."""
     fa, fb = sorted(os.listdir(a / "cases")), sorted(os.listdir(b / "cases"))
     assert fa == fb and all(f.endswith(".nc") for f in fa)
     for f in fa:
@@ -53,6 +54,15 @@ def _assert_same_results(a, b) -> None:
 
 def _index_lines(folder) -> list[dict]:
     return [json.loads(line) for line in (folder / "index.jsonl").read_text().splitlines()]
+
+
+def _case_files(folder) -> list[str]:
+    return sorted(f for f in os.listdir(folder / "cases") if f.endswith(".nc"))
+
+
+#: what a case keeps: every guarantee (identical results whatever ran them, resume after
+#: SIGKILL, failure isolation) is tested for both
+KEEPS = pytest.mark.parametrize("keep", ["dataset", "metrics"])
 
 
 # --------------------------------------------------------------------------- values and grid
@@ -115,7 +125,8 @@ def test_bad_axes_are_named():
 # --------------------------------------------------------------------------- executors
 
 
-def test_local_processes_and_dask_localcluster_give_identical_results(tmp_path):
+@KEEPS
+def test_local_processes_and_dask_localcluster_give_identical_results(tmp_path, keep):
     from distributed import Client, LocalCluster
 
     # contact from the start (x0 beyond the clearance) and free whirl, both models
@@ -123,18 +134,27 @@ def test_local_processes_and_dask_localcluster_give_identical_results(tmp_path):
         _base(),
         {"model.kind": "both", "operation.rotary_speed": "4.8, 6.5", "initial.lateral_displacement": [1e-3, 0.06]},
     )
-    local = S.run(sw, tmp_path / "local", workers=2, progress=False)
+    local = S.run(sw, tmp_path / "local", workers=2, progress=False, keep=keep)
     assert local.executor == "local processes (2)" and local.n_run == 8 and not local.failures
     assert np.nanmax(local.summary["impacts"].values) > 0  # impact tables are compared too
+    assert len(_case_files(tmp_path / "local")) == (8 if keep == "dataset" else 0)
     with LocalCluster(n_workers=2, threads_per_worker=1, processes=False, dashboard_address=None) as cluster:
         with Client(cluster) as client:
-            # driver-side writing: the Datasets travel back through Dask
-            dask = S.run(sw, tmp_path / "dask", scheduler=client, write_on="driver", progress=False)
+            # driver-side writing: the Datasets (metrics only: the metrics) travel back through Dask
+            dask = S.run(sw, tmp_path / "dask", scheduler=client, write_on="driver", progress=False, keep=keep)
     assert dask.executor.startswith("dask") and dask.n_run == 8
     _assert_same_results(tmp_path / "local", tmp_path / "dask")
-    serial = S.run(sw, tmp_path / "serial", workers=0, progress=False)
+    serial = S.run(sw, tmp_path / "serial", workers=0, progress=False, keep=keep)
     assert serial.executor == "in-process (serial)"
     _assert_same_results(tmp_path / "local", tmp_path / "serial")
+    if keep == "metrics":  # the summary of the metrics is the summary of the datasets, to the bit
+        S.run(sw, tmp_path / "full", workers=0, progress=False, keep="dataset")
+        xr.testing.assert_identical(
+            _no_timing(read_netcdf(tmp_path / "full" / "summary.nc")),
+            _no_timing(read_netcdf(tmp_path / "local" / "summary.nc")),
+        )
+        recs = _index_lines(tmp_path / "local")
+        assert {r["kept"] for r in recs} == {"metrics"} and {r["file"] for r in recs} == {None}
 
 
 # --------------------------------------------------------------------------- resume after SIGKILL
@@ -146,7 +166,7 @@ import sys
 from drillvib.config.toml import dumps, override, preset
 from drillvib.sweep import define, run
 sw = define(override(preset("paper"), {KILL_BASE!r}), {KILL_AXES!r})
-run(sw, sys.argv[1], workers=1, progress=False)
+run(sw, sys.argv[1], workers=1, progress=False, keep=sys.argv[2])
 """
 
 
@@ -154,13 +174,14 @@ def _kill_sweep():
     return S.define(override(preset("paper"), KILL_BASE), KILL_AXES)
 
 
-def test_resume_after_sigkill_loses_duplicates_and_corrupts_nothing(tmp_path):
+@KEEPS
+def test_resume_after_sigkill_loses_duplicates_and_corrupts_nothing(tmp_path, keep):
     psutil = pytest.importorskip("psutil")  # comes with distributed
 
     folder = tmp_path / "killed"
     sw = _kill_sweep()
     n = sw.size
-    proc = subprocess.Popen([sys.executable, "-c", CHILD, str(folder)], start_new_session=True)
+    proc = subprocess.Popen([sys.executable, "-c", CHILD, str(folder), keep], start_new_session=True)
     index = folder / "index.jsonl"
     try:
         deadline = time.monotonic() + 60
@@ -184,28 +205,38 @@ def test_resume_after_sigkill_loses_duplicates_and_corrupts_nothing(tmp_path):
             os.killpg(proc.pid, signal.SIGKILL)  # the group this test started; nothing if all gone
 
     # what SIGKILL can leave, made certain: the last index line missing (killed between the
-    # file and its line), a torn line, and a temporary file of an unfinished atomic write
+    # file and its line; with metrics only, killed before the line), a torn line, and a
+    # temporary file of an unfinished atomic write
     raw = index.read_bytes().splitlines(keepends=True)
     lost = json.loads(raw[-1])
     index.write_bytes(b"".join(raw[:-1]) + b'{"key":"0123abc","outc')
     (folder / "cases" / "0123abc.nc.x1y2.tmp").write_bytes(b"\x89HDF partial")
-    lost_mtime = (folder / "cases" / f"{lost['key']}.nc").stat().st_mtime_ns
-    files_before = {f for f in os.listdir(folder / "cases") if f.endswith(".nc")}
+    if keep == "dataset":
+        lost_mtime = (folder / "cases" / f"{lost['key']}.nc").stat().st_mtime_ns
+        finished = {f[:-3] for f in _case_files(folder)}
+    else:  # no files: the index lines are the truth
+        assert _case_files(folder) == []
+        finished = {json.loads(line)["key"] for line in raw[:-1]}
 
     ran = []
-    res = S.run(sw, folder, workers=0, progress=False, on_case=ran.append)
-    assert res.n_skipped == len(files_before) and res.n_run == n - len(files_before) == len(ran)
-    assert not {r["key"] + ".nc" for r in ran} & files_before  # finished cases were not run again
+    res = S.run(sw, folder, workers=0, progress=False, on_case=ran.append, keep=keep)
+    assert res.n_skipped == len(finished) and res.n_run == n - len(finished) == len(ran)
+    assert not {r["key"] for r in ran} & finished  # finished cases were not run again
 
     recs = _index_lines(folder)  # every line parses: the torn one was cut
     counts = collections.Counter(r["key"] for r in recs)
     assert set(counts) == {c.key for c in sw.cases} and set(counts.values()) == {1}  # none lost, none twice
     rec = next(r for r in recs if r["key"] == lost["key"])
-    assert rec["recovered"] and rec["metrics"] == lost["metrics"]  # rebuilt from its file, not rerun
-    assert (folder / "cases" / f"{lost['key']}.nc").stat().st_mtime_ns == lost_mtime
-    assert sorted(os.listdir(folder / "cases")) == sorted(f"{c.key}.nc" for c in sw.cases)  # no .tmp left
+    assert rec["metrics"] == lost["metrics"]
+    if keep == "dataset":
+        assert rec["recovered"]  # rebuilt from its file, not rerun
+        assert (folder / "cases" / f"{lost['key']}.nc").stat().st_mtime_ns == lost_mtime
+        assert _case_files(folder) == sorted(f"{c.key}.nc" for c in sw.cases)
+    else:
+        assert lost["key"] in {r["key"] for r in ran} and "recovered" not in rec  # no file: run again
+    assert all(f.endswith(".nc") for f in os.listdir(folder / "cases"))  # no .tmp left
 
-    clean = S.run(sw, tmp_path / "clean", workers=0, progress=False)
+    clean = S.run(sw, tmp_path / "clean", workers=0, progress=False, keep=keep)
     assert clean.n_run == n
     _assert_same_results(folder, tmp_path / "clean")  # every file opens and equals a clean run
 
@@ -213,8 +244,9 @@ def test_resume_after_sigkill_loses_duplicates_and_corrupts_nothing(tmp_path):
 # --------------------------------------------------------------------------- failures
 
 
+@KEEPS
 @pytest.mark.filterwarnings("ignore:overflow encountered:RuntimeWarning")  # the 1e150 m case, on purpose
-def test_failing_cases_are_recorded_and_the_sweep_goes_on(tmp_path, monkeypatch):
+def test_failing_cases_are_recorded_and_the_sweep_goes_on(tmp_path, monkeypatch, keep):
     real = sweep_case.simulate
 
     def flaky(cfg, **kw):
@@ -231,8 +263,9 @@ def test_failing_cases_are_recorded_and_the_sweep_goes_on(tmp_path, monkeypatch)
             "initial.lateral_displacement": [1e-3, 1e150],  # 1e150 m: the solver fails at t = 0
         },
     )
-    res = S.run(sw, tmp_path / "f", workers=0, progress=False)
+    res = S.run(sw, tmp_path / "f", workers=0, progress=False, keep=keep)
     out = res.summary["outcome"]
+    assert len(_case_files(tmp_path / "f")) == (2 if keep == "dataset" else 0)  # finished and failed
     assert res.n_run == 8 and res.n_failed == 1 and res.n_errors == 6
     pick = {"operation.rotary_speed": 5.0, "solver.method": "RK45"}
     assert out.sel({**pick, "initial.lateral_displacement": 1e-3}).item() == "finished"
@@ -250,9 +283,62 @@ def test_failing_cases_are_recorded_and_the_sweep_goes_on(tmp_path, monkeypatch)
 
     # resume: the 6 errors are tried again, the solver failure (deterministic) is not
     monkeypatch.setattr(sweep_case, "simulate", real)
-    again = S.run(sw, tmp_path / "f", workers=0, progress=False)
+    again = S.run(sw, tmp_path / "f", workers=0, progress=False, keep=keep)
     assert again.n_run == 6 and again.n_skipped == 2  # the 6 errors again, not the 2 that ended
     assert again.n_errors == 4 and again.n_failed == 2  # 7 rad/s with RK45 now runs (and 1e150 fails)
+
+
+# --------------------------------------------------------------------------- what a case keeps
+
+
+def test_keep_per_case_and_asking_more_later(tmp_path):
+    """A function of the case picks what it keeps; a later run that asks a dataset a case did
+    not keep runs that case again (and only it); one that asks less runs nothing."""
+    sw = S.define(_base(), {"model.kind": "both", "operation.rotary_speed": "5, 6"})
+    folder = tmp_path / "k"
+    res = S.run(
+        sw, folder, workers=0, progress=False, keep=lambda c: "dataset" if c.coords[S.SPEED] == 5.0 else "metrics"
+    )
+    assert res.n_run == 4 and len(_case_files(folder)) == 2
+    ds = res.dataset({S.MODEL: "coupled", S.SPEED: 5.0})
+    assert ds.attrs["rotary_speed"] == 5.0 and ds.attrs["model_kind"] == "coupled"
+    with pytest.raises(S.SweepError, match="kept its metrics only"):
+        res.dataset({S.MODEL: "coupled", S.SPEED: 6.0})
+    with pytest.raises(S.SweepError, match="missing: operation.rotary_speed"):
+        res.dataset({S.MODEL: "coupled"})
+    with pytest.raises(S.SweepError, match="recompute needs the case files"):
+        S.summarize(folder, recompute=True)
+    assert S.run(sw, folder, workers=0, progress=False, keep="metrics").n_run == 0  # less: nothing to run
+    more = S.run(sw, folder, workers=0, progress=False, keep="dataset")
+    assert more.n_run == 2 and more.n_skipped == 2 and len(_case_files(folder)) == 4
+    xr.testing.assert_identical(more.summary, res.summary)  # the same numbers, now with every file
+    assert more.dataset({S.MODEL: "axial-lateral", S.SPEED: 6.0}).attrs["rotary_speed"] == 6.0
+    with pytest.raises(S.SweepError, match="keep = 'everything'"):
+        S.run(sw, folder, workers=0, keep="everything")
+    with pytest.raises(S.SweepError, match="keep"):
+        S.run(S.define(_base(), {"operation.rotary_speed": "7"}), tmp_path / "k2", workers=0, keep=lambda c: "all")
+
+
+def test_a_ctrl_c_that_python_lost_still_stops_the_sweep(tmp_path):
+    """A SIGINT whose KeyboardInterrupt is swallowed (as in a finalizer: CPython prints
+    "Exception ignored" and goes on) stops the sweep after the case it arrived in; the
+    finished case is kept and the next run resumes from it."""
+    sw = S.define(_base(), {"operation.rotary_speed": "5, 6, 7"})
+    swallowed = []
+
+    def ctrl_c_lost(rec):
+        try:
+            os.kill(os.getpid(), signal.SIGINT)
+            time.sleep(1.0)  # the handler runs here
+        except KeyboardInterrupt:
+            swallowed.append(rec["key"])
+
+    with pytest.raises(KeyboardInterrupt):
+        S.run(sw, tmp_path / "i", workers=0, progress=False, keep="metrics", on_case=ctrl_c_lost)
+    assert len(swallowed) == 1 and [r["key"] for r in _index_lines(tmp_path / "i")] == swallowed
+    assert signal.getsignal(signal.SIGINT) is signal.default_int_handler  # the handler is put back
+    res = S.run(sw, tmp_path / "i", workers=0, progress=False, keep="metrics")
+    assert res.n_skipped == 1 and res.n_run == 2
 
 
 # --------------------------------------------------------------------------- changes
@@ -384,6 +470,14 @@ def test_cli_sweep_runs_resumes_and_plots(cli, tmp_path):
         assert (tmp_path / "m" / "plots" / f"bifurcation_{model}.png").stat().st_size > 10_000
     rc, out, _ = cli(*args)
     assert rc == 0 and json.loads(out)["n_skipped"] == 6
+    # metrics only: the same summary, no case files, no bifurcation diagrams
+    args[args.index(str(tmp_path / "m"))] = str(tmp_path / "k")
+    rc, out, _ = cli(*args, "--keep", "metrics")
+    assert rc == 0 and [os.path.basename(p) for p in json.loads(out)["figures"]] == ["metrics_vs_speed.png"]
+    assert _case_files(tmp_path / "k") == []
+    xr.testing.assert_identical(
+        _no_timing(read_netcdf(tmp_path / "k" / "summary.nc")), _no_timing(read_netcdf(tmp_path / "m" / "summary.nc"))
+    )
 
 
 @pytest.mark.parametrize(

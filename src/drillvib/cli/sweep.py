@@ -71,6 +71,14 @@ def _axis_option(item: str) -> tuple[str, str]:
     show_default=True,
     help="the folder holds another sweep: refuse, or use the next free folder OUTPUT.2, OUTPUT.3...",
 )
+@click.option(
+    "--keep",
+    type=click.Choice(["dataset", "metrics"]),
+    default="dataset",
+    show_default=True,
+    help="what each case keeps: its netCDF file and metrics, or its metrics only (index.jsonl, summary.nc; "
+    "no case files, no bifurcation diagrams)",
+)
 @click.option("--retry-errors/--no-retry-errors", default=True, show_default=True, help="rerun cases that raised")
 @click.option("--plots/--no-plots", default=True, show_default=True, help="write the figures into OUTPUT/plots")
 @click.option("--json", "as_json", is_flag=True, help="print the outcome as JSON")
@@ -89,12 +97,13 @@ def sweep(
     scheduler,
     write_on,
     if_changed,
+    keep,
     retry_errors,
     plots,
     as_json,
     quiet,
 ):
-    """Run a sweep over rotary speed and any other field; resumable, one netCDF per case.
+    """Run a sweep over rotary speed and any other field; resumable, one netCDF per case (or metrics only).
 
     Example: drillvib sweep --preset paper --omega 3:9:0.05 --model both --duration 100 --output map/
     """
@@ -135,6 +144,7 @@ def sweep(
             progress=False if (quiet or as_json) else None,
             if_changed=if_changed,
             retry_errors=retry_errors,
+            keep=keep,
         )
     for w in caught:
         click.echo(f"drillvib: warning: {w.message}", err=True)
@@ -147,7 +157,7 @@ def sweep(
         from drillvib.plotting.sweep import plot_all
 
         figures = plot_all(result.summary, result.folder / "plots")
-    if plots and speed_only:
+    if plots and speed_only and keep == "dataset":  # the diagrams read the case files
         from drillvib.plotting import plot_bifurcation
 
         # Poincare points of the second half of each run: the transient left out

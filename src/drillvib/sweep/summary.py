@@ -93,7 +93,9 @@ def summarize(
         a["path"]: (a["path"], _coord_array(a["coords"]), {"units": a["unit"], "long_name": a["doc"]})
         for a in man["axes"]
     }
-    data = {m: (dims, v.reshape(shape), {"source": "drillvib.analysis.metrics.case_metrics"}) for m, v in metric.items()}
+    data = {
+        m: (dims, v.reshape(shape), {"source": "drillvib.analysis.metrics.case_metrics"}) for m, v in metric.items()
+    }
     data["outcome"] = (
         dims,
         outcome.reshape(shape),
