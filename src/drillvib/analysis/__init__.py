@@ -1,13 +1,31 @@
-"""Analysis: linear analyses of the model and metrics of results.
+"""Analysis: linear analyses of the model, and metrics and diagnostics of results.
+
+Modules, in data-flow order (linear analyses of a :class:`~drillvib.model.assembly.Model`
+first, then measures of a result Dataset):
 
 ===========  ==============================================================
 module       holds
 ===========  ==============================================================
-modal        natural frequencies, buckling load, static states, summary
-campbell     Campbell diagram, whirl branches, critical speeds
-floquet      Floquet multipliers, parametric instability intervals
-torsion      torsional (stick-slip) linear stability
-metrics      response metrics of a run (impacts, whirl, stick-slip)
-diagnostics  spectra, Poincare sections, bifurcation, Lyapunov exponents
+modal        natural frequencies (lateral, axial, torsional), buckling
+             load, the exact parametric speeds, :func:`modes_summary`
+whirl        the one solver of the gyroscopic whirl eigenproblem; exact
+             synchronous (critical) and parametric speeds
+campbell     Campbell diagram with MAC tracking, whirl mode shapes, the
+             critical-speed table
+floquet      Floquet multipliers, parametric instability intervals, the
+             stability chart
+torsion      linear stability of steady rotation of the torsional chain
+series       measures of sampled series: time fractions, interval unions,
+             whirl direction and its runs
+events       the located event rows of a run (impacts, stick phases), the
+             analysis window, what a run locates
+metrics      the one metric set of a run (:func:`response_metrics`) and its
+             selections (:func:`summary`, :func:`case_metrics`...)
+windows      contact windows of a speed sweep (one definition)
+spectra      Welch spectra and spectrograms
+poincare     stroboscopic Poincare sections
+lyapunov     the largest Lyapunov exponent
 ===========  ==============================================================
+
+Imports the layers below (config, physics, model, integrate, results, simulate).
 """
