@@ -110,6 +110,37 @@ def test_cli_reproduce(quick, tmp_path):
     assert main(["reproduce", "--output", str(bad), "--quick"]) == 2
 
 
+def test_ctrl_c_stops_the_reproduction(tmp_path, monkeypatch):
+    """A Ctrl-C whose KeyboardInterrupt Python lost (swallowed, as in a finalizer) stops the
+    reproduction at the next stage instead of going on to the next sweep; the CLI exits 130.
+    (An interrupted sweep raises KeyboardInterrupt itself: tests/test_sweep.py.)"""
+    import os
+    import signal
+    import time
+
+    import drillvib.paper.reproduce as rp
+    from drillvib.cli.main import main
+
+    real = rp.modes_summary
+
+    def ctrl_c_lost(cfg):
+        try:
+            os.kill(os.getpid(), signal.SIGINT)
+            time.sleep(1.0)  # the handler runs here
+        except KeyboardInterrupt:
+            pass
+        return real(cfg)
+
+    monkeypatch.setattr(rp, "modes_summary", ctrl_c_lost)
+    said = []
+    with pytest.raises(KeyboardInterrupt):
+        reproduce(tmp_path / "r", quick=True, progress=said.append)
+    assert said == ["linear analysis"]  # stopped before the first sweep
+    assert not (tmp_path / "r" / "cases").exists() or not any((tmp_path / "r" / "cases").iterdir())
+    assert main(["reproduce", "--output", str(tmp_path / "c"), "--quick", "--quiet"]) == 130
+    assert not (tmp_path / "c" / "comparison.json").exists()
+
+
 def test_findings_are_records():
     """Every finding says what the paper reports, how ours is measured, the rule and why."""
     ids = [f.id for f in RECORDS]

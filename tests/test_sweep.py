@@ -147,6 +147,18 @@ def test_local_processes_and_dask_localcluster_give_identical_results(tmp_path, 
     serial = S.run(sw, tmp_path / "serial", workers=0, progress=False, keep=keep)
     assert serial.executor == "in-process (serial)"
     _assert_same_results(tmp_path / "local", tmp_path / "serial")
+    # local processes shared by two runs: started once, the same results
+    psutil = pytest.importorskip("psutil")
+    with S.LocalPool(2) as pool:
+        first = S.run(sw, tmp_path / "shared", scheduler=pool, progress=False, keep=keep)
+        workers = {p.pid for p in psutil.Process().children()}
+        second = S.run(sw, tmp_path / "shared2", scheduler=pool, progress=False, keep=keep)
+        assert {p.pid for p in psutil.Process().children()} == workers and len(workers) >= 2
+        with pytest.raises(S.SweepError, match="LocalPool has its own workers"):
+            S.run(sw, tmp_path / "x", scheduler=pool, workers=2)
+    assert first.executor == second.executor == "local processes (2, shared)" and second.n_run == 8
+    _assert_same_results(tmp_path / "local", tmp_path / "shared")
+    _assert_same_results(tmp_path / "local", tmp_path / "shared2")
     if keep == "metrics":  # the summary of the metrics is the summary of the datasets, to the bit
         S.run(sw, tmp_path / "full", workers=0, progress=False, keep="dataset")
         xr.testing.assert_identical(
@@ -227,13 +239,14 @@ def test_resume_after_sigkill_loses_duplicates_and_corrupts_nothing(tmp_path, ke
     counts = collections.Counter(r["key"] for r in recs)
     assert set(counts) == {c.key for c in sw.cases} and set(counts.values()) == {1}  # none lost, none twice
     rec = next(r for r in recs if r["key"] == lost["key"])
-    assert rec["metrics"] == lost["metrics"]
     if keep == "dataset":
-        assert rec["recovered"]  # rebuilt from its file, not rerun
+        assert rec["recovered"] and rec["metrics"] == lost["metrics"]  # rebuilt from its file, not rerun
         assert (folder / "cases" / f"{lost['key']}.nc").stat().st_mtime_ns == lost_mtime
         assert _case_files(folder) == sorted(f"{c.key}.nc" for c in sw.cases)
-    else:
-        assert lost["key"] in {r["key"] for r in ran} and "recovered" not in rec  # no file: run again
+    else:  # no file: run again, the same metrics (its integration's wall_time_s aside, a timing)
+        assert lost["key"] in {r["key"] for r in ran} and "recovered" not in rec
+        lost["metrics"].pop("wall_time_s")
+        assert {k: v for k, v in rec["metrics"].items() if k != "wall_time_s"} == lost["metrics"]
     assert all(f.endswith(".nc") for f in os.listdir(folder / "cases"))  # no .tmp left
 
     clean = S.run(sw, tmp_path / "clean", workers=0, progress=False, keep=keep)
@@ -311,7 +324,7 @@ def test_keep_per_case_and_asking_more_later(tmp_path):
     assert S.run(sw, folder, workers=0, progress=False, keep="metrics").n_run == 0  # less: nothing to run
     more = S.run(sw, folder, workers=0, progress=False, keep="dataset")
     assert more.n_run == 2 and more.n_skipped == 2 and len(_case_files(folder)) == 4
-    xr.testing.assert_identical(more.summary, res.summary)  # the same numbers, now with every file
+    xr.testing.assert_identical(_no_timing(more.summary), _no_timing(res.summary))  # same numbers, every file now
     assert more.dataset({S.MODEL: "axial-lateral", S.SPEED: 6.0}).attrs["rotary_speed"] == 6.0
     with pytest.raises(S.SweepError, match="keep = 'everything'"):
         S.run(sw, folder, workers=0, keep="everything")

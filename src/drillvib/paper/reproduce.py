@@ -158,23 +158,22 @@ def reproduce(
             if progress is not None:
                 progress(msg)
 
-        R = _reproduce(output_dir, say, quick, workers, scheduler, cases_dir, dpi)
+        out = Path(output_dir)
+        out.mkdir(parents=True, exist_ok=True)
+        workers = (1 if quick else min(2, os.cpu_count() or 1)) if workers is None else int(workers)
+        cases = out / "cases" if cases_dir is None else cases_dir
+        with CaseRunner(cases, workers=workers, scheduler=scheduler, progress=say) as runner:
+            R = _reproduce(out, runner, say, quick, dpi)
         interrupt.check()
     if docs is not None:
         update_docs(docs, R)
     return R
 
 
-def _reproduce(output_dir, say, quick, workers, scheduler, cases_dir, dpi) -> dict:
+def _reproduce(out: Path, runner: CaseRunner, say: Callable[[str], None], quick: bool, dpi: int) -> dict:
     from drillvib._version import __version__
 
     t_start = time.perf_counter()
-    out = Path(output_dir)
-    out.mkdir(parents=True, exist_ok=True)
-    workers = (1 if quick else min(2, os.cpu_count() or 1)) if workers is None else int(workers)
-    runner = CaseRunner(
-        out / "cases" if cases_dir is None else cases_dir, workers=workers, scheduler=scheduler, progress=say
-    )
     base = preset("paper")
     R: dict = {"version": __version__, "quick": bool(quick), "sample_rate_hz": float(base.solver.sample_rate)}
     R["initial_deflection_m"] = float(base.initial.lateral_displacement)

@@ -24,7 +24,7 @@ import xarray as xr
 
 from drillvib.config.schema import Config
 from drillvib.paper.measures import run_metrics_of
-from drillvib.sweep import MODEL, SPEED, Case, SweepError, SweepResult, define, run
+from drillvib.sweep import MODEL, SPEED, Case, LocalPool, SweepError, SweepResult, define, run
 
 __all__ = ["SPEED", "MODEL", "CaseRunner"]
 
@@ -39,9 +39,13 @@ class CaseRunner:
     Parameters
     ----------
     folder : where the sweep folders go (one per configuration, named after it).
-    workers : local worker processes; ``0`` runs in this process.
+    workers : local worker processes, one :class:`~drillvib.sweep.LocalPool`
+        shared by every sweep (started once); ``0`` or ``1`` runs in this process.
     scheduler : a Dask scheduler, as for :func:`drillvib.sweep.run`.
     progress : called with a short message as each sweep starts.
+
+    A context manager: the shared worker processes end with the ``with`` block
+    (or :meth:`close`).
     """
 
     def __init__(
@@ -56,6 +60,7 @@ class CaseRunner:
         self.workers = workers
         self.scheduler = scheduler
         self.say = progress or (lambda msg: None)
+        self._pool = LocalPool(workers) if scheduler is None and workers > 1 else None
         # sweep id -> (the result, the (model, speed) cases that kept their dataset)
         self._done: dict[str, tuple[SweepResult, frozenset[tuple[str, float]]]] = {}
 
@@ -88,8 +93,7 @@ class CaseRunner:
         res = run(
             sw,
             self.folder / _slug(name),
-            workers=self._workers(),
-            scheduler=self.scheduler,
+            **self._executor(),
             progress=False,
             if_changed="new",
             keep=keep,
@@ -99,6 +103,23 @@ class CaseRunner:
             raise SweepError(f"{name}: {len(bad)} case(s) raised; first: {bad[0]['message']}")
         self._done[sw.sweep_id] = (res, want)
         return res
+
+    def close(self) -> None:
+        """End the shared worker processes (a later sweep starts new ones)."""
+        if self._pool is not None:
+            self._pool.close()
+
+    def __enter__(self) -> CaseRunner:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
+
+    def _executor(self) -> dict[str, Any]:
+        """``workers`` and ``scheduler`` as :func:`drillvib.sweep.run` takes them."""
+        if self._pool is not None:
+            return {"scheduler": self._pool}
+        return {"workers": self._workers(), "scheduler": self.scheduler}
 
     def _workers(self) -> int | None:
         """``workers`` as :func:`drillvib.sweep.run` takes it: 1 or fewer is this process."""

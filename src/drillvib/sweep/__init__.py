@@ -13,7 +13,7 @@ case          one case: :func:`~drillvib.sweep.case.run_case`, its metrics,
               what it keeps (:data:`KEEP`: ``"dataset"`` or ``"metrics"``)
 store         the sweep folder: manifest, case files, index, resume, lock
 summary       :func:`summarize`: the metrics of every case over the axes
-executors     local processes, this process, Dask
+executors     local processes (:class:`LocalPool`: shared by runs), this process, Dask
 progress      the progress bar
 interrupt     a Ctrl-C that is not lost (:func:`interrupt_guard`)
 runner        :func:`run`, :class:`SweepResult` (``.dataset(coords)``: one case)
@@ -47,6 +47,7 @@ from drillvib.sweep.case import KEEP as KEEP
 from drillvib.sweep.errors import SourceChangedWarning as SourceChangedWarning
 from drillvib.sweep.errors import SweepChanged as SweepChanged
 from drillvib.sweep.errors import SweepError as SweepError
+from drillvib.sweep.executors import LocalPool as LocalPool
 from drillvib.sweep.interrupt import interrupt_guard as interrupt_guard
 from drillvib.sweep.provenance import case_key as case_key
 from drillvib.sweep.report import summary_table as summary_table
@@ -64,6 +65,7 @@ __all__ = [
     "Case",
     "Sweep",
     "SweepResult",
+    "LocalPool",
     "SPEED",
     "MODEL",
     "KEEP",

@@ -1,7 +1,9 @@
 """Executors: where the cases run.
 
 Local processes (:class:`concurrent.futures.ProcessPoolExecutor`, spawn, one per
-core) by default; ``workers=0`` runs in this process, one case after another;
+core) by default, started for the run; a :class:`LocalPool` given as ``scheduler``
+is the same processes shared by several runs (one start-up for all of them);
+``workers=0`` runs in this process, one case after another;
 ``scheduler="local-cluster"`` a :class:`distributed.LocalCluster`;
 ``scheduler="tcp://HOST:PORT"`` (or a :class:`distributed.Client`) an existing
 Dask cluster, through ``Client.submit`` and ``distributed.as_completed``.  Every
@@ -78,20 +80,73 @@ def _serial(tasks: list[Task]) -> Iterator[tuple[Case, dict[str, Any]]]:
         yield case, run_case(case.toml, case.key, out, keep)
 
 
-def _processes(tasks: list[Task], workers: int) -> Iterator[tuple[Case, dict[str, Any]]]:
-    """Local worker processes (spawn); a pool broken by a dead worker is restarted twice for the rest."""
-    import multiprocessing
-    from concurrent.futures import ProcessPoolExecutor, as_completed
+class LocalPool:
+    """Local worker processes (spawn) that several runs share: pass it as ``scheduler=``.
+
+    Each run of :func:`~drillvib.sweep.runner.run` otherwise starts its own
+    workers (an interpreter, the imports, the compiled kernels loaded from
+    Numba's cache: seconds per worker); many short sweeps in a row (the paper
+    reproduction) share one start-up this way.  The processes start with the
+    first run and end with :meth:`close` (or the ``with`` block); a pool broken
+    by a dead worker is replaced for the rest.
+
+    Examples
+    --------
+    >>> from drillvib.sweep import LocalPool
+    >>> with LocalPool(2) as pool:  # doctest: +SKIP
+    ...     a = run(sweep_a, "a/", scheduler=pool)
+    ...     b = run(sweep_b, "b/", scheduler=pool)
+    """
+
+    def __init__(self, workers: int | None = None):
+        n = _cpu_count() if workers is None else workers
+        if isinstance(n, bool) or not isinstance(n, int) or n < 1:
+            raise SweepError(f"LocalPool({workers!r}): the number of workers must be an integer >= 1")
+        self.workers = n
+        self._pool: Any = None
+
+    def pool(self) -> Any:
+        """The :class:`~concurrent.futures.ProcessPoolExecutor`, started if needed."""
+        if self._pool is None:
+            import multiprocessing
+            from concurrent.futures import ProcessPoolExecutor
+
+            self._pool = ProcessPoolExecutor(
+                max_workers=self.workers,
+                mp_context=multiprocessing.get_context("spawn"),
+                initializer=_worker_init,
+                initargs=(os.getpid(),),
+            )
+        return self._pool
+
+    def close(self) -> None:
+        """End the worker processes (after their running cases); a later run starts new ones."""
+        if self._pool is not None:
+            self._pool.shutdown(wait=True, cancel_futures=True)
+            self._pool = None
+
+    def __enter__(self) -> LocalPool:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
+
+
+def _processes(tasks: list[Task], workers: LocalPool, own: bool) -> Iterator[tuple[Case, dict[str, Any]]]:
+    """Local worker processes; a pool broken by a dead worker is restarted twice for the rest.
+
+    ``own``: the pool is this run's and ends with it; else the caller's, left running
+    (the cases of this run that have not started are cancelled if it stops early).
+    """
+    from concurrent.futures import as_completed
     from concurrent.futures.process import BrokenProcessPool
 
-    ctx = multiprocessing.get_context("spawn")
     pending = list(tasks)
     for _attempt in range(3):
         broken: list[Task] = []
-        pool = ProcessPoolExecutor(
-            max_workers=workers, mp_context=ctx, initializer=_worker_init, initargs=(os.getpid(),)
-        )
+        futures: dict[Any, Task] = {}
         try:
+            pool = workers.pool()
             with _main_not_reimported():  # the workers start on submit
                 futures = {pool.submit(run_case, c.toml, c.key, out, keep): (c, out, keep) for c, out, keep in pending}
             for fut in as_completed(futures):
@@ -104,7 +159,11 @@ def _processes(tasks: list[Task], workers: int) -> Iterator[tuple[Case, dict[str
                 except Exception as exc:  # pickling and the like: the case's failure, not the sweep's
                     yield case, error_result(case.key, exc)
         finally:
-            pool.shutdown(wait=True, cancel_futures=True)
+            if own or broken:
+                workers.close()
+            else:
+                for fut in futures:
+                    fut.cancel()
         if not broken:
             return
         pending = broken
@@ -142,6 +201,8 @@ def check_executor(workers: int | None, scheduler: Any, write_on: str) -> None:
         raise SweepError(f"write_on = {write_on!r}: must be 'auto', 'worker' or 'driver'")
     if workers is not None and (isinstance(workers, bool) or not isinstance(workers, int) or workers < 0):
         raise SweepError(f"workers = {workers!r}: must be an integer >= 0 (0: in this process)")
+    if isinstance(scheduler, LocalPool) and workers is not None:
+        raise SweepError("workers: a LocalPool has its own workers; do not give workers with it")
     if scheduler is None or scheduler == "local" or not isinstance(scheduler, str):
         return
     if scheduler == "local-cluster":
@@ -166,7 +227,14 @@ def executor(workers: int | None, scheduler: Any, write_on: str):
         if n == 0:
             yield "in-process (serial)", _serial, on_worker
         else:
-            yield f"local processes ({n})", lambda t: _processes(t, n), on_worker
+            yield f"local processes ({n})", lambda t: _processes(t, LocalPool(n), own=True), on_worker
+        return
+    if isinstance(scheduler, LocalPool):
+        yield (
+            f"local processes ({scheduler.workers}, shared)",
+            lambda t: _processes(t, scheduler, own=False),
+            (write_on != "driver"),
+        )
         return
     try:
         from distributed import Client, LocalCluster

@@ -117,7 +117,9 @@ def run(
         number of Dask workers.
     scheduler : ``None`` (local processes), ``"local-cluster"`` (a Dask
         LocalCluster for this run), an address ``"tcp://HOST:PORT"`` of a running
-        Dask scheduler, or a :class:`distributed.Client` / cluster object.
+        Dask scheduler, a :class:`distributed.Client` / cluster object, or a
+        :class:`~drillvib.sweep.executors.LocalPool` (local processes shared
+        by several runs).
     write_on : who writes the case files: ``"worker"`` (needs the folder on the
         workers' file system), ``"driver"`` (results travel back), ``"auto"``
         (worker, except for a scheduler given by address).
