@@ -24,9 +24,12 @@ demo: $(STAMP)
 	$(BIN)/drillvib run --preset paper --model coupled --omega 5.725 --duration 20 \
 		--output out/demo.nc --plot out/demo.png
 
+# one process: two pytest-xdist workers were not reliably faster on 2 shared cores
+# (79 vs 97 s, then 118 vs 92 s wall; issue 9)
 test: $(STAMP)
 	$(BIN)/python -m pytest -q -m "not slow"
 
+# every tier, slow included: what .ci/run runs
 test-all: $(STAMP)
 	$(BIN)/python -m pytest -q
 

@@ -46,6 +46,7 @@ TIERS = {
     "test_cli.py": "system",
     "test_plots.py": "system",
     "test_sweep.py": "system",
+    "test_contract.py": "system",
 }
 TIER_NAMES = ("unit", "analytic", "golden", "validation", "system")
 
@@ -65,6 +66,17 @@ SLOW = {
     "tests/test_closed_forms.py::test_simulated_lateral_free_vibration_period": 4.6,
     "tests/test_sweep.py::test_cli_sweep_runs_resumes_and_plots": 4.4,
     "tests/test_sweep.py::test_summary_dataset_round_trips_through_netcdf": 3.8,
+    # measured later, the fast set alone, under the load of four other sessions (about 2x slower):
+    # enough of them to keep ``make test`` under 60 s; the others of each kind stay in the fast set
+    "tests/test_simulate.py::test_failure_keeps_what_was_computed": 3.57,
+    "tests/test_energy.py::test_energy_error_is_integration_error": 3.10,
+    "tests/test_energy.py::test_coupled_energy_conserved_with_contact[False]": 2.42,
+    "tests/test_linear_analysis.py::test_damping_shrinks_the_principal_tongue_and_removes_the_higher_ones": 2.46,
+    "tests/test_cli.py::test_run_both_models_at_the_paper_speeds[4.8-coupled]": 2.98,
+    "tests/test_cli.py::test_run_both_models_at_the_paper_speeds[8-coupled]": 1.89,
+    "tests/test_cli.py::test_run_both_models_at_the_paper_speeds[8-axial-lateral]": 2.10,
+    "tests/test_cli.py::test_run_both_models_at_the_paper_speeds[4.8-axial-lateral]": 1.35,
+    "tests/test_cli.py::test_the_cli_draws_with_agg_unless_told_otherwise": 2.68,
 }
 
 
