@@ -78,12 +78,12 @@ def _fixed_step(m, y0, T, n, method=dopri5.RK45):
     y, f = y0.copy(), rhs_numba(0.0, y0, m.data)
     st = np.zeros(dopri5.N_ST)
     st[dopri5.ST_H] = h
-    out = np.empty((1, y.size))
-    code, _, _ = dopri5.RUNNERS[method](
-        m.data, y, f, st, T, T, 1e30, 1e30, h, 0.0, np.array([0.0]), out, 1,
-        np.zeros(m.data.Zc.shape[0]), np.zeros((m.data.Zc.shape[0], 3)), np.zeros((8, 5)), 0,
-        np.zeros(3), np.zeros((8, 2)), 1e12,
-    )  # fmt: skip
+    nst = m.data.Zc.shape[0]
+    opts = dopri5.LoopOptions(T, 1e30, 1e30, h, 0.0, 1e12)
+    samples = dopri5.Samples(np.array([0.0]), np.empty((1, y.size)))
+    contacts = dopri5.ContactState(np.zeros(nst), np.zeros((nst, 3)), np.zeros((8, 5)), *(np.empty(nst) for _ in range(4)))
+    sticks = dopri5.StickState(np.zeros(3), np.zeros((8, 2)))
+    code, _, _ = dopri5.RUNNERS[method](m.data, opts, y, f, st, T, samples, 1, contacts, 0, sticks)
     # n steps, or n + 1 when the sum of n rounded steps falls an ulp short of T
     assert code == dopri5.OK and st[dopri5.ST_NACC] in (n, n + 1)
     return y
@@ -191,7 +191,7 @@ def test_chaotic_statistics_agree_with_reference(over):
     # and 40 %; max deflection = Dc + (F/K_h)^(2/3) varies by < 0.05 % over that force range
     # (bound 0.5 %); the drive's integral action pins the mean speed (bound 0.2 %).
     c = cfg(**dict(over, **{"solver.duration": 20.0}))
-    a, b = summary(simulate(c)), summary(simulate(c, path="scipy"))
+    a, b = summary(simulate(c)), summary(simulate(c, solver="scipy"))
     assert b["impacts"] > 10
     assert a["impacts"] == pytest.approx(b["impacts"], rel=0.35)
     assert a["peak_contact_force_n"] == pytest.approx(b["peak_contact_force_n"], rel=0.40)

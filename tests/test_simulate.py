@@ -6,7 +6,7 @@ import pytest
 from _support import cfg
 from _support import into_the_wall as _into_the_wall
 from drillvib.config.schema import ConfigError
-from drillvib.integrate import dopri5
+from drillvib.integrate import Scipy, dopri5
 from drillvib.integrate import reference as ivp_scipy
 from drillvib.model.assembly import assemble
 from drillvib.model.initial import initial_state
@@ -85,8 +85,8 @@ def test_failure_keeps_what_was_computed(monkeypatch):
         return out * np.nan if t > 1.3 else out
 
     monkeypatch.setattr(ivp_scipy, "rhs_python", poisoned)
-    ds = simulate(cfg(**{"solver.duration": 3.0, "solver.sample_rate": 50.0}), path="scipy", compiled=False)
-    assert ds.attrs["status"] == -1
+    ds = simulate(cfg(**{"solver.duration": 3.0, "solver.sample_rate": 50.0}), solver=Scipy(compiled_rhs=False))
+    assert ds.attrs["status"] == -1 and ds.attrs["result"] == "nonfinite_state"
     assert "t = 1.3" in ds.attrs["message"]
     assert ds.time.values[-1] == pytest.approx(1.3, abs=0.02 + 1e-9)  # last sample before the failure
     assert np.all(np.isfinite(ds.q.values))
@@ -101,7 +101,7 @@ def test_interrupt_keeps_finished_chunks_scipy(monkeypatch):
         return real(t, y, d)
 
     monkeypatch.setattr(ivp_scipy, "rhs_numba", interrupted)
-    ds = simulate(cfg(**{"solver.duration": 5.0, "solver.sample_rate": 10.0}), path="scipy")
+    ds = simulate(cfg(**{"solver.duration": 5.0, "solver.sample_rate": 10.0}), solver="scipy")
     assert ds.attrs["status"] == -2
     assert ds.time.values[-1] == pytest.approx(2.0)  # chunks of 1 s: [0, 2] finished
 
@@ -129,7 +129,7 @@ def test_compiled_failure_reports_and_keeps_finite_samples():
     y0 = initial_state(m)
     y0[m.layout.nq + m.layout.beta.start] = 1e200
     ds = simulate(c, y0=y0)
-    assert ds.attrs["status"] == -1
+    assert ds.attrs["status"] == -1 and ds.attrs["result"] == "nonfinite_state"
     assert ds.attrs["message"].startswith("solver failed at t = ")
     assert ds.sizes["time"] >= 1 and np.all(np.isfinite(ds.q.values))
 
@@ -150,9 +150,20 @@ def test_bad_initial_state():
         simulate(cfg(), y0=np.zeros(3))
 
 
-def test_invalid_path():
-    with pytest.raises(ValueError):
-        simulate(cfg(), path="nope")
+def test_invalid_solver():
+    with pytest.raises(ValueError, match="solver"):
+        simulate(cfg(), solver="nope")
+    with pytest.raises(TypeError):
+        simulate(cfg(), solver=42)
+
+
+def test_path_is_a_deprecated_alias_of_solver():
+    c = cfg(**{"solver.duration": 0.2})
+    with pytest.warns(DeprecationWarning, match="solver="):
+        old = simulate(c, path="compiled")
+    np.testing.assert_array_equal(old.q.values, simulate(c, solver="compiled").q.values)
+    with pytest.warns(DeprecationWarning), pytest.raises(ValueError):
+        simulate(c, path="nope")
 
 
 def test_config_error_is_valueerror():
@@ -165,8 +176,8 @@ def test_step_budget_stops_a_runaway_case():
     # which takes 974 accepted + 356 rejected steps: the run must stop with status -1 and
     # say why, keeping its samples
     ds = simulate(cfg(**{"solver.duration": 20.0, "solver.max_steps_per_second": 1.0}))
-    assert ds.attrs["status"] == -1
-    assert "step budget" in ds.attrs["message"]
+    assert ds.attrs["status"] == -1 and ds.attrs["result"] == "step_budget_spent"
+    assert "step budget of 1e+03 steps" in ds.attrs["message"]
     assert np.all(np.isfinite(ds.q.values))
 
 

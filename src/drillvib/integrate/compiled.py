@@ -149,6 +149,10 @@ def integrate(
             t0 = float(st[dopri5.ST_T])
             if code != dopri5.OK:
                 result = _FAILURES[code]
+                if result is Status.STEP_TOO_SMALL and not (
+                    math.isfinite(st[dopri5.ST_H]) and np.all(np.isfinite(f)) and np.all(np.isfinite(y))
+                ):
+                    result = Status.NONFINITE_STATE  # a NaN/inf step comes from a non-finite f or state
                 detail = f"{budget:.3g}" if result is Status.STEP_BUDGET_SPENT else ""
                 break
             if progress is not None:

@@ -205,8 +205,19 @@ def integrate(
         last[0], last[1] = t, yy
         return f(t, yy, d)
 
+    # scipy's initial-step rule turns a non-finite f(0, y0) into a NaN step, with which its
+    # step loop never ends: check it first.  Not counted in nfev on success (solve_ivp
+    # evaluates the same f(0, y0) itself, and nfev stays solve_ivp's count)
+    with np.errstate(all="ignore"):
+        f0_finite = bool(np.all(np.isfinite(f(0.0, y, d))))
     try:
-        while t0 < duration - 1e-12:
+        if not f0_finite:
+            nfev, last[0] = 1, 0.0
+            result = Status.NONFINITE_STATE
+            message = f"solver failed at t = 0 s: {result.message()}"
+            if np.all(np.isfinite(y)):  # the start state is a good sample
+                ts, ys = [t_all[:1]], [y[None, :].copy()]
+        while f0_finite and t0 < duration - 1e-12:
             t1 = min(duration, t0 + chunk)
             lo = t0 if k == 0 else np.nextafter(t0, np.inf)
             sel = t_all[(t_all >= lo) & (t_all <= t1)]
