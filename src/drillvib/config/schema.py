@@ -332,8 +332,9 @@ class SolverOptions(Group):
         default=0.0,
         metadata=param(
             "s",
-            "largest solver step (0: path default; scipy: the shortest-contact bound, compiled: none)",
-            "chosen, docs/parameters.md",
+            "largest solver step on every path (0: no bound of your own; the scipy path also bounds its step "
+            "by the shortest Hertz contact, which its event location needs; the compiled path adds none)",
+            "chosen, docs/solver.md (Step bound and step budget)",
             ge=0.0,
         ),
     )
@@ -341,7 +342,8 @@ class SolverOptions(Group):
         default=2e5,
         metadata=param(
             "1/s",
-            "compiled path: give up (status -1) after this many steps per simulated second",
+            "step budget on every path: give up (status -1, result step_budget_spent) after "
+            "max(1000, this x duration) attempted steps (accepted + rejected)",
             "chosen, docs/solver.md: the preset needs 50-500; dense contact chatter ~2e4",
             gt=0.0,
         ),
