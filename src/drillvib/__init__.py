@@ -26,27 +26,88 @@ cli           the ``drillvib`` command
 """
 
 from drillvib._version import __version__ as __version__
+from drillvib.analysis.campbell import campbell as campbell
+from drillvib.analysis.campbell import critical_speed_table as critical_speed_table
+from drillvib.analysis.floquet import instability_intervals as instability_intervals
+from drillvib.analysis.floquet import stability_chart as stability_chart
+from drillvib.analysis.metrics import response_metrics as response_metrics
+from drillvib.analysis.metrics import summary as summary
 from drillvib.analysis.modal import modes_summary as modes_summary
+from drillvib.analysis.poincare import poincare_section as poincare_section
+from drillvib.analysis.spectra import power_spectrum as power_spectrum
+from drillvib.analysis.torsion import torsional_stability as torsional_stability
 from drillvib.config import Config as Config
 from drillvib.config import ConfigError as ConfigError
 from drillvib.config import load as load
 from drillvib.config import override as override
 from drillvib.config import preset as preset
 from drillvib.config import save as save
+from drillvib.integrate import Compiled as Compiled
+from drillvib.integrate import Scipy as Scipy
+from drillvib.integrate import SimulationError as SimulationError
+from drillvib.integrate import Status as Status
+from drillvib.model.assembly import assemble as assemble
+from drillvib.results.dataset import config_of as config_of
 from drillvib.results.dataset import read_netcdf as read_netcdf
 from drillvib.results.dataset import write_netcdf as write_netcdf
 from drillvib.simulate import simulate as simulate
 
+#: names whose modules import heavy libraries (matplotlib, Dask): imported on first use
+_LAZY = {
+    "plot": ("drillvib.plotting", "plot"),
+    "plot_run": ("drillvib.plotting", "plot_run"),
+    "sweep": ("drillvib.sweep", None),
+}
+
+
+def __getattr__(name: str):
+    if name in _LAZY:
+        import importlib
+
+        module, attr = _LAZY[name]
+        value = importlib.import_module(module)
+        return getattr(value, attr) if attr else value
+    raise AttributeError(f"module 'drillvib' has no attribute {name!r}")
+
+
+def __dir__() -> list[str]:
+    return sorted(set(globals()) | set(_LAZY))
+
+
 __all__ = [
+    # configuration
     "Config",
     "ConfigError",
     "load",
     "save",
     "preset",
     "override",
+    # model and simulation
+    "assemble",
     "simulate",
-    "modes_summary",
+    "Compiled",
+    "Scipy",
+    "Status",
+    "SimulationError",
+    # results
     "read_netcdf",
     "write_netcdf",
+    "config_of",
+    # analysis of a run
+    "response_metrics",
+    "summary",
+    "power_spectrum",
+    "poincare_section",
+    # linear analysis
+    "modes_summary",
+    "campbell",
+    "critical_speed_table",
+    "instability_intervals",
+    "stability_chart",
+    "torsional_stability",
+    # many cases, figures (imported on first use)
+    "sweep",
+    "plot",
+    "plot_run",
     "__version__",
 ]
