@@ -16,7 +16,7 @@ import numpy as np
 import pytest
 from scipy.integrate import cumulative_simpson
 
-from _support import cfg, conservative
+from _support import cfg, conservative, into_the_wall
 from drillvib.integrate.reference import integrate
 from drillvib.model import energy
 from drillvib.model.assembly import assemble
@@ -25,15 +25,6 @@ from drillvib.model.initial import initial_state
 
 def _energies(m, res, **kw):
     return energy.mechanical_energy(m, res.t, res.y, **kw)  # vectorised over the samples
-
-
-def _into_the_wall(m, y0):
-    """Span 5 mm short of the wall, moving outwards at 0.58 m/s: a train of Hertz impacts."""
-    nq, lay = m.layout.nq, m.layout
-    y0[lay.beta.start] = 0.045
-    y0[nq + lay.beta.start] = 0.5
-    y0[nq + lay.gamma.start] = 0.3
-    return y0
 
 
 # n ~ 4 s / 0.74 ms (the contact-bounded step) ~ 5.4e3 steps at rtol 1e-11: n rtol ~ 5e-8
@@ -45,7 +36,7 @@ def test_coupled_energy_conserved_with_contact(cubic):
     # Hertz impacts, unbalance and gyroscopic exchange with the free BHA angle
     c = conservative(**{"model.cubic_stiffening": cubic})
     m = assemble(c)
-    res = integrate(m, _into_the_wall(m, initial_state(m)), 4.0, 500.0, method="DOP853", rtol=1e-11, atol=1e-13)
+    res = integrate(m, into_the_wall(m, initial_state(m)), 4.0, 500.0, method="DOP853", rtol=1e-11, atol=1e-13)
     assert res.status == 0
     assert res.n_entries >= 10  # it really bounced on the wall
     e = _energies(m, res)
@@ -57,7 +48,7 @@ def test_axial_lateral_jacobi_integral_conserved():
     # so T2 - T0 + V (T0 constant, gyroscopic T1 excluded) is conserved
     c = conservative(**{"model.kind": "axial-lateral", "unbalance.eccentricity": 0.0})
     m = assemble(c)
-    res = integrate(m, _into_the_wall(m, initial_state(m)), 4.0, 500.0, method="DOP853", rtol=1e-11, atol=1e-13)
+    res = integrate(m, into_the_wall(m, initial_state(m)), 4.0, 500.0, method="DOP853", rtol=1e-11, atol=1e-13)
     e = _energies(m, res)
     assert res.n_entries >= 10
     assert np.max(np.abs(e - e[0])) / abs(e[0]) < CONSERVATION
@@ -69,7 +60,7 @@ def test_energy_error_is_integration_error():
     m = assemble(c)
     drift = []
     for rtol in (1e-9, 1e-11):
-        res = integrate(m, _into_the_wall(m, initial_state(m)), 2.0, 500.0, method="DOP853", rtol=rtol, atol=rtol * 1e-2)
+        res = integrate(m, into_the_wall(m, initial_state(m)), 2.0, 500.0, method="DOP853", rtol=rtol, atol=rtol * 1e-2)
         e = _energies(m, res)
         drift.append(np.max(np.abs(e - e[0])) / abs(e[0]))
     assert drift[1] < drift[0] / 10  # 100x tighter tolerance; order-8 error shrinks far more than 10x
@@ -80,7 +71,7 @@ def test_power_balance_coupled_everything_on():
     c = cfg()
     m = assemble(c)
     fs = 20000.0
-    res = integrate(m, _into_the_wall(m, initial_state(m)), 1.5, fs, method="DOP853", rtol=1e-11, atol=1e-13)
+    res = integrate(m, into_the_wall(m, initial_state(m)), 1.5, fs, method="DOP853", rtol=1e-11, atol=1e-13)
     assert res.status == 0 and res.n_entries >= 1
     e = _energies(m, res, include_wob=False)
     terms = energy.powers(m, res.t, res.y)  # each term an array over the samples

@@ -61,8 +61,8 @@ def _config(name: str):
 
 def assembled(name: str) -> dict[str, np.ndarray]:
     """The modal arrays and the default initial state of one case."""
-    from drillvib.model.initial import initial_state
     from drillvib.model.assembly import assemble
+    from drillvib.model.initial import initial_state
 
     model = assemble(_config(name))
     out = {f"data_{k}": np.asarray(getattr(model.data, k)) for k in ARRAYS}

@@ -101,7 +101,7 @@ def metrics_command(run, discard, stick_threshold, min_dwell, as_json):
 )
 def plot_command(run, kind, output):
     """Draw one figure of a result file RUN.nc."""
-    from drillvib.plotting.figures import KINDS, plot
+    from drillvib.plotting import KINDS, plot
 
     if kind not in KINDS:
         raise _bad(f"--kind {kind!r}: unknown (known: {', '.join(KINDS)})")

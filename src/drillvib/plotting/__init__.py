@@ -11,7 +11,6 @@ sections    Poincare sections and bifurcation diagrams
 linear      Campbell diagram and Floquet stability chart
 sweep       metrics of a sweep against speed, heat maps, every figure of a sweep
 dispatch    :func:`plot` (``plot(ds, kind)``) and its :data:`KINDS`
-figures     the former single module: re-exports only (kept for old imports)
 ==========  ===============================================================
 
 Every ``plot_*`` takes the data first, then ``path=None``: the figure is

@@ -15,8 +15,8 @@ import xarray as xr
 from matplotlib.axes import Axes
 from matplotlib.figure import Figure
 
-from drillvib.analysis.diagnostics import poincare_section
 from drillvib.analysis.metrics import clearance_of
+from drillvib.analysis.poincare import poincare_section
 from drillvib.plotting.panels import finish, given_axes, run_title, wall_circle
 from drillvib.plotting.style import C_MAIN, C_WALL, STYLE
 

@@ -15,7 +15,7 @@ import xarray as xr
 from matplotlib.axes import Axes
 from matplotlib.figure import Figure
 
-from drillvib.analysis.diagnostics import power_spectrum, spectrogram
+from drillvib.analysis.spectra import power_spectrum, spectrogram
 from drillvib.plotting.panels import finish, given_axes, new_axes, run_title
 from drillvib.plotting.style import C_ALT, C_GREY, C_MAIN, STYLE
 

@@ -57,7 +57,7 @@ def bifurcation(
         section values of ``variables`` and ``section_time`` [s], NaN-padded
         where a run has fewer points; per speed ``status``, ``n_impacts`` and
         ``max_radial_deflection`` [m] (float, NaN for a case without a result).
-        The form :func:`drillvib.plotting.figures.plot_bifurcation` draws.
+        The form :func:`drillvib.plotting.plot_bifurcation` draws.
     """
     folder = Path(folder)
     summary = summarize(folder) if summary is None else summary
