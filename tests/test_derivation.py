@@ -1,6 +1,6 @@
 """The coded equations of motion against an independent SymPy derivation.
 
-``drillvib.derivation`` derives the one-mode (M = N = 1) equations of both
+``drillvib.verification`` derives the one-mode (M = N = 1) equations of both
 models from the energies and virtual works of docs/model.md §2 (exact shape
 integrals, Lagrange's equations, partial velocities).  These tests check
 
@@ -15,7 +15,7 @@ plus the bookkeeping: the compact equations printed in docs/model.md are the
 derived ones, and SymPy's own LagrangesMethod gives the same mass matrix and
 conservative forcing as the hand-written Lagrange operator.
 
-The SymPy work is cached (lru_cache in the module, module-scoped fixtures).
+The SymPy work is cached (functools.cache in drillvib.verification, module-scoped fixtures).
 """
 
 from __future__ import annotations

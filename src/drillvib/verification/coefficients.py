@@ -35,9 +35,6 @@ def axial_integral(density_collar: sp.Expr, density_pipe: sp.Expr, f: sp.Expr) -
     return sp.simplify(density_collar * fc + density_pipe * fp)
 
 
-# --------------------------------------------------------------------------- coefficients
-
-
 @functools.cache
 def coefficients() -> dict[str, sp.Expr]:
     """Exact one-mode modal coefficients (SymPy expressions of the parameters).
@@ -79,6 +76,3 @@ def coefficients() -> dict[str, sp.Expr]:
         "J_u": span_integral(rhoA * e0**2),
     }
     return out
-
-
-#: symbols standing for the coefficients in :func:`compact_equations`

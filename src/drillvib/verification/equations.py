@@ -253,6 +253,9 @@ def derive(kind: str = "coupled") -> Derivation:
     return Derivation(kind=kind, q=q, qd=qd, qdd=qdd, T=T, V=V, Q=Q, mass_parts=mass_parts, forcing=forcing)
 
 
+# --------------------------------------------------------------------------- compact form
+
+
 def compact_equations(kind: str = "coupled") -> sp.Matrix:
     """The one-mode equations as residuals (= 0), written with the coefficient symbols :data:`C`.
 

@@ -21,7 +21,21 @@ except ImportError as exc:  # an optional extra: say which, in one line
 
 from drillvib.verification.coefficients import coefficients
 from drillvib.verification.equations import derive, part_signs
-from drillvib.verification.symbols import P, alpha, alpha_d, beta, beta_d, beta_dd, gamma, gamma_d, gamma_dd, lam, lam_d, lam_dd, t
+from drillvib.verification.symbols import (
+    P,
+    alpha,
+    alpha_d,
+    beta,
+    beta_d,
+    beta_dd,
+    gamma,
+    gamma_d,
+    gamma_dd,
+    lam,
+    lam_d,
+    lam_dd,
+    t,
+)
 
 
 def _two_sections(cfg):
