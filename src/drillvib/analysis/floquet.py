@@ -13,7 +13,7 @@ of the axial-lateral model (theta = Omega t) obey (docs/analysis-linear.md §2)
 
    K(t) = K_0 + P_f\\,[S\\sin(n\\Omega t) + S_c\\cos(n\\Omega t)],
 
-with ``K_0`` = :func:`drillvib.linear.lateral_stiffness` (stiffness under P0),
+with ``K_0`` = :func:`drillvib.model.statics.lateral_stiffness` (stiffness under P0),
 ``S = G_l`` (the geometric stiffness of the fluctuating bit force of eq. 9,
 ``P(t) G_l`` in eq. 23) and ``S_c = 0``.  With ``axial_response=True`` the
 steady forced response of the axial modes to ``P_f sin(n Omega t)`` (eq. 22)

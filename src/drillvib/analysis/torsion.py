@@ -68,7 +68,7 @@ def bit_torque_slope(bit: BitTorque, weight_on_bit: float, speed: float, time: f
        \\frac{dT}{d\\omega} = W f_t\\gamma e^{-\\gamma|\\omega|}\\operatorname{sgn}(\\omega)\\operatorname{sgn}_\\varepsilon(\\omega)
        - W (f_0 + f_t e^{-\\gamma|\\omega|})\\,\\frac{\\operatorname{sech}^2(\\omega/\\omega_\\varepsilon)}{\\omega_\\varepsilon}
 
-    (velocity-weakening, eq. 20 read per model-notes §3; sgn_eps = tanh(omega/omega_eps)).
+    (velocity-weakening, eq. 20 as read in docs/model.md §11; sgn_eps = tanh(omega/omega_eps)).
     The time-decay law ``-W (f0 + f_t e^{-gamma t}) sgn_eps(omega)`` has only the
     second term (at ``time`` [s], default the steady state t -> inf).  With the
     Karnopp stick model the sign is exact outside the stick band: no second term.

@@ -199,5 +199,5 @@ def integrate(
         locates_sticks=sticky,
         max_step=hmax,
         max_steps=budget,
-        method=f"drillvib.dopri5 compiled {method}",
+        method=f"drillvib.integrate.dopri5 compiled {method}",
     )
