@@ -17,6 +17,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from drillvib.analysis.poincare import forcing_period
+from drillvib.config.choices import BitLaw
 
 
 @dataclass(frozen=True)
@@ -167,10 +168,10 @@ def state_scale(model) -> np.ndarray:
     the rotary speed ``Omega`` (1 rad/s if ``Omega = 0``).
     """
     lay = model.layout
-    sq = np.full(lay.nq, float(model.config.contact.clearance))
+    sq = np.full(lay.nq, float(model.clearance))
     if lay.coupled:
         sq[lay.table] = sq[lay.bha] = 1.0
-    om = float(model.config.operation.rotary_speed) or 1.0
+    om = float(model.rotary_speed) or 1.0
     return np.concatenate([sq, sq * om])
 
 
@@ -189,10 +190,11 @@ def model_flow(model, *, method: str = "DOP853", rtol: float = 1e-10, atol: floa
     """
     from drillvib.integrate import compiled as ivp_compiled
 
-    cfg, lay = model.config, model.layout
-    if lay.coupled and cfg.bit.law != "velocity-weakening":
-        raise ValueError(f"bit.law = {cfg.bit.law!r}: the vector field is not periodic in time; no flow map from t = 0")
-    period = forcing_period(float(cfg.operation.rotary_speed))
+    lay = model.layout
+    if lay.coupled and model.p.bit_law != BitLaw.VELOCITY_WEAKENING:
+        law = BitLaw(model.p.bit_law).label
+        raise ValueError(f"bit.law = {law!r}: the vector field is not periodic in time; no flow map from t = 0")
+    period = forcing_period(float(model.rotary_speed))
 
     def advance(y: np.ndarray, t0: float, dt: float) -> np.ndarray:
         k = round(t0 / period)
