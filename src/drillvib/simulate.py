@@ -11,7 +11,6 @@ import xarray as xr
 
 from drillvib.config.schema import Config
 from drillvib.integrate.common import step_budget
-from drillvib.integrate.result import result_attrs
 from drillvib.integrate.solvers import COMPILED_METHODS, Compiled, Scipy, solver_of
 from drillvib.integrate.status import SimulationError
 from drillvib.model.assembly import assemble
@@ -121,7 +120,6 @@ def simulate(
         max_steps=budget, progress=progress,
     )  # fmt: skip
     ds = build_dataset(model, integ, y0)
-    ds.attrs.update(result_attrs(integ))  # until the results builder calls result_attrs itself
     if throw and not integ.success:
         raise SimulationError(ds, integ.result, integ.message)
     return ds
