@@ -13,6 +13,7 @@ import collections
 import contextlib
 import json
 import os
+import re
 import signal
 import subprocess
 import sys
@@ -367,8 +368,9 @@ def test_a_changed_config_or_version_is_detected_not_mixed(tmp_path, monkeypatch
         S.run(S.define(_base(), {"operation.rotary_speed": "5, 6, 7"}), folder, workers=0)
     with pytest.raises(S.SweepChanged, match=r"axes \['operation.rotary_speed'\] -> \['model.kind'"):
         S.run(S.define(_base(), {"model.kind": "both", **axes}), folder, workers=0)
+    installed = provenance.package_version()
     monkeypatch.setattr(provenance, "package_version", lambda: "9.9")
-    with pytest.raises(S.SweepChanged, match=r"package version 0.1.0 -> 9.9"):
+    with pytest.raises(S.SweepChanged, match=rf"package version {re.escape(installed)} -> 9\.9"):
         S.run(S.define(_base(), axes), folder, workers=0)
     monkeypatch.undo()
     # asked for: a new folder next to it, which the same command then resumes
