@@ -54,7 +54,6 @@ TIER_NAMES = ("unit", "analytic", "golden", "validation", "system")
 #: -> duration [s] measured on this 2-core machine, whole suite with --durations
 #: (issue 9, before the speed-ups of the other helpers). ``make test`` leaves these out.
 SLOW = {
-    "tests/test_energy.py::test_power_balance_coupled_everything_on": 55.5,
     "tests/test_sweep.py::test_local_processes_and_dask_localcluster_give_identical_results": 17.3,
     "tests/test_derivation.py": 16.7 + 12.0,  # the module fixture derives both models (SymPy), then its tests
     "tests/test_sweep.py::test_resume_after_sigkill_loses_duplicates_and_corrupts_nothing": 10.0,
