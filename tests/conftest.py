@@ -21,8 +21,6 @@ in ``tests/_support.py``; ready-made objects are the fixtures below.
 
 from __future__ import annotations
 
-import warnings
-
 import pytest
 
 #: test module -> tier
@@ -102,12 +100,12 @@ def pytest_collection_modifyitems(config, items):
             item.add_marker(pytest.mark.slow)
             used.add(key)
     # an entry of SLOW whose module was collected but which matches no test: renamed or gone
-    for key in sorted(k for k in SLOW if k.split("::", 1)[0] in modules and k not in used):
-        warnings.warn(f"SLOW in tests/conftest.py: {key} matches no test", pytest.PytestWarning, stacklevel=1)
-    for module in sorted(untiered):
-        warnings.warn(
-            f"{module}: no test tier; add it to TIERS in tests/conftest.py", pytest.PytestWarning, stacklevel=1
-        )
+    # both are errors, not warnings: a green run must not hide an untiered module or a stale entry
+    stale = sorted(k for k in SLOW if k.split("::", 1)[0] in modules and k not in used)
+    if stale:
+        raise pytest.UsageError(f"SLOW in tests/conftest.py: {', '.join(stale)} match no test")
+    if untiered:
+        raise pytest.UsageError(f"{', '.join(sorted(untiered))}: no test tier; add to TIERS in tests/conftest.py")
 
 
 # ---------------------------------------------------------------- shared objects

@@ -127,15 +127,61 @@ def test_no_import_circles():
     assert not cycles, "\n".join(cycles)
 
 
+#: underscored names that are documented public API of their library
+DOCUMENTED = {"os._exit"}  # the os docs: exit without cleanup handlers (a forked worker)
+
+
+def _private_reaches(path: Path) -> list[str]:
+    """Private names of other modules that one file reaches: imported, or read as attributes."""
+    tree = ast.parse(path.read_text())
+    me = _module_name(path)
+    out, aliases = [], {}
+    for node in ast.walk(tree):
+        if isinstance(node, ast.Import):
+            for a in node.names:
+                if any(part.startswith("_") and not part.startswith("__") for part in a.name.split(".")):
+                    out.append(f"{me}: import {a.name}")
+                aliases[(a.asname or a.name).split(".")[0]] = a.name
+        elif isinstance(node, ast.ImportFrom) and node.module:
+            private = any(part.startswith("_") and not part.startswith("__") for part in node.module.split("."))
+            if private and node.module != "drillvib._version":
+                out.append(f"{me}: from {node.module}")
+            for a in node.names:
+                if a.name.startswith("_") and a.name != "__version__" and not a.name.startswith("__"):
+                    out.append(f"{me}: from {node.module} import {a.name}")
+                else:
+                    aliases[a.asname or a.name] = f"{node.module}.{a.name}"
+    for node in ast.walk(tree):  # module._name: an attribute of an imported name
+        if (
+            isinstance(node, ast.Attribute)
+            and isinstance(node.value, ast.Name)
+            and node.value.id in aliases
+            and node.attr.startswith("_")
+            and not node.attr.startswith("__")
+            and f"{aliases[node.value.id]}.{node.attr}" not in DOCUMENTED
+        ):
+            out.append(f"{me}: {node.value.id}.{node.attr}")
+    return out
+
+
 def test_no_private_names_across_modules():
-    """No module imports another module's private (underscored) name, nor scipy's private modules."""
-    bad = []
-    for path in SRC.rglob("*.py"):
-        for node in ast.walk(ast.parse(path.read_text())):
-            if isinstance(node, ast.ImportFrom) and node.module:
-                if "._" in node.module and not node.module.startswith("drillvib._version"):
-                    bad.append(f"{_module_name(path)}: from {node.module}")
-                if node.module.startswith("drillvib"):
-                    bad += [f"{_module_name(path)}: {node.module}.{a.name}" for a in node.names if a.name.startswith("_")
-                            and a.name != "__version__"]  # fmt: skip
+    """No module imports or reads another module's private (underscored) name, nor scipy's private modules."""
+    bad = [line for path in SRC.rglob("*.py") for line in _private_reaches(path)]
     assert not bad, "\n".join(sorted(bad))
+
+
+def test_the_private_name_check_sees_each_form(tmp_path):
+    """The check itself: each way of reaching a private name is reported (a check that cannot fail proves nothing)."""
+    src = tmp_path / "drillvib" / "probe.py"
+    src.parent.mkdir()
+    src.write_text(
+        "import scipy.integrate._ivp\nfrom scipy.integrate._ivp import common\n"
+        "from drillvib.analysis.metrics import _helper\nfrom drillvib.analysis import metrics\nmetrics._cache\n"
+    )
+    global SRC
+    saved, SRC = SRC, tmp_path / "drillvib"
+    try:
+        found = _private_reaches(src)
+    finally:
+        SRC = saved
+    assert len(found) == 4, found

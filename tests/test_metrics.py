@@ -222,7 +222,7 @@ def test_summary_and_case_metrics_are_selections_of_the_one_set():
     for k, v in full.items():
         assert _same(c[k], v), k
     assert c["impacts"] == 3 and c["impact_count"] == 3.0  # entries at 3.5, 6 and 8 s
-    assert M.clearance_of(ds) == 0.05 and M._clearance is M.clearance_of  # the old name, until callers switch
+    assert M.clearance_of(ds) == 0.05
 
 
 def test_reproduction_selection_and_sampled_counts():

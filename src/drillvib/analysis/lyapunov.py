@@ -244,7 +244,7 @@ def model_lyapunov(
 
     model = assemble(config)
     y = initial_state(model) if y0 is None else np.asarray(y0, dtype=float)
-    tau = interval_revolutions * forcing_period(float(config.operation.rotary_speed))
+    tau = interval_revolutions * forcing_period(float(model.rotary_speed))
     dur = float(config.solver.duration if duration is None else duration)
     n = int(math.floor(dur / tau + 1e-9))
     n_tr = int(math.ceil(transient / tau - 1e-9))
@@ -260,8 +260,8 @@ def model_lyapunov(
         seed=seed,
     )
     settings = {
-        "model_kind": config.model.kind,
-        "rotary_speed_rad_s": float(config.operation.rotary_speed),
+        "model_kind": model.layout.kind,
+        "rotary_speed_rad_s": float(model.rotary_speed),
         "duration_s": n * tau,
         "transient_s": n_tr * tau,
         "interval_revolutions": int(interval_revolutions),

@@ -200,8 +200,6 @@ def clearance_of(ds: xr.Dataset) -> float:
         return _NAN
 
 
-#: the old private name, kept as an alias of :func:`clearance_of` for callers outside the package.
-_clearance = clearance_of
 
 
 def impact_force_histogram(

@@ -151,10 +151,7 @@ def sweep(
     figures = []
     speed_only = sw.SPEED in result.summary.dims and all(d in (sw.SPEED, sw.MODEL) for d in result.summary.dims)
     if plots:
-        import matplotlib
-
-        matplotlib.use("Agg")  # the CLI writes files; a library import never picks a backend
-        from drillvib.plotting.sweep import plot_all
+        from drillvib.plotting.sweep import plot_all  # cli.main has chosen the backend (MPLBACKEND wins)
 
         figures = plot_all(result.summary, result.folder / "plots")
     if plots and speed_only and keep == "dataset":  # the diagrams read the case files
