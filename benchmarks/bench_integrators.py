@@ -2,7 +2,7 @@
 
 Paths, on the same model, equations and tolerance (rtol 1e-6, atol 1e-9):
 
-  (a) compiled   drillvib.dopri5 RK45 loop (the default path)
+  (a) compiled   drillvib.integrate.dopri5 RK45 loop (the default path)
   (b) scipy      solve_ivp(RK45) on the compiled right-hand side (the reference path)
   (c) python     solve_ivp(RK45) on the plain NumPy twin of the right-hand side,
                  the Python analogue of the paper's MATLAB ode45

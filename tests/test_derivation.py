@@ -4,7 +4,7 @@
 models from the energies and virtual works of docs/model.md §2 (exact shape
 integrals, Lagrange's equations, partial velocities).  These tests check
 
-(a) the coded modal matrices of ``drillvib.model.assemble`` against the exact
+(a) the coded modal matrices of ``drillvib.model.assembly.assemble`` against the exact
     integrals, coefficient by coefficient;
 (b) the accelerations of ``kernels.rhs_python`` and ``kernels.rhs_numba``
     against M^-1 f of the derivation at many random states (both models, wall

@@ -1,7 +1,7 @@
 """Linear quantities of the assembled model: natural frequencies, buckling, critical speeds.
 
 All are computed from the same modal matrices the simulation uses
-(:func:`drillvib.model.assemble`), linearised about the static state under the
+(:func:`drillvib.model.assembly.assemble`), linearised about the static state under the
 static weight on bit P0 with the span straight (the cubic terms vanish there).
 """
 

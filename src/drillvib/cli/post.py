@@ -4,7 +4,7 @@ They only read a result file, call one library function and print or write.
 Registered on the main group in :mod:`drillvib.cli`.
 
 Bad input (missing file, unknown kind, not a drillvib result) raises
-``FileNotFoundError`` or :class:`drillvib.cli.BadInput`, which
+``FileNotFoundError`` or :class:`drillvib.cli.common.BadInput`, which
 :func:`drillvib.cli.main` reports in one line with exit status 2.
 """
 

@@ -1,8 +1,8 @@
 """Right-hand side of the equations of motion: compiled kernel and its plain twin.
 
 ``rhs(t, y, data)`` returns dy/dt for the state ``y = [q, qdot]`` of the
-layout in :class:`drillvib.model.Layout`; ``data`` is a
-:class:`drillvib.model.KernelData`.  Two implementations of the same equations
+layout in :class:`drillvib.model.assembly.Layout`; ``data`` is a
+:class:`drillvib.model.assembly.KernelData`.  Two implementations of the same equations
 (docs/model.md §4):
 
 * :func:`rhs_numba`: explicit loops, compiled with Numba (``cache=True``,

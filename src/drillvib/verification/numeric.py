@@ -57,7 +57,7 @@ def parameter_values(cfg, data=None) -> dict[sp.Symbol, float]:
     """Numbers for the symbols :data:`P`, from a Config (and Ca, Cl from KernelData).
 
     Geometry comes from the Section properties, J_T, J_C0, K_dp from
-    :func:`drillvib.model.torsional_properties` (J_C0 is the BHA inertia
+    :func:`drillvib.model.assembly.torsional_properties` (J_C0 is the BHA inertia
     *without* the unbalance term, which the derivation adds itself).  Only the
     modal damping matrices are taken from ``data`` (assembled if not given).
     """
@@ -159,7 +159,7 @@ class NumericEOM:
         return np.linalg.solve(self.mass(t_, q_, qd_, flip), self.force(t_, q_, qd_, flip))
 
     def rhs(self, t_: float, y: np.ndarray, flip: tuple[str, ...] = ()) -> np.ndarray:
-        """dy/dt for y = [q, qd] (the layout of drillvib.model.Layout)."""
+        """dy/dt for y = [q, qd] (the layout of drillvib.model.assembly.Layout)."""
         q_, qd_ = y[: self.nq], y[self.nq :]
         return np.concatenate([qd_, self.qdd(t_, q_, qd_, flip)])
 
