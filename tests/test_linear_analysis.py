@@ -381,9 +381,9 @@ def test_bit_torque_slope_is_the_derivative_of_the_law(law, stick):
     for om in (0.02, 0.1, 5.725):
         h = 1e-5
         fd = (T(om + h) - T(om - h)) / (2 * h)
-        got = ts.bit_torque_slope(c.bit, P, om, time=1e9)
+        got = ts.bit_torque_slope(assemble(c).p, P, om, time=1e9)
         assert got == pytest.approx(float(fd), rel=1e-6, abs=1e-9)
-    s = ts.bit_torque_slope(c.bit, P, 5.725)
+    s = ts.bit_torque_slope(assemble(c).p, P, 5.725)
     if law == "velocity-weakening":
         assert s == pytest.approx(1e5 * c.bit.ft * c.bit.decay * math.exp(-c.bit.decay * 5.725), rel=1e-12)
     else:

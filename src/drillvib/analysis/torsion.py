@@ -34,8 +34,11 @@ import numpy as np
 import scipy.optimize
 import xarray as xr
 
-from drillvib.config.schema import BitTorque, Config
+from drillvib.config.choices import BitLaw, StickModel
+from drillvib.config.schema import Config
 from drillvib.model.assembly import Model, assemble
+from drillvib.model.record import KernelParams
+from drillvib.physics import forces
 
 __all__ = [
     "TorsionalStability",
@@ -60,37 +63,34 @@ def _sech2(x: float) -> float:
     return 4.0 * e / (1.0 + e) ** 2
 
 
-def bit_torque_slope(bit: BitTorque, weight_on_bit: float, speed: float, time: float = math.inf) -> float:
+def bit_torque_slope(p: KernelParams, weight_on_bit: float, speed: float, time: float = math.inf) -> float:
     """Slope dT_bit/d omega of the bit-torque law at bit speed omega [N m s/rad].
 
     .. math::
-       T = -W (f_0 + f_t e^{-\\gamma|\\omega|}) \\operatorname{sgn}_\\varepsilon(\\omega),\\quad
-       \\frac{dT}{d\\omega} = W f_t\\gamma e^{-\\gamma|\\omega|}\\operatorname{sgn}(\\omega)\\operatorname{sgn}_\\varepsilon(\\omega)
-       - W (f_0 + f_t e^{-\\gamma|\\omega|})\\,\\frac{\\operatorname{sech}^2(\\omega/\\omega_\\varepsilon)}{\\omega_\\varepsilon}
+       T = -W \\mu_b(\\omega, t) \\operatorname{sgn}_\\varepsilon(\\omega),\\quad
+       \\frac{dT}{d\\omega} = -W \\frac{d\\mu_b}{d\\omega}\\operatorname{sgn}_\\varepsilon(\\omega)
+       - W \\mu_b\\,\\frac{\\operatorname{sech}^2(\\omega/\\omega_\\varepsilon)}{\\omega_\\varepsilon}
 
-    (velocity-weakening, eq. 20 as read in docs/model.md §11; sgn_eps = tanh(omega/omega_eps)).
-    The time-decay law ``-W (f0 + f_t e^{-gamma t}) sgn_eps(omega)`` has only the
-    second term (at ``time`` [s], default the steady state t -> inf).  With the
+    with the law mu_b of :func:`drillvib.physics.forces.bit_friction` and its
+    slope :func:`~drillvib.physics.forces.bit_friction_slope` (eq. 20 as read in
+    docs/model.md §11; sgn_eps = tanh(omega/omega_eps)).  The time-decay law is
+    evaluated at ``time`` [s], default the steady state t -> inf.  With the
     Karnopp stick model the sign is exact outside the stick band: no second term.
 
     Parameters
     ----------
-    bit : the ``bit`` parameter group
+    p : the model's kernel parameters (``model.p``): law, f0, ft, decay, sign model
     weight_on_bit : axial bit force P [N] (compression < 0); W = max(-P, 0)
     speed : bit speed omega [rad/s]
     """
     W = max(-float(weight_on_bit), 0.0)
-    karnopp = getattr(bit, "stick_model", "regularised") == "karnopp"
-    eps = bit.regularisation_speed
+    karnopp = p.stick_model == StickModel.KARNOPP
+    eps = p.regularisation_speed
     sgn = math.copysign(1.0, speed) if karnopp else math.tanh(speed / eps)
-    if bit.law == "velocity-weakening":
-        decay = bit.ft * math.exp(-bit.decay * abs(speed))
-        weakening = W * bit.decay * decay * (math.copysign(1.0, speed) if speed != 0.0 else 0.0) * sgn
-    else:
-        decay = bit.ft * math.exp(-bit.time_decay * time) if math.isfinite(time) else 0.0
-        weakening = 0.0
-    regular = 0.0 if karnopp else W * (bit.f0 + decay) * _sech2(speed / eps) / eps
-    return weakening - regular
+    mu = float(forces.bit_friction(speed, time, f0=p.f0, ft=p.ft, decay=p.decay, law=p.bit_law))
+    dmu = float(forces.bit_friction_slope(speed, ft=p.ft, decay=p.decay, law=p.bit_law))
+    regular = 0.0 if karnopp else W * mu * _sech2(speed / eps) / eps
+    return -W * dmu * sgn - regular
 
 
 def torsional_matrices(model: Model | Config, bit_slope: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -115,7 +115,7 @@ def torsional_eigenvalues(
     """
     m = _model(model)
     om = m.data.p.rotary_speed if rotary_speed is None else float(rotary_speed)
-    s = bit_torque_slope(m.config.bit, m.data.p.wob_static, om) if bit_slope is None else float(bit_slope)
+    s = bit_torque_slope(m.p, m.data.p.wob_static, om) if bit_slope is None else float(bit_slope)
     J, C, K = torsional_matrices(m, s)
     Ji = np.linalg.inv(J)
     A = np.block([[np.zeros((2, 2)), np.eye(2)], [-Ji @ K, -Ji @ C]])
@@ -169,7 +169,7 @@ def torsional_stability(
     """Stable / unstable / marginal, growth rate and frequency of steady rotation at Omega."""
     m = _model(model)
     om = m.data.p.rotary_speed if rotary_speed is None else float(rotary_speed)
-    s = bit_torque_slope(m.config.bit, m.data.p.wob_static, om) if bit_slope is None else float(bit_slope)
+    s = bit_torque_slope(m.p, m.data.p.wob_static, om) if bit_slope is None else float(bit_slope)
     ev = torsional_eigenvalues(m, om, s)
     lead = _leading(m, ev)
     z = lead[int(np.argmax(lead.real))]
@@ -232,5 +232,5 @@ def torsional_stability_sweep(model: Model | Config, speeds) -> xr.Dataset:
             "bha_mode_frequency": ("rotary_speed", [r.bha_mode_frequency for r in rows], {"units": "rad/s"}),
         },
         coords={"rotary_speed": ("rotary_speed", speeds, {"units": "rad/s"})},
-        attrs={"critical_bit_slope": critical_bit_slope(m), "bit_law": m.config.bit.law},
+        attrs={"critical_bit_slope": critical_bit_slope(m), "bit_law": BitLaw(m.p.bit_law).label},
     )

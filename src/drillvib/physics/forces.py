@@ -145,6 +145,20 @@ def bit_friction(speed, time, *, f0: float, ft: float, decay: float, law: int | 
     return f0 + ft * np.exp(-decay * arg)
 
 
+
+def bit_friction_slope(speed, *, ft: float, decay: float, law: int | str = BitLaw.VELOCITY_WEAKENING):
+    """d mu_b / d omega of :func:`bit_friction` [m s/rad].
+
+    .. math:: \\frac{d\\mu_b}{d\\omega} = -f_t \\gamma e^{-\\gamma|\\omega|}\\operatorname{sgn}\\omega
+
+    for the velocity-weakening law; 0 for the time-decay law, which does not
+    depend on the speed.
+    """
+    if BitLaw.of(law) != BitLaw.VELOCITY_WEAKENING:
+        return np.zeros_like(np.asarray(speed, dtype=float))
+    return -ft * decay * np.exp(-decay * np.abs(speed)) * np.sign(speed)
+
+
 def bit_torque(
     speed,
     time,
