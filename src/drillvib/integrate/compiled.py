@@ -199,5 +199,7 @@ def integrate(
         locates_sticks=sticky,
         max_step=hmax,
         max_steps=budget,
+        rtol=rtol,
+        atol=atol,
         method=f"drillvib.integrate.dopri5 compiled {method}",
     )

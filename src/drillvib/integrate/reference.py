@@ -302,5 +302,7 @@ def integrate(
         locates_sticks=sticky,
         max_step=hmax,
         max_steps=counter.budget,
+        rtol=rtol,
+        atol=atol,
         method=f"scipy.solve_ivp({method})" + ("" if compiled else " [python rhs]"),
     )

@@ -46,6 +46,7 @@ class Integration:
     locates_contacts, locates_sticks : whether the path located these events in this run
     max_step : the step bound the path applied [s] (inf: none)
     max_steps : the step budget (accepted + rejected) [1] (inf: none)
+    rtol, atol : the tolerances the path ran with [1], [SI] (NaN: not recorded)
     method : the integrator, in words
     """
 
@@ -67,6 +68,8 @@ class Integration:
     locates_sticks: bool = False
     max_step: float = math.inf
     max_steps: float = math.inf
+    rtol: float = math.nan
+    atol: float = math.nan
     method: str = ""
 
     @property
@@ -99,6 +102,7 @@ def result_attrs(integ: Integration) -> dict:
     ``n_rejected_steps``, ``wall_time_s`` (floats; NaN: the path does not count it),
     ``locates_contacts``, ``locates_sticks`` (0/1), ``max_step_s`` [s] and
     ``max_steps`` (the bound and the budget the path applied; inf: none),
+    ``rtol``, ``atol`` (the tolerances it ran with),
     ``solver``.
     """
     return {
@@ -116,4 +120,6 @@ def result_attrs(integ: Integration) -> dict:
         "locates_sticks": int(integ.locates_sticks),
         "max_step_s": float(integ.max_step),
         "max_steps": float(integ.max_steps),
+        "rtol": float(integ.rtol),
+        "atol": float(integ.atol),
     }

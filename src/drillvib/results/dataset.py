@@ -123,8 +123,6 @@ def build_dataset(model: Model, integ: Integration, y0: np.ndarray) -> xr.Datase
         friction_treatment="wall: regularised tanh(V/scale); bit: " + StickModel(p.stick_model).label,
         rotary_speed=p.rotary_speed,
         clearance=p.clearance,
-        rtol=model.config.solver.rtol,  # solver options: not part of the model
-        atol=model.config.solver.atol,
         **result_attrs(integ),  # status, message, statistics, what the path locates
         n_impacts=n_imp,
         impact_definition=(
