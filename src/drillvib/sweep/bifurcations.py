@@ -20,6 +20,7 @@ from typing import Any
 import numpy as np
 import xarray as xr
 
+from drillvib.analysis.metrics import response_metrics
 from drillvib.analysis.poincare import forcing_period, poincare_section
 from drillvib.config.schema import Config
 from drillvib.config.toml import dumps, loads, override
@@ -99,8 +100,8 @@ def _diagram(
                 )
             ds = read_netcdf(path)
             sec = poincare_section(ds, per_revolution=per_revolution, discard=discard, variables=variables)
-            status[i], n_imp[i] = int(ds.attrs["status"]), int(ds.attrs["n_impacts"])
-            rmax[i] = float(ds["radial_deflection"].max())
+            m = response_metrics(ds, discard=discard)  # the same window as the section points
+            status[i], n_imp[i], rmax[i] = int(ds.attrs["status"]), m["impact_count"], m["max_radial_deflection_m"]
         sections.append(sec)
     n_sec = max((s.sizes["section"] for s in sections if s is not None), default=0)
     data: dict[str, Any] = {}
@@ -113,8 +114,8 @@ def _diagram(
         attrs = dict(first[v].attrs) if first is not None else {}
         data[v] = (("rotary_speed", "section"), arr, attrs)
     data["status"] = (("rotary_speed",), status, {"long_name": "run status (0 finished)"})
-    data["n_impacts"] = (("rotary_speed",), n_imp, {"units": "1", "long_name": "located impacts"})
-    data["max_radial_deflection"] = (("rotary_speed",), rmax, {"units": "m", "long_name": "largest radial deflection"})
+    data["n_impacts"] = (("rotary_speed",), n_imp, {"units": "1", "long_name": "located impacts after the discard"})
+    data["max_radial_deflection"] = (("rotary_speed",), rmax, {"units": "m", "long_name": "largest radial deflection after the discard"})
     return xr.Dataset(
         data,
         coords={"rotary_speed": ("rotary_speed", speeds, {"units": "rad/s", "long_name": "rotary speed Omega"})},
