@@ -15,6 +15,7 @@ campbell     Campbell diagram with MAC tracking, whirl mode shapes, the
 floquet      Floquet multipliers, parametric instability intervals, the
              stability chart
 torsion      linear stability of steady rotation of the torsional chain
+stability    the stability summary of a configuration (``drillvib stability``)
 series       measures of sampled series: time fractions, interval unions,
              whirl direction and its runs
 events       the located event rows of a run (impacts, stick phases), the

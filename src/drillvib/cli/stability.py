@@ -1,8 +1,7 @@
 """``drillvib stability``: parametric instability intervals, critical speeds, torsional stability.
 
-The command is registered on the main group in :mod:`drillvib.cli`.
-:func:`stability_summary` assembles the JSON-ready output from the
-library functions (no algorithm here).
+The command is registered on the main group in :mod:`drillvib.cli.main`;
+the output is :func:`drillvib.analysis.stability.stability_summary`.
 """
 
 from __future__ import annotations
@@ -12,56 +11,24 @@ from pathlib import Path
 
 import click
 
-from drillvib.analysis.campbell import critical_speed_table
-from drillvib.analysis.floquet import SPEED_RANGE, instability_intervals, lateral_system
-from drillvib.analysis.torsion import critical_bit_slope, torsional_stability
+from drillvib.analysis.floquet import SPEED_RANGE
+from drillvib.analysis.stability import stability_summary
 from drillvib.cli.common import BadInput, base_config, source_options
 from drillvib.config.schema import Config
 from drillvib.model.assembly import assemble
 
-__all__ = ["stability", "stability_summary"]
+__all__ = ["stability"]
 
 
-def stability_summary(
-    cfg: Config, bit_factor: int | None = None, speed_range=SPEED_RANGE, *, axial_response: bool = False
-) -> dict:
-    """Floquet intervals for one bit factor, the critical-speed table and the torsional verdict (SI, rad/s).
-
-    ``axial_response``: include the dynamic axial strain of the forced axial modes in the
-    parametric stiffness (the full linearisation of the simulated model), not only P(t) G_l.
-    """
+def _summary(cfg: Config, bit_factor, speed_range, axial_response: bool) -> dict:
+    """:func:`~drillvib.analysis.stability.stability_summary`, its input errors as one-line CLI errors."""
     n = cfg.wob.bit_factor if bit_factor is None else int(bit_factor)
     if n < 1:
         raise BadInput(f"bit factor {n}: must be an integer >= 1 (0 has no parametric excitation); give --bit-factor N")
     lo, hi = float(speed_range[0]), float(speed_range[1])
     if not 0.0 < lo < hi:
         raise BadInput(f"--range {lo:g} {hi:g}: must satisfy 0 < LOW < HIGH [rad/s]")
-    m = assemble(cfg)  # once, for every analysis below
-    ivs = instability_intervals(lateral_system(m, axial_response=axial_response), n, (lo, hi))
-    tor = torsional_stability(m)
-    return {
-        "bit_factor": n,
-        "speed_range_rad_s": [lo, hi],
-        "fluctuation_n": cfg.wob.fluctuation,
-        "instability_intervals_rad_s": [[iv.low, iv.high] for iv in ivs],
-        "max_multipliers": [iv.max_multiplier for iv in ivs],
-        "intervals": [
-            {
-                "low_rad_s": iv.low,
-                "high_rad_s": iv.high,
-                "max_multiplier": iv.max_multiplier,
-                "speed_at_max_rad_s": iv.speed_at_max,
-                "at_range_edge": iv.at_range_edge,
-            }
-            for iv in ivs
-        ],
-        "critical_speeds": critical_speed_table(m),
-        "torsional_stability": tor.as_dict() | {"critical_bit_slope_n_m_s_per_rad": critical_bit_slope(m)},
-        "axial_response": axial_response,
-        "notes": "lateral: axial-lateral linearisation about the straight span, "
-        + ("P(t) G_l plus the forced axial modes' strain; " if axial_response else "P(t) G_l only; ")
-        + "torsion: linearised about steady rotation at operation.rotary_speed under W = -P0",
-    }
+    return stability_summary(cfg, n, (lo, hi), axial_response=axial_response)
 
 
 @click.command("stability")
@@ -101,7 +68,7 @@ def stability(config, preset, sets, bit_factor, speed_range, as_json, plot_path,
     cfg = base_config(config, preset, sets)
     if plot_path is not None and not (plot_path.parent if str(plot_path.parent) else Path(".")).is_dir():
         raise BadInput(f"--plot {plot_path}: folder {plot_path.parent} does not exist")
-    out = stability_summary(cfg, bit_factor, speed_range, axial_response=axial_response)
+    out = _summary(cfg, bit_factor, speed_range, axial_response)
     if plot_path is not None:
         _plots(cfg, out["bit_factor"], speed_range, plot_path)
     if as_json:
@@ -140,6 +107,8 @@ def _plots(cfg: Config, bit_factor: int, speed_range, path: Path) -> None:
     lo, hi = speed_range
     cfg_n = override(cfg, {"wob.bit_factor": bit_factor})
     plots.plot_campbell(campbell.campbell(assemble(cfg_n), np.linspace(0.0, hi, 151)), path)
+    # Pf axis up to twice the configured fluctuation; a config without one gets 0..100 kN, the
+    # order of the paper's static WOB (P0 = -100 kN, docs/parameters.md)
     pf = abs(cfg.wob.fluctuation) or 5e4
     chart = floquet.stability_chart(cfg, bit_factor, np.linspace(lo, hi, 181), -np.linspace(0.0, 2.0 * pf, 41))
     plots.plot_stability_chart(chart, path.with_name(path.stem + "-chart" + path.suffix))
