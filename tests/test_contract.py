@@ -209,7 +209,10 @@ def test_same_located_stick_phases_on_both_paths():
 @pytest.mark.parametrize("solver", SOLVERS)
 def test_max_step_is_honoured(solver):
     # max_step bounds every step: T / max_step steps at least.  0.5 ms is below the scipy
-    # path's own contact bound (0.74 ms), so both paths apply exactly 0.5 ms
+    # path's own contact bound (0.74 ms), so both paths apply exactly 0.5 ms.  Without the
+    # bound both take fewer steps than that (the check can fail: the bound is what binds)
+    free = simulate(cfg(**{"model.kind": "axial-lateral"}), solver=solver, t_span=(0, 0.2))
+    assert free.attrs["n_steps"] < 0.2 / 5e-4
     c = cfg(**{"model.kind": "axial-lateral", "solver.max_step": 5e-4})
     ds = simulate(c, solver=solver, t_span=(0, 0.2))
     assert ds.attrs["max_step_s"] == 5e-4

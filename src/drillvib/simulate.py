@@ -104,6 +104,14 @@ def simulate(
     ------
     SimulationError
         With ``throw=True``, when the run did not succeed.
+
+    Examples
+    --------
+    >>> import drillvib
+    >>> cfg = drillvib.override(drillvib.preset("paper"), {"solver.duration": 1.0})
+    >>> ds = drillvib.simulate(cfg)
+    >>> ds.attrs["result"], ds.sizes["time"], ds.attrs["locates_sticks"]
+    ('success', 201, 1)
     """
     strategy = _strategy(solver, path, compiled)
     if t_span is not None:

@@ -67,7 +67,15 @@ def parametric_resonance_speeds(model: Model, bit_factors=(1, 2, 3)) -> dict[str
 
 
 def modes_summary(cfg: Config) -> dict:
-    """The linear quantities as a JSON-ready dict (the ``drillvib modes`` output)."""
+    """The linear quantities as a JSON-ready dict (the ``drillvib modes`` output).
+
+    Examples
+    --------
+    >>> from drillvib import modes_summary, preset
+    >>> out = modes_summary(preset("paper"))
+    >>> round(out["lateral_natural_frequency_rad_s"], 3), round(out["parametric_resonance_speed_rad_s"]["3"], 3)
+    (5.725, 3.817)
+    """
     m = assemble(cfg)
     lat = lateral_natural_frequencies(m)
     ax = axial_natural_frequencies(m)
