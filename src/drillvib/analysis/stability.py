@@ -14,7 +14,18 @@ from drillvib.analysis.torsion import critical_bit_slope, torsional_stability
 from drillvib.config.schema import Config
 from drillvib.model.assembly import assemble
 
-__all__ = ["stability_summary"]
+__all__ = ["stability_inputs", "stability_summary"]
+
+
+def stability_inputs(cfg: Config, bit_factor: int | None = None, speed_range=SPEED_RANGE) -> tuple[int, tuple[float, float]]:
+    """The bit factor (default ``cfg.wob.bit_factor``) and the speed range, checked: ``ValueError`` if invalid."""
+    n = cfg.wob.bit_factor if bit_factor is None else int(bit_factor)
+    if n < 1:
+        raise ValueError(f"bit factor {n}: must be an integer >= 1 (0 has no parametric excitation)")
+    lo, hi = float(speed_range[0]), float(speed_range[1])
+    if not 0.0 < lo < hi:
+        raise ValueError(f"speed range {lo:g} {hi:g}: must satisfy 0 < LOW < HIGH [rad/s]")
+    return n, (lo, hi)
 
 
 def stability_summary(
@@ -25,12 +36,7 @@ def stability_summary(
     ``axial_response``: include the dynamic axial strain of the forced axial modes in the
     parametric stiffness (the full linearisation of the simulated model), not only P(t) G_l.
     """
-    n = cfg.wob.bit_factor if bit_factor is None else int(bit_factor)
-    if n < 1:
-        raise ValueError(f"bit factor {n}: must be an integer >= 1 (0 has no parametric excitation)")
-    lo, hi = float(speed_range[0]), float(speed_range[1])
-    if not 0.0 < lo < hi:
-        raise ValueError(f"speed range {lo:g} {hi:g}: must satisfy 0 < LOW < HIGH [rad/s]")
+    n, (lo, hi) = stability_inputs(cfg, bit_factor, speed_range)
     m = assemble(cfg)  # once, for every analysis below
     ivs = instability_intervals(lateral_system(m, axial_response=axial_response), n, (lo, hi))
     tor = torsional_stability(m)

@@ -12,7 +12,7 @@ from pathlib import Path
 import click
 
 from drillvib.analysis.floquet import SPEED_RANGE
-from drillvib.analysis.stability import stability_summary
+from drillvib.analysis.stability import stability_inputs, stability_summary
 from drillvib.cli.common import BadInput, base_config, source_options
 from drillvib.config.schema import Config
 from drillvib.model.assembly import assemble
@@ -22,13 +22,11 @@ __all__ = ["stability"]
 
 def _summary(cfg: Config, bit_factor, speed_range, axial_response: bool) -> dict:
     """:func:`~drillvib.analysis.stability.stability_summary`, its input errors as one-line CLI errors."""
-    n = cfg.wob.bit_factor if bit_factor is None else int(bit_factor)
-    if n < 1:
-        raise BadInput(f"bit factor {n}: must be an integer >= 1 (0 has no parametric excitation); give --bit-factor N")
-    lo, hi = float(speed_range[0]), float(speed_range[1])
-    if not 0.0 < lo < hi:
-        raise BadInput(f"--range {lo:g} {hi:g}: must satisfy 0 < LOW < HIGH [rad/s]")
-    return stability_summary(cfg, n, (lo, hi), axial_response=axial_response)
+    try:
+        n, rng = stability_inputs(cfg, bit_factor, speed_range)
+    except ValueError as exc:
+        raise BadInput(f"{exc} (--bit-factor N, --range LOW HIGH)") from None
+    return stability_summary(cfg, n, rng, axial_response=axial_response)
 
 
 @click.command("stability")
