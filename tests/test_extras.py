@@ -14,7 +14,8 @@ SRC = Path(__file__).resolve().parents[1] / "src" / "drillvib"
 
 def test_verification_without_sympy_is_one_clear_import_error(monkeypatch):
     monkeypatch.setitem(sys.modules, "sympy", None)  # as if SymPy were not installed
-    monkeypatch.delitem(sys.modules, "drillvib.verification.derivation", raising=False)
+    for name in [m for m in sys.modules if m.startswith("drillvib.verification.")]:
+        monkeypatch.delitem(sys.modules, name)  # a fresh import, as in a process without SymPy
     importlib.import_module("drillvib.verification")  # the package itself needs nothing optional
     with pytest.raises(ImportError) as info:
         importlib.import_module("drillvib.verification.derivation")

@@ -16,5 +16,6 @@ equations     Lagrange's equations from the energies (``derive``), the
               compact form, the flippable parts
 numeric       parameter numbers from a Config, lambdified M and f, whirl
 derivation    the entry point: re-exports the public names, prints LaTeX
+sympy_required  SymPy, with the one ImportError that names the extra
 ============  =============================================================
 """

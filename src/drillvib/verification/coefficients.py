@@ -9,12 +9,8 @@ from __future__ import annotations
 
 import functools
 
-try:
-    import sympy as sp
-except ImportError as exc:  # an optional extra: say which, in one line
-    raise ImportError("drillvib.verification needs SymPy: pip install drillvib[verify]") from exc
-
 from drillvib.verification.symbols import PHI_X, S_CONTACT, ZETA, ZETA_S, ZETA_SS, P, phi_shape, s, x, zeta_shape
+from drillvib.verification.sympy_required import sp
 
 _l, _l1 = P["l"], P["l_1"]
 

@@ -45,11 +45,6 @@ this module itself.
 
 from __future__ import annotations
 
-try:
-    import sympy as sp
-except ImportError as exc:  # an optional extra: say which, in one line
-    raise ImportError("drillvib.verification needs SymPy: pip install drillvib[verify]") from exc
-
 from drillvib.verification.coefficients import coefficients as coefficients
 from drillvib.verification.equations import FLIPPABLE as FLIPPABLE
 from drillvib.verification.equations import Derivation as Derivation
@@ -89,6 +84,7 @@ from drillvib.verification.symbols import s as s
 from drillvib.verification.symbols import t as t
 from drillvib.verification.symbols import x as x
 from drillvib.verification.symbols import zeta_shape as zeta_shape
+from drillvib.verification.sympy_required import sp
 
 __all__ = [
     "P",

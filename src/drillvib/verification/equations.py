@@ -13,11 +13,6 @@ from __future__ import annotations
 import functools
 from dataclasses import dataclass
 
-try:
-    import sympy as sp
-except ImportError as exc:  # an optional extra: say which, in one line
-    raise ImportError("drillvib.verification needs SymPy: pip install drillvib[verify]") from exc
-
 from drillvib.verification.coefficients import axial_integral, span_integral
 from drillvib.verification.forces import axial_force, bit_torque, contact_quantities, spin
 from drillvib.verification.symbols import (
@@ -51,6 +46,7 @@ from drillvib.verification.symbols import (
     x,
     zeta_shape,
 )
+from drillvib.verification.sympy_required import sp
 
 _l, _l1 = P["l"], P["l_1"]
 

@@ -7,12 +7,8 @@ is SI.
 
 from __future__ import annotations
 
-try:
-    import sympy as sp
-except ImportError as exc:  # an optional extra: say which, in one line
-    raise ImportError("drillvib.verification needs SymPy: pip install drillvib[verify]") from exc
-
 from drillvib.verification.symbols import P, beta, beta_d, gamma, gamma_d, lam, lam_d, t
+from drillvib.verification.sympy_required import sp
 
 
 def spin(kind: str) -> tuple[sp.Expr, sp.Expr]:

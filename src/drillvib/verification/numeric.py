@@ -14,11 +14,6 @@ from dataclasses import dataclass
 
 import numpy as np
 
-try:
-    import sympy as sp
-except ImportError as exc:  # an optional extra: say which, in one line
-    raise ImportError("drillvib.verification needs SymPy: pip install drillvib[verify]") from exc
-
 from drillvib.verification.coefficients import coefficients
 from drillvib.verification.equations import derive, part_signs
 from drillvib.verification.symbols import (
@@ -36,6 +31,7 @@ from drillvib.verification.symbols import (
     lam_dd,
     t,
 )
+from drillvib.verification.sympy_required import sp
 
 
 def _two_sections(cfg):

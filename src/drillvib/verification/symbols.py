@@ -9,10 +9,7 @@ with their derivatives.  Everything is SI.
 
 from __future__ import annotations
 
-try:
-    import sympy as sp
-except ImportError as exc:  # an optional extra: say which, in one line
-    raise ImportError("drillvib.verification needs SymPy: pip install drillvib[verify]") from exc
+from drillvib.verification.sympy_required import sp
 
 KINDS = ("coupled", "axial-lateral")
 
