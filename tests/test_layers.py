@@ -26,6 +26,7 @@ LAYERS = (
     "analysis",
     "sweep",
     "plotting",
+    "report",
     "paper",
     "verification",
     "cli",
