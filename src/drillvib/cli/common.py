@@ -44,11 +44,25 @@ __all__ = [
     "no_space_message",
     "stop_on_signal",
     "write_figure",
+    "units_option",
 ]
 
 
 class BadInput(Exception):
     """An error of the user's input: reported in one line, exit status 2."""
+
+
+def units_option(f):
+    """``--units si|field`` (environment variable ``DRILLVIB_UNITS``): the units of tables, figures and exports."""
+    return click.option(
+        "--units",
+        "units",
+        type=click.Choice(["si", "field"]),
+        default="si",
+        show_default=True,
+        envvar="DRILLVIB_UNITS",
+        help="units shown: si, or field (rpm, klbf, kft lbf, g, in; ft along the hole); also DRILLVIB_UNITS",
+    )(f)
 
 
 def source_options(f):

@@ -15,7 +15,7 @@ from pathlib import Path
 
 import click
 
-from drillvib.cli.common import BadInput, check_output, no_space_message
+from drillvib.cli.common import BadInput, check_output, no_space_message, units_option
 
 __all__ = ["export"]
 
@@ -44,7 +44,8 @@ def _format_of(output: Path, fmt: str | None) -> str:
 )
 @click.option("--window", "windows", multiple=True, type=float, help="window length of the tool statistics [s]; repeat for more (default 1 and 5)")
 @click.option("--shock-levels", default=None, metavar="G1,G2,G3", help="shock thresholds of levels 1, 2, 3 [g] (default 10,25,50, chosen)")
-def export(run, fmt, output, sensor_specs, windows, shock_levels):
+@units_option
+def export(run, fmt, output, sensor_specs, windows, shock_levels, units):
     """Export a result file RUN.nc: time series, sensor logs and window statistics (docs/exports.md)."""
     from drillvib.analysis.tool_logs import DEFAULT_WINDOWS, SHOCK_LEVELS_G, tool_logs
     from drillvib.cli.post import read_result
@@ -55,6 +56,8 @@ def export(run, fmt, output, sensor_specs, windows, shock_levels):
     from drillvib.results.sensors import add_sensors
 
     fmt = _format_of(Path(output), fmt)
+    if fmt == "netcdf" and units != "si":
+        raise BadInput("--units field: the netCDF export is the re-readable result and stays SI; use csv, las or xlsx")
     out = check_output(Path(output), "--output", _SUFFIXES[fmt], _SUFFIXES[fmt][0])
     try:
         sensors = [parse_sensor(spec, i) for i, spec in enumerate(sensor_specs)]
@@ -73,7 +76,7 @@ def export(run, fmt, output, sensor_specs, windows, shock_levels):
         if sensors:
             ds = add_sensors(ds, sensors)
         logs = tool_logs(ds, win, thresholds=levels)
-        written = exports.export(ds, out, fmt, logs)
+        written = exports.export(ds, out, fmt, logs, units=units)
     except ValueError as exc:
         raise BadInput(f"{run}: {exc}") from None
     except OSError as exc:

@@ -36,6 +36,7 @@ from drillvib.cli.common import (
     signal_received,
     source_options,
     stop_on_signal,
+    units_option,
     with_progress,
     write_figure,
 )
@@ -79,11 +80,12 @@ def config_app() -> None:
     show_default=True,
     help="integrator: compiled Dormand-Prince loop, or scipy solve_ivp (reference); --path is the old name",
 )
-@click.option("--json", "as_json", is_flag=True, help="print the summary as JSON")
+@click.option("--json", "as_json", is_flag=True, help="print the summary as JSON (SI, units in the keys)")
 @click.option("--quiet", "-q", is_flag=True, help="no progress bar")
+@units_option
 @click.option("--convergence", "convergence", type=click.Path(path_type=Path, dir_okay=False), default=None,
               help="a convergence table (drillvib converge --save): say if this run's basis is not converged")  # fmt: skip
-def run(config, preset, sets, model, omega, duration, sample_rate, output, plot, solver, as_json, quiet, convergence):
+def run(config, preset, sets, model, omega, duration, sample_rate, output, plot, solver, as_json, quiet, units, convergence):
     """Simulate one run and print a summary.
 
     A stop signal (SIGINT, SIGTERM, SIGHUP) at any moment keeps what was
@@ -95,7 +97,7 @@ def run(config, preset, sets, model, omega, duration, sample_rate, output, plot,
     if convergence is not None:
         table = _convergence_table(convergence)
     with protected():  # signals are noted from here on: the run keeps what it has
-        _run(config, preset, sets, model, omega, duration, sample_rate, output, plot, solver, as_json, quiet, table)
+        _run(config, preset, sets, model, omega, duration, sample_rate, output, plot, solver, as_json, quiet, table, units)
 
 
 def _convergence_table(path: Path):
@@ -122,7 +124,8 @@ def _option(name: str, text: str | None):
     return parse_value(text)
 
 
-def _run(config, preset, sets, model, omega, duration, sample_rate, output, plot, solver, as_json, quiet, table=None):
+def _run(config, preset, sets, model, omega, duration, sample_rate, output, plot, solver, as_json, quiet, table=None,
+         units="si"):  # fmt: skip
     from drillvib.analysis.metrics import summary
     from drillvib.results.dataset import NO_SPACE, free_bytes, write_netcdf
     from drillvib.simulate import check_memory, result_size, simulate
@@ -181,7 +184,7 @@ def _run(config, preset, sets, model, omega, duration, sample_rate, output, plot
     if plot is not None and sig is None and lost is None:
         from drillvib.plotting import plot_run
 
-        write_figure(lambda tmp: plot_run(ds, tmp), plot)
+        write_figure(lambda tmp: plot_run(ds, tmp, units=units), plot)
     s = summary(ds)
     if table is not None:
         from drillvib.analysis.convergence import unconverged_warning
@@ -193,7 +196,7 @@ def _run(config, preset, sets, model, omega, duration, sample_rate, output, plot
         if as_json:
             click.echo(json.dumps(s, indent=2))
         else:
-            _print_summary(s, output if lost is None else None, plot if sig is None and lost is None else None)
+            _print_summary(s, output if lost is None else None, plot if sig is None and lost is None else None, units)
     if lost is not None:
         raise BadInput(lost)
     if sig is not None:
@@ -209,30 +212,30 @@ def _run(config, preset, sets, model, omega, duration, sample_rate, output, plot
 _PER_RPM = 1.0 / RPM  # rpm per rad/s
 
 
-def _print_summary(s: dict, output: Path | None, plot: Path | None) -> None:
+def _print_summary(s: dict, output: Path | None, plot: Path | None, units: str = "si") -> None:
+    """The run's headline table: SI (rad/s with rpm beside it, mm, kN) or field units (rpm, in, klbf)."""
     from rich.console import Console
     from rich.table import Table
 
-    tab = Table(
-        title=f"drillvib {__version__}: {s['model']} model at {s['rotary_speed_rad_s']:.4g} rad/s "
-        f"({s['rotary_speed_rad_s'] * _PER_RPM:.4g} rpm)",
-        show_header=False,
-    )
+    from drillvib.results.units import to_system
+
+    def speeds(*keys: str) -> str:  # one speed, or a range "low .. high"
+        rpm = " .. ".join(f"{s[k] * _PER_RPM:.4g}" for k in keys) + " rpm"
+        return rpm if units == "field" else " .. ".join(f"{s[k]:.4g}" for k in keys) + f" rad/s ({rpm})"
+
+    def length(key: str) -> str:
+        v, u = to_system(s[key], "m", units) if units == "field" else (s[key] * 1e3, "mm")
+        return f"{v:.3g} {u}"
+
+    force = to_system(s["peak_contact_force_n"], "N", units) if units == "field" else (s["peak_contact_force_n"] / 1e3, "kN")
+    tab = Table(title=f"drillvib {__version__}: {s['model']} model at {speeds('rotary_speed_rad_s')}", show_header=False)
     rows = [
         ("status", s["message"]),
         ("simulated", f"{s['duration_s']:.4g} s in {s['wall_time_s']:.3g} s wall time"),
-        (
-            "max radial deflection",
-            f"{s['max_radial_deflection_m'] * 1e3:.2f} mm (clearance {s['clearance_m'] * 1e3:.1f} mm)",
-        ),
+        ("max radial deflection", f"{length('max_radial_deflection_m')} (clearance {length('clearance_m')})"),
         ("impacts", f"{s['impacts']} ({s['impact_rate_per_s']:.3g} per s)"),
-        ("peak contact force", f"{s['peak_contact_force_n'] / 1e3:.4g} kN"),
-        (
-            "bit speed",
-            f"mean {s['mean_bit_speed_rad_s']:.4g}, {s['min_bit_speed_rad_s']:.4g} .. {s['max_bit_speed_rad_s']:.4g} rad/s "
-            f"(mean {s['mean_bit_speed_rad_s'] * _PER_RPM:.4g}, {s['min_bit_speed_rad_s'] * _PER_RPM:.4g} .. "
-            f"{s['max_bit_speed_rad_s'] * _PER_RPM:.4g} rpm)",
-        ),
+        ("peak contact force", f"{force[0]:.4g} {force[1]}"),
+        ("bit speed", f"mean {speeds('mean_bit_speed_rad_s')}; range {speeds('min_bit_speed_rad_s', 'max_bit_speed_rad_s')}"),
         ("forward whirl", f"{100 * s['forward_whirl_fraction']:.1f} % of the time"),
     ]
     if output:

@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import json
 import math
+import re
 from pathlib import Path
 
 import click
@@ -49,6 +50,12 @@ def read_result(path: Path, *, simulation: bool = True) -> xr.Dataset:
     return ds
 
 
+def _units(f):
+    from drillvib.cli.common import units_option  # late import: cli registers this module's commands
+
+    return units_option(f)
+
+
 def _json_value(v: float):
     return None if isinstance(v, float) and not math.isfinite(v) else v
 
@@ -62,10 +69,12 @@ def _json_value(v: float):
 @click.option(
     "--min-dwell", default=None, type=float, help="shortest whirl-direction run that counts [s] (default 0.05)"
 )
-@click.option("--json", "as_json", is_flag=True, help="print JSON (NaN as null)")
-def metrics_command(run, discard, stick_threshold, min_dwell, as_json):
+@click.option("--json", "as_json", is_flag=True, help="print JSON (NaN as null; SI, units in the keys)")
+@_units
+def metrics_command(run, discard, stick_threshold, min_dwell, as_json, units):
     """Response metrics of a result file RUN.nc (docs/metrics.md)."""
     from drillvib.analysis.metrics import METRICS, MIN_DWELL, STICK_THRESHOLD, response_metrics
+    from drillvib.results.units import to_system
 
     for name, v in (("--discard", discard), ("--stick-threshold", stick_threshold), ("--min-dwell", min_dwell)):
         if v is not None and not (math.isfinite(v) and v >= 0.0):
@@ -83,12 +92,17 @@ def metrics_command(run, discard, stick_threshold, min_dwell, as_json):
     if as_json:
         click.echo(json.dumps({k: _json_value(v) for k, v in m.items()}, indent=2))
         return
+    om, om_unit = to_system(float(ds.attrs.get("rotary_speed", float("nan"))), "rad/s", units)
     click.echo(
-        f"# {run}: {ds.attrs.get('model_kind', '')} model, Omega = {ds.attrs.get('rotary_speed', float('nan')):.6g} rad/s, "
+        f"# {run}: {ds.attrs.get('model_kind', '')} model, Omega = {om:.6g} {om_unit}, "
         f"status {ds.attrs.get('status', '')} ({ds.attrs.get('message', '')})"
     )
     for k, v in m.items():
-        click.echo(f"{k:36s} {v:14.6g}  {METRICS[k][0]}")
+        si_unit, what = METRICS[k]
+        shown, unit = to_system(v, si_unit, units)
+        # in field units the name's SI suffix (_n, _m, _rad_s) would contradict the unit shown
+        name = k if unit == si_unit else re.sub(r"_(n|m|rad_s|n_m)$", "", k)
+        click.echo(f"{name:36s} {shown:14.6g} {unit:>8s}  {what}")
 
 
 @click.command("plot")
@@ -102,7 +116,8 @@ def metrics_command(run, discard, stick_threshold, min_dwell, as_json):
 @click.option(
     "--output", "-o", type=click.Path(path_type=Path), default=None, help="PNG to write (default RUN.<kind>.png)"
 )
-def plot_command(run, kind, output):
+@_units
+def plot_command(run, kind, output, units):
     """Draw one figure of a result file RUN.nc."""
     from drillvib.plotting import KINDS, plot
 
@@ -114,7 +129,7 @@ def plot_command(run, kind, output):
     out = check_output(out, "--output", figure_suffixes(), ".png")
     ds = read_result(run, simulation=kind != "bifurcation")
     try:
-        write_figure(lambda tmp: plot(ds, kind, tmp), out)
+        write_figure(lambda tmp: plot(ds, kind, tmp, units=units), out)
     except ValueError as exc:  # e.g. a bifurcation file asked for a time-series kind
         raise _bad(f"{run}: {exc}") from None
     click.echo(str(out))

@@ -21,6 +21,7 @@ from drillvib.model.assembly import assemble
 from drillvib.plotting.panels import finish, new_axes
 from drillvib.plotting.style import C_WALL, STYLE
 from drillvib.results.dataset import config_of
+from drillvib.results.units import unit_in
 
 __all__ = ["station_gaps", "plot_contact_map"]
 
@@ -42,27 +43,30 @@ def station_gaps(ds: xr.Dataset) -> xr.DataArray:
     )
 
 
-def plot_contact_map(ds: xr.Dataset, path: str | os.PathLike | None = None, *, ax: Axes | None = None) -> Figure:
+def plot_contact_map(
+    ds: xr.Dataset, path: str | os.PathLike | None = None, *, ax: Axes | None = None, units: str = "si"
+) -> Figure:
     """The contact map: deflection over clearance at every station along the BHA, over time.
 
     Colour: r / clearance per station (1: on the wall); black dots: the located
     impacts' peaks at their station.  Needs a real run (its configuration and
-    modal coordinates).  Returns the Figure (of ``ax`` if given); writes it to
+    modal coordinates).  ``units="field"`` gives the stations in [ft].  Returns the Figure (of ``ax`` if given); writes it to
     ``path`` if given.
     """
     gaps = station_gaps(ds)
     t, s = gaps["time"].values, gaps["station"].values
+    unit, k = unit_in("m", units, "station")
     with plt.rc_context(STYLE):
         fig, ax, owned = new_axes(ax, (9, 4.8))
-        mesh = ax.pcolormesh(t, s, gaps.values.T, shading="nearest", cmap="magma", vmin=0.0, vmax=1.05)
+        mesh = ax.pcolormesh(t, s * k, gaps.values.T, shading="nearest", cmap="magma", vmin=0.0, vmax=1.05)
         fig.colorbar(mesh, ax=ax, label="radial deflection / clearance [-] (1: the wall)")
         if ds.sizes.get("impact", 0):
             st = ds["impact_station"].values.astype(int)
             tp = ds["impact_peak_time"].values
             ok = np.isfinite(tp)
-            ax.plot(tp[ok], s[st[ok]], ".", color="k", ms=3, label="impact peaks")
+            ax.plot(tp[ok], s[st[ok]] * k, ".", color="k", ms=3, label="impact peaks")
             ax.legend(loc="upper right", fontsize=7)
         ax.set_xlabel("time [s]")
-        ax.set_ylabel("contact station above the bit [m]")
+        ax.set_ylabel(f"contact station above the bit [{unit}]")
         ax.set_title("Contact along the BHA", color=C_WALL if float(np.max(gaps.values)) >= 1.0 else "k")
         return finish(fig, path, owned=owned)

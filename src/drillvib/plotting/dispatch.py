@@ -11,6 +11,7 @@ from drillvib.plotting.along import plot_contact_map
 from drillvib.plotting.run import plot_contact, plot_deflection, plot_orbit, plot_run, plot_timeseries, plot_whirl
 from drillvib.plotting.sections import plot_bifurcation, plot_poincare
 from drillvib.plotting.spectra import plot_spectrogram, plot_spectrum
+from drillvib.results.units import check_system
 
 __all__ = ["KINDS", "plot"]
 
@@ -30,7 +31,9 @@ KINDS = {
 }
 
 
-def plot(ds: xr.Dataset, kind: str = "overview", path: str | os.PathLike | None = None, **options) -> Figure:
+def plot(
+    ds: xr.Dataset, kind: str = "overview", path: str | os.PathLike | None = None, *, units: str = "si", **options
+) -> Figure:
     """Draw figure ``kind`` (one of :data:`KINDS`) of ``ds``; write it to ``path`` if given.
 
     Parameters
@@ -41,6 +44,9 @@ def plot(ds: xr.Dataset, kind: str = "overview", path: str | os.PathLike | None 
         One of :data:`KINDS`.
     path : str or path-like, optional
         Write the figure there; nothing is written if None.
+    units : {"si", "field"}
+        Units of the axes: SI (mm, kN, kN m, rad/s) or field (in, klbf, kft lbf,
+        rpm; ft along the hole; Hz in spectra), see :mod:`drillvib.plotting.scales`.
     **options
         Passed to the kind's function: ``ax=``/``axes=`` to draw into existing axes,
         ``discard`` for "spectrum" and "poincare", ...
@@ -53,4 +59,5 @@ def plot(ds: xr.Dataset, kind: str = "overview", path: str | os.PathLike | None 
         raise ValueError(f"kind {kind!r}: unknown (known: {', '.join(KINDS)})")
     if kind != "bifurcation" and "time" not in ds.dims:
         raise ValueError(f"kind {kind!r} needs a simulation result (a Dataset over time)")
-    return KINDS[kind](ds, path, **options)
+    check_system(units)
+    return KINDS[kind](ds, path, units=units, **options)

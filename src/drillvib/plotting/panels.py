@@ -3,7 +3,8 @@
 A ``draw_*`` function draws one panel of a result Dataset into the axes it is
 given and returns nothing; the ``plot_*`` functions of :mod:`.run`,
 :mod:`.spectra`, :mod:`.sections` and :mod:`.linear` lay them out.  Lengths are
-shown in [mm], forces in [kN], speeds in [rad/s]; the Dataset holds SI.
+shown in [mm], forces in [kN], speeds in [rad/s] with ``units="si"``, and in
+[in], [klbf], [rpm] with ``units="field"`` (:mod:`.scales`); the Dataset holds SI.
 """
 
 from __future__ import annotations
@@ -18,6 +19,7 @@ from matplotlib.axes import Axes
 from matplotlib.figure import Figure
 
 from drillvib.analysis.metrics import clearance_of
+from drillvib.plotting.scales import label, scale
 from drillvib.plotting.style import C_ALT, C_MAIN, C_WALL
 
 __all__ = [
@@ -66,71 +68,77 @@ def finish(fig: Figure, path: str | os.PathLike | None, *, owned: bool = True) -
     return fig
 
 
-def run_title(ds: xr.Dataset, what: str) -> str:
-    """``"<what>: <model> model, Omega = <speed> rad/s"`` of a result Dataset."""
-    om = ds.attrs.get("rotary_speed", np.nan)
-    return f"{what}: {ds.attrs.get('model_kind', '')} model, Omega = {om:.4g} rad/s"
+def run_title(ds: xr.Dataset, what: str, units: str = "si") -> str:
+    """``"<what>: <model> model, Omega = <speed> rad/s"`` (rpm with ``units="field"``) of a result Dataset."""
+    k, u = scale("speed", units)
+    om = ds.attrs.get("rotary_speed", np.nan) * k
+    return f"{what}: {ds.attrs.get('model_kind', '')} model, Omega = {om:.4g} {u}"
 
 
-def wall_circle(ax: Axes, dc: float) -> None:
-    """The borehole wall, a circle of radius ``dc`` [m] drawn in [mm] (nothing if ``dc`` is NaN)."""
+def wall_circle(ax: Axes, dc: float, units: str = "si") -> None:
+    """The borehole wall, a circle of radius ``dc`` [m] drawn in [mm] or [in] (nothing if ``dc`` is NaN)."""
     if np.isfinite(dc):
+        k = scale("deflection", units)[0]
         th = np.linspace(0, 2 * np.pi, 361)
-        ax.plot(dc * 1e3 * np.cos(th), dc * 1e3 * np.sin(th), color=C_WALL, lw=1.5, label="borehole wall")
+        ax.plot(dc * k * np.cos(th), dc * k * np.sin(th), color=C_WALL, lw=1.5, label="borehole wall")
 
 
-def draw_orbit(ax: Axes, ds: xr.Dataset, *, last_revolutions: float = 2.0) -> None:
-    """Orbit (X, Y) [mm] at the monitor station, the last revolutions highlighted, and the wall."""
-    x, y, t = ds["x"].values * 1e3, ds["y"].values * 1e3, ds["time"].values
+def draw_orbit(ax: Axes, ds: xr.Dataset, *, last_revolutions: float = 2.0, units: str = "si") -> None:
+    """Orbit (X, Y) [mm or in] at the monitor station, the last revolutions highlighted, and the wall."""
+    k = scale("deflection", units)[0]
+    x, y, t = ds["x"].values * k, ds["y"].values * k, ds["time"].values
     ax.plot(x, y, lw=0.5, color=C_MAIN, label="orbit")
     om = float(ds.attrs.get("rotary_speed", 0.0) or 0.0)
     if om > 0 and last_revolutions > 0:
         tail = t >= t[-1] - last_revolutions * 2 * np.pi / om
         ax.plot(x[tail], y[tail], lw=1.2, color=C_ALT, label=f"last {last_revolutions:g} rev")
-    wall_circle(ax, clearance_of(ds))
+    wall_circle(ax, clearance_of(ds), units)
     ax.set_aspect("equal")
-    ax.set_xlabel("X deflection [mm]")
-    ax.set_ylabel("Y deflection [mm]")
+    ax.set_xlabel(label("X deflection", "deflection", units))
+    ax.set_ylabel(label("Y deflection", "deflection", units))
     ax.legend(loc="upper right")
     ax.set_title("Orbit at mid-span")
 
 
-def draw_deflection(ax: Axes, ds: xr.Dataset) -> None:
-    """Radial deflection [mm] against time, with the clearance as a dashed line."""
-    ax.plot(ds["time"].values, ds["radial_deflection"].values * 1e3, lw=0.6, color=C_MAIN)
+def draw_deflection(ax: Axes, ds: xr.Dataset, *, units: str = "si") -> None:
+    """Radial deflection [mm or in] against time, with the clearance as a dashed line."""
+    k = scale("deflection", units)[0]
+    ax.plot(ds["time"].values, ds["radial_deflection"].values * k, lw=0.6, color=C_MAIN)
     dc = clearance_of(ds)
     if np.isfinite(dc):
-        ax.axhline(dc * 1e3, color=C_WALL, lw=1, ls="--", label="clearance")
+        ax.axhline(dc * k, color=C_WALL, lw=1, ls="--", label="clearance")
         ax.legend(loc="lower right")
-    ax.set_ylabel("radial deflection [mm]")
+    ax.set_ylabel(label("radial deflection", "deflection", units))
     ax.set_title("Radial deflection")
 
 
-def draw_speeds(ax: Axes, ds: xr.Dataset) -> None:
-    """Whirl speed and bit speed [rad/s] against time (whirl-speed spikes where r -> 0 clipped)."""
-    t, ws, bs = ds["time"].values, ds["whirl_speed"].values, ds["bit_speed"].values
+def draw_speeds(ax: Axes, ds: xr.Dataset, *, units: str = "si") -> None:
+    """Whirl speed and bit speed [rad/s or rpm] against time (whirl-speed spikes where r -> 0 clipped)."""
+    k = scale("speed", units)[0]
+    t, ws, bs = ds["time"].values, ds["whirl_speed"].values * k, ds["bit_speed"].values * k
     ax.plot(t, ws, lw=0.5, color=C_MAIN, label="whirl speed")
     ax.plot(t, bs, lw=1.0, color=C_ALT, label="bit speed")
     ax.axhline(0, color="k", lw=0.5)
     lim = max(np.nanpercentile(np.abs(ws), 99.5), float(np.nanmax(np.abs(bs)))) * 1.1 if ws.size else 1.0
     ax.set_ylim(-lim, lim)  # whirl speed spikes where r -> 0; clip them
-    ax.set_ylabel("speed [rad/s]")
+    ax.set_ylabel(label("speed", "speed", units))
     ax.legend(loc="lower right", ncol=2)
     ax.set_title("Whirl speed (> 0 forward) and bit speed")
 
 
-def draw_contact(ax: Axes, ds: xr.Dataset) -> None:
-    """Wall-contact normal force [kN] against time, with the located peaks."""
-    ax.plot(ds["time"].values, ds["contact_force"].values / 1e3, lw=0.6, color=C_WALL)
+def draw_contact(ax: Axes, ds: xr.Dataset, *, units: str = "si") -> None:
+    """Wall-contact normal force [kN or klbf] against time, with the located peaks."""
+    k = scale("force", units)[0]
+    ax.plot(ds["time"].values, ds["contact_force"].values * k, lw=0.6, color=C_WALL)
     if int(ds.sizes.get("impact", 0)):
         ax.plot(
             ds["impact_peak_time"].values,
-            ds["impact_peak_force"].values / 1e3,
+            ds["impact_peak_force"].values * k,
             ".",
             ms=3,
             color="k",
             label="located peaks",
         )
         ax.legend(loc="upper right")
-    ax.set_ylabel("contact force [kN]")
+    ax.set_ylabel(label("contact force", "force", units))
     ax.set_title("Wall contact normal force")

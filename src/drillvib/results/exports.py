@@ -42,6 +42,12 @@ Formats:
     dimension ``window_<w>s`` and its variables prefixed ``window_<w>s_``,
     in one netCDF-4 file (:func:`drillvib.results.dataset.write_netcdf`).
 
+Units: SI by default; ``units="field"`` (:mod:`drillvib.results.units`)
+writes csv, las and xlsx in rpm, klbf, kft lbf, g, in (ft along the hole),
+deg, with the unit of each column in its units row or curve; the
+accelerations then appear once, in g (the m/s^2 twin of each ``*_g`` series is
+left out).  The netCDF export is the re-readable result and stays SI.
+
 Every file is written atomically (:func:`drillvib.results.dataset.atomic_write`).
 """
 
@@ -62,9 +68,10 @@ import xarray as xr
 
 from drillvib._version import __version__
 from drillvib.results.dataset import atomic_write, check_target, write_netcdf
+from drillvib.results.units import check_system, convert_dataset
 
 __all__ = [
-    "FORMATS", "SUFFIXES", "to_dataframe", "units_of", "window_path", "write_csv", "read_csv", "write_las",
+    "FORMATS", "SUFFIXES", "in_units", "to_dataframe", "units_of", "window_path", "write_csv", "read_csv", "write_las",
     "write_xlsx", "write_netcdf_export", "export", "las_mnemonics",
 ]  # fmt: skip
 
@@ -340,9 +347,26 @@ def write_netcdf_export(ds: xr.Dataset, path: str | os.PathLike, windows: Mappin
 _WRITERS = {"csv": write_csv, "las": write_las, "xlsx": write_xlsx, "netcdf": write_netcdf_export}
 
 
-def export(ds: xr.Dataset, path: str | os.PathLike, fmt: str | None = None, windows: Mapping[float, xr.Dataset] | None = None) -> list[Path]:
+def in_units(ds: xr.Dataset, units: str) -> xr.Dataset:
+    """``ds`` shown in ``units`` for an export: field units drop each m/s^2 series that has a ``*_g`` twin."""
+    if check_system(units) == "si":
+        return ds
+    twins = [k for k in ds.data_vars if f"{k}_g" in ds.data_vars and ds[k].attrs.get("units") == "m/s^2"]
+    return convert_dataset(ds.drop_vars(twins), units)
+
+
+def export(
+    ds: xr.Dataset,
+    path: str | os.PathLike,
+    fmt: str | None = None,
+    windows: Mapping[float, xr.Dataset] | None = None,
+    *,
+    units: str = "si",
+) -> list[Path]:
     """Write a run (with its sensor logs) and its window tables as ``fmt`` (by default from the suffix of ``path``).
 
+    ``units``: ``"si"`` or ``"field"`` (csv, las and xlsx only: the netCDF export
+    stays SI, so that it reads back as a result; module docstring).
     Returns the paths written (the main file first).
     """
     path = Path(path)
@@ -353,8 +377,13 @@ def export(ds: xr.Dataset, path: str | os.PathLike, fmt: str | None = None, wind
             raise ValueError(f"{path}: unknown export format of {path.suffix!r}; give one of {', '.join(FORMATS)}")
     if fmt not in _WRITERS:
         raise ValueError(f"format {fmt!r}: expected one of {', '.join(FORMATS)}")
+    if check_system(units) != "si" and fmt == "netcdf":
+        raise ValueError("units 'field': the netCDF export is the re-readable result and stays SI; use csv, las or xlsx")
     check_target(path)
     for w in windows or {}:
         if fmt in ("csv", "las"):
             check_target(window_path(path, w))
+    if units != "si":
+        ds = in_units(ds, units).assign_attrs(units_system=units)
+        windows = {w: in_units(log, units) for w, log in (windows or {}).items()}
     return _WRITERS[fmt](ds, path, windows)
