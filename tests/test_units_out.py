@@ -163,3 +163,17 @@ def test_every_plot_kind_takes_units(run_file, tmp_path):
         out = tmp_path / f"{kind}.png"
         r = _cli("plot", path, "--kind", kind, "--units", "field", "-o", out)
         assert r.exit_code == 0 and out.stat().st_size > 0, (kind, r.output)
+
+
+@pytest.mark.slow
+def test_statics_in_field_units(capsys):
+    assert main(["statics", "--preset", "land-12in", "--set", "hole.inclination=30 deg", "--units", "field"]) == 0
+    field = capsys.readouterr().out
+    assert main(["statics", "--preset", "land-12in", "--set", "hole.inclination=30 deg"]) == 0
+    si = capsys.readouterr().out
+    assert "WOB 25.0 klbf" in field and " ft " in field and "kN" not in field and " mm" not in field
+    # the top of the preset's BHA: 311 ft in its own file (94.79 m in SI)
+    top_ft = next(x for x in field.splitlines() if x.strip().startswith("top "))
+    top_m = next(x for x in si.splitlines() if x.strip().startswith("top "))
+    # both printed with 2 decimals: +-0.005 ft, and +-0.005 m = +-0.0164 ft from the SI line
+    assert float(top_ft.split("at")[1].split()[0]) == pytest.approx(float(top_m.split("at")[1].split()[0]) / 0.3048, abs=0.022)

@@ -17,7 +17,15 @@ from pathlib import Path
 
 import click
 
-from drillvib.cli.common import BadInput, base_config, check_output, figure_suffixes, source_options, write_figure
+from drillvib.cli.common import (
+    BadInput,
+    base_config,
+    check_output,
+    figure_suffixes,
+    source_options,
+    units_option,
+    write_figure,
+)
 from drillvib.config.schema import Config
 from drillvib.config.units import LBF
 
@@ -154,24 +162,37 @@ def _modes_plots(cfg: Config, summary: dict, path: Path) -> None:
     )
 
 
-def statics_text(out: dict) -> list[str]:
-    """The lines ``drillvib statics`` prints for ``bha_statics_summary``."""
+def statics_text(out: dict, units: str = "si") -> list[str]:
+    """The lines ``drillvib statics`` prints for ``bha_statics_summary``: SI (lbf beside kN), or field units."""
+    from drillvib.results.units import unit_in
+
+    field = units == "field"
+    ft, inch = unit_in("m", units, "position")[1], unit_in("m", units)[1]
+    pos_unit = "ft" if field else "m"
+
+    def force(n: float) -> str:
+        return f"{n / _KLBF:9.3f} klbf" if field else f"{n / 1e3:9.3f} kN  ({n / LBF:9.0f} lbf)"
+
+    wob = out["weight_on_bit_n"]
+    deflection = f"{out['max_deflection_m'] * inch:.3f} in" if field else f"{1e3 * out['max_deflection_m']:.2f} mm"
+    moment = (f"{out['max_bending_moment_n_m'] * unit_in('N m', units)[1]:.2f} kft lbf" if field
+              else f"{out['max_bending_moment_n_m'] / 1e3:.2f} kN m")  # fmt: skip
     lines = [
-        f"BHA in a {out['inclination_deg']:.1f} deg hole, WOB {out['weight_on_bit_n'] / 1e3:.1f} kN "
-        f"({out['weight_on_bit_n'] / _KLBF:.1f} klbf)",
+        f"BHA in a {out['inclination_deg']:.1f} deg hole, WOB "
+        + (f"{wob / _KLBF:.1f} klbf" if field else f"{wob / 1e3:.1f} kN ({wob / _KLBF:.1f} klbf)"),
         f"bit tilt {out['bit_tilt_deg']:.4f} deg ({out['bit_tilt_rad']:.3e} rad); largest deflection "
-        f"{1e3 * out['max_deflection_m']:.2f} mm; largest bending moment {out['max_bending_moment_n_m'] / 1e3:.2f} kN m",
+        f"{deflection}; largest bending moment {moment}",
         "side forces (of the support or wall on the BHA, + toward the high side):",
     ]
     for f in out["supports"]:
-        lines.append(f"  {f['name']:42s} {'at ' + format(f['position_m'], '8.2f') + ' m':>11s}  {f['force_n'] / 1e3:9.3f} kN  "
-                     f"({f['force_n'] / LBF:9.0f} lbf)")  # fmt: skip
+        where = f"at {f['position_m'] * ft:8.2f} {pos_unit}"
+        lines.append(f"  {f['name']:42s} {where:>12s}  {force(f['force_n'])}")
     for run in _contact_runs(out["contacts"]):
-        a, b, side = run[0]["position_m"], run[-1]["position_m"], run[0]["side"]
+        a, b, side = run[0]["position_m"] * ft, run[-1]["position_m"] * ft, run[0]["side"]
         total = sum(f["force_n"] for f in run)
-        where = f"at {a:8.2f} m" if len(run) == 1 else f"{a:.2f}-{b:.2f} m"
-        lines.append(f"  {'wall contact, ' + side + ' side':42s} {where:>11s}  {total / 1e3:9.3f} kN  "
-                     f"({total / LBF:9.0f} lbf)" + (f", {len(run)} nodes" if len(run) > 1 else ""))  # fmt: skip
+        where = f"at {a:8.2f} {pos_unit}" if len(run) == 1 else f"{a:.2f}-{b:.2f} {pos_unit}"
+        lines.append(f"  {'wall contact, ' + side + ' side':42s} {where:>12s}  {force(total)}"
+                     + (f", {len(run)} nodes" if len(run) > 1 else ""))  # fmt: skip
     return lines
 
 
@@ -191,7 +212,8 @@ def _contact_runs(contacts: list[dict]) -> list[list[dict]]:
 @click.option("--json", "as_json", is_flag=True, help="print JSON")
 @click.option("--plot", "plot_path", type=click.Path(path_type=Path), default=None,
               help="write the deflected shape and bending moment (PNG)")  # fmt: skip
-def statics(config, preset, sets, as_json, plot_path):
+@units_option
+def statics(config, preset, sets, as_json, plot_path, units):
     """The BHA in its inclined hole: deflection, side forces, bending moment, bit tilt."""
     from drillvib.analysis.bha_summary import bha_statics_summary
 
@@ -201,9 +223,9 @@ def statics(config, preset, sets, as_json, plot_path):
     if plot_path is not None:
         from drillvib.plotting.bha import plot_statics
 
-        write_figure(lambda tmp: plot_statics(out, tmp), plot_path)
+        write_figure(lambda tmp: plot_statics(out, tmp, units=units), plot_path)
     if as_json:
         click.echo(json.dumps(out, indent=2))
         return
-    for line in statics_text(out):
+    for line in statics_text(out, units):
         click.echo(line)

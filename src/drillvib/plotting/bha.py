@@ -17,7 +17,9 @@ from matplotlib.figure import Figure
 
 from drillvib.config.units import RPM
 from drillvib.plotting.panels import finish, new_axes
+from drillvib.plotting.scales import scale
 from drillvib.plotting.style import C_ALT, C_GREY, C_MAIN, C_WALL, STYLE
+from drillvib.results.units import unit_in
 
 __all__ = ["plot_mode_shapes", "plot_bands", "plot_bha_campbell", "plot_statics"]
 
@@ -114,28 +116,34 @@ def plot_bha_campbell(speeds: np.ndarray, forward: np.ndarray, backward: np.ndar
         return finish(fig, path, owned=owned)
 
 
-def plot_statics(static: dict, path: _PATH = None) -> Figure:
+def plot_statics(static: dict, path: _PATH = None, *, units: str = "si") -> Figure:
     """Deflected shape with the hole wall, and the bending moment, of the BHA in its hole.
 
     ``static`` is :func:`drillvib.analysis.bha_summary.bha_statics_summary`.
+    ``units="field"``: deflection in [in], forces in [klbf], moment in [kft lbf],
+    distance in [ft] (SI: mm, kN, kN m, m).
     """
-    s = np.asarray(static["nodes_m"])
+    kd, ud = scale("deflection", units)
+    kf, uf = scale("force", units)
+    km, um = scale("torque", units)
+    ul, kl = unit_in("m", units, "distance")
+    s = np.asarray(static["nodes_m"]) * kl
     with plt.rc_context(STYLE):
         fig, (a1, a2) = plt.subplots(2, 1, figsize=(9, 6), sharex=True, layout="constrained")
-        a1.plot(s, 1e3 * np.asarray(static["deflection_m"]), color=C_MAIN, lw=1.6, label="deflection (+: low side)")
+        a1.plot(s, kd * np.asarray(static["deflection_m"]), color=C_MAIN, lw=1.6, label="deflection (+: low side)")
         if any(c is not None for c in static.get("clearance_m", [])):
-            c = 1e3 * np.array([np.nan if c is None else c for c in static["clearance_m"]])
+            c = kd * np.array([np.nan if c is None else c for c in static["clearance_m"]])
             a1.plot(s, c, color=C_WALL, lw=1, ls="--", label="wall")
             a1.plot(s, -c, color=C_WALL, lw=1, ls="--")
         for i, f in enumerate(static.get("supports", [])):
-            a1.annotate(f"{f['force_n'] / 1e3:.1f} kN", (f["position_m"], 0.0), xytext=(0, 8 + 10 * (i % 2)),
+            a1.annotate(f"{f['force_n'] * kf:.1f} {uf}", (f["position_m"] * kl, 0.0), xytext=(0, 8 + 10 * (i % 2)),
                         textcoords="offset points", fontsize=7, ha="center", color=C_WALL)  # fmt: skip
-            a1.plot([f["position_m"]], [0.0], "^", color=C_WALL)
-        a1.set_ylabel("deflection [mm]")
+            a1.plot([f["position_m"] * kl], [0.0], "^", color=C_WALL)
+        a1.set_ylabel(f"deflection [{ud}]")
         a1.legend(loc="lower right")
         a1.set_title(f"BHA in the hole: inclination {static.get('inclination_deg', 0.0):.1f} deg, "
                      f"bit tilt {static.get('bit_tilt_deg', 0.0):.3f} deg")  # fmt: skip
-        a2.plot(s, 1e-3 * np.asarray(static["bending_moment_n_m"]), color=C_MAIN, lw=1.4)
-        a2.set_ylabel("bending moment [kN m]")
-        a2.set_xlabel("distance above the bit [m]")
+        a2.plot(s, km * np.asarray(static["bending_moment_n_m"]), color=C_MAIN, lw=1.4)
+        a2.set_ylabel(f"bending moment [{um}]")
+        a2.set_xlabel(f"distance above the bit [{ul}]")
         return finish(fig, path, owned=True)
