@@ -1,0 +1,171 @@
+"""Page assembly: one self-contained HTML file of a run or a sweep, that opens offline.
+
+The page holds everything it shows: Plotly's JavaScript once, in a
+``<script>`` in the head (:func:`plotly.offline.get_plotlyjs`), the
+interactive figures as ``<div>`` + inline script (:mod:`drillvib.report.tracks`),
+the static figures as base64 PNG ``data:`` URIs (:mod:`drillvib.report.static`)
+and its own style sheet.  No element refers to anything outside the file (no
+``src`` or ``href`` to a network address), so it opens on a machine without
+network, from a mail attachment or a USB stick.
+
+What a page holds (docs/report.md): for a **run**, the key facts, the
+configuration (model options, the string, every parameter, the TOML text),
+the critical-speed table and the RPM bands to avoid, the mud-log tracks, the
+orbit and the spectrum, and the severity summary (shocks by level, stick-slip
+indices by convention, whirl); for a **sweep**, the key facts and axes, the
+base configuration, its critical speeds, and the maps with the bands to avoid
+shaded.
+"""
+
+from __future__ import annotations
+
+import os
+from collections.abc import Sequence
+from pathlib import Path
+
+import plotly.io as pio
+import xarray as xr
+from plotly.offline import get_plotlyjs
+
+from drillvib._version import __version__
+from drillvib.analysis.tool_logs import DEFAULT_WINDOWS, tool_log, tool_logs
+from drillvib.config.toml import loads
+from drillvib.model.assembly import assemble
+from drillvib.model.sensors import Sensor
+from drillvib.report.critical import critical_speed_summary
+from drillvib.report.markup import esc, note, png_img, section
+from drillvib.report.placement import SENSOR_WALL, default_sensors
+from drillvib.report.sections import config_tables, critical_tables, run_header, severity_tables, sweep_tables
+from drillvib.report.sources import Source, source_of
+from drillvib.report.static import orbit_png, spectrum_png
+from drillvib.report.tracks import MAX_POINTS, run_tracks, sweep_maps
+from drillvib.results.dataset import atomic_write, config_of
+from drillvib.results.sensors import add_sensors
+from drillvib.results.units import check_system, quantity
+
+__all__ = ["render_report", "write_report", "plotly_div", "PLOTLY_CONFIG"]
+
+#: Plotly's options of every figure: no logo link (it points to a web site), resizes with the window
+PLOTLY_CONFIG = {"displaylogo": False, "responsive": True}
+
+_CSS = """
+body { font-family: system-ui, -apple-system, "Segoe UI", Roboto, Arial, sans-serif; margin: 0 auto; max-width: 1280px;
+       padding: 0 24px 48px; color: #1b1b1b; }
+h1 { font-size: 1.6em; margin: 24px 0 4px; } h2 { font-size: 1.25em; border-bottom: 2px solid #1f4e79; padding-bottom: 3px;
+       margin-top: 36px; } h3 { font-size: 1.05em; margin: 18px 0 6px; }
+nav a { margin-right: 14px; color: #1f4e79; } table { border-collapse: collapse; font-size: 0.86em; margin: 6px 0 10px; }
+th, td { border: 1px solid #c9ced6; padding: 3px 8px; text-align: left; vertical-align: top; }
+thead th { background: #eef2f7; } table.kv th { background: #f6f8fa; font-weight: 600; }
+table.params td:first-child { font-family: ui-monospace, Menlo, Consolas, monospace; white-space: nowrap; }
+tr.flag td { background: #fdecea; } p.note { font-size: 0.9em; color: #444; max-width: 1100px; }
+pre { font-size: 0.8em; background: #f6f8fa; padding: 8px; overflow-x: auto; } img.static { max-width: 100%; }
+figure { margin: 8px 0; } .plot { width: 100%; } footer { margin-top: 40px; font-size: 0.8em; color: #666; }
+@media print { nav { display: none; } section { break-inside: avoid-page; } }
+"""
+
+
+def plotly_div(fig, div_id: str) -> str:
+    """A Plotly figure as a ``<div>`` and its inline script (the library itself is in the page's head)."""
+    body = pio.to_html(fig, full_html=False, include_plotlyjs=False, div_id=div_id, config=PLOTLY_CONFIG)
+    return f'<div class="plot">{body}</div>'
+
+
+def _page(title: str, nav: Sequence[tuple[str, str]], body: Sequence[str]) -> str:
+    links = "".join(f'<a href="#{esc(a)}">{esc(t)}</a>' for a, t in nav)
+    return (
+        "<!DOCTYPE html>\n"
+        f'<html lang="en"><head><meta charset="utf-8"><meta name="viewport" content="width=device-width, initial-scale=1">'
+        f'<meta name="generator" content="drillvib {esc(__version__)}"><title>{esc(title)}</title>'
+        f"<style>{_CSS}</style><script>{get_plotlyjs()}</script></head><body>"
+        f"<h1>{esc(title)}</h1><nav>{links}</nav>{''.join(body)}"
+        f"<footer>Written by drillvib {esc(__version__)}: coupled axial–lateral–torsional drill-string vibration "
+        "(model after Ahmadian, Nazari &amp; Jalali, “Drill string vibration modeling including coupling effects”). "
+        "The page is self-contained: it opens without network.</footer></body></html>\n"
+    )
+
+
+def _sensor_note(ds: xr.Dataset, chosen: bool, units: str) -> str:
+    items = []
+    for j, s in enumerate(ds["sensor"].values):
+        d = float(ds["sensor_distance"].values[j])
+        r = float(ds["sensor_radius"].values[j])
+        items.append(f"{s} at {quantity(d, 'm', units, 'distance')} above the bit, radius {quantity(r, 'm', units, 'radius')}")
+    how = "asked for (--sensor)" if chosen else (
+        "the default: at the middle of the MWD component if the string has one on the lateral model, else at mid-span; "
+        f"radius = the component's outer radius less {quantity(SENSOR_WALL, 'm', units, 'radius')} (chosen), "
+        "or mid-wall if that falls in the bore")  # fmt: skip
+    return note(f"Virtual sensors ({how}): " + "; ".join(items) + ". Each turns with the BHA (rigid in torsion); "
+                "its accelerations include gravity and the centripetal part, as an accelerometer reads them.")  # fmt: skip
+
+
+def _run_page(src: Source, units: str, sensors: Sequence[Sensor]) -> str:
+    ds = src.data
+    cfg = config_of(ds)
+    model = assemble(cfg)
+    chosen = bool(sensors)
+    sens = list(sensors) or default_sensors(cfg, model.span_length)
+    run = add_sensors(ds, sens, model)
+    duration = float(run["time"].values[-1] - run["time"].values[0])
+    whole = tool_log(run, duration) if duration > 0 else None
+    logs = {w: log for w, log in tool_logs(run, DEFAULT_WINDOWS).items() if log.sizes["time"]}
+    crit = critical_speed_summary(cfg)
+    body = [
+        section("summary", "Run", run_header(ds, src.name, units)),
+        section("configuration", "Configuration", config_tables(cfg, dict(ds.attrs), units, toml_text=ds.attrs.get("config_toml"))),
+        section("critical-speeds", "Critical speeds", critical_tables(crit, units)),
+        section("tracks", "Tracks", _sensor_note(run, chosen, units),
+                note("Drag to zoom, double-click to reset; the panels share the time axis. Long series are drawn by "
+                     f"their minimum and maximum per bucket (at most {MAX_POINTS} points a line), so no peak is lost."),
+                plotly_div(run_tracks(run, units), "fig-tracks")),  # fmt: skip
+        section("orbit", "Orbit and spectrum",
+                png_img(orbit_png(ds, units), "orbit of the monitor station"),
+                png_img(spectrum_png(ds, units), "spectra of radial deflection and bit speed")),  # fmt: skip
+        section("severity", "Severity", severity_tables(whole, logs, units) if whole is not None
+                else note("The run has a single sample: no statistics.")),  # fmt: skip
+    ]
+    nav = [("summary", "Run"), ("configuration", "Configuration"), ("critical-speeds", "Critical speeds"),
+           ("tracks", "Tracks"), ("orbit", "Orbit and spectrum"), ("severity", "Severity")]  # fmt: skip
+    title = f"drillvib run report: {src.name}"
+    return _page(title, nav, body)
+
+
+def _sweep_page(src: Source, units: str) -> str:
+    summary = src.data
+    toml_text = summary.attrs.get("base_config_toml")
+    cfg = loads(toml_text) if toml_text else None
+    crit = critical_speed_summary(cfg) if cfg is not None else None
+    maps = sweep_maps(summary, crit["bands"] if crit else (), units)
+    body = [section("summary", "Sweep", sweep_tables(summary, units))]
+    if cfg is not None:
+        body.append(section("configuration", "Base configuration", config_tables(cfg, {}, units, toml_text=toml_text)))
+        body.append(section("critical-speeds", "Critical speeds of the base configuration", critical_tables(crit, units)))
+    figs = [f"<h3>{esc(t)}</h3>" + plotly_div(f, f"fig-map-{k}") for k, (t, f) in enumerate(maps)]
+    band_note = note("Shaded (or boxed on the heat maps): the RPM bands to avoid of the base configuration; "
+                     "a sweep over other parameters (WOB, geometry) moves them.") if crit and crit["bands"] else ""  # fmt: skip
+    body.append(section("maps", "Maps", band_note, *figs) if figs else section(
+        "maps", "Maps", note("No map: the sweep has no finished case with metrics, or not one or two numeric axes.")))
+    nav = [("summary", "Sweep"), ("configuration", "Configuration"), ("critical-speeds", "Critical speeds"), ("maps", "Maps")]
+    return _page(f"drillvib sweep report: {src.name}", nav, body)
+
+
+def render_report(source, *, units: str = "si", sensors: Sequence[Sensor] = ()) -> str:
+    """The HTML text of the report of ``source`` (module docstring).
+
+    Parameters
+    ----------
+    source : path-like or xarray.Dataset
+        A run's result file (or the result Dataset), or a sweep folder (or its summary Dataset).
+    units : {"si", "field"}
+        Unit system of the tables and the interactive figures (:mod:`drillvib.results.units`).
+    sensors : sequence of :class:`~drillvib.model.sensors.Sensor`
+        The virtual sensors of a run's tracks and severity; default one at
+        the MWD or at mid-span (:func:`drillvib.report.placement.default_sensors`).
+    """
+    check_system(units)
+    src = source_of(source)
+    return _run_page(src, units, sensors) if src.kind == "run" else _sweep_page(src, units)
+
+
+def write_report(source, path: str | os.PathLike, *, units: str = "si", sensors: Sequence[Sensor] = ()) -> Path:
+    """Write the report of ``source`` (:func:`render_report`) to ``path`` atomically; returns the path."""
+    return atomic_write(Path(path), render_report(source, units=units, sensors=sensors).encode("utf-8"))
