@@ -73,10 +73,16 @@ def test_quick_reproduction_writes_everything(quick):
             assert key in f and f[key] not in (None, ""), (f["id"], key)
         assert f["agree"] in ("agree", "disagree"), f["id"]
         assert f["agree_variant"] in ("agree", "disagree", "n/a"), f["id"]
+        assert f["agree_literal"] in ("agree", "disagree", "n/a"), f["id"]
+        assert set(f["mechanism"]) == {"preset", "variant", "literal"}, f["id"]
     md = (out / "comparison.md").read_text()
     for f in J["findings"]:
         assert f["finding"] in md
     assert "solver steps in contact" in md  # the count we cannot give is named, not dropped
+    # every reading's mechanisms at every figure case and the parametric case, both models
+    for c in ("preset", "variant", "literal"):
+        assert set(J["mechanisms"][c]) == {f"{k}@{om}" for k in MODELS for om in ("4.8", "5.725", "8", "parametric")}
+    assert "## Mechanisms beside the verdicts" in md
 
 
 def _index_lines(cases):
@@ -90,15 +96,15 @@ def test_cli_reproduce(quick, tmp_path):
 
     out, R = quick
     before = _index_lines(out / "cases")
-    assert len(before) == 4  # preset, variant and their parametric cases
+    assert len(before) == 6  # preset, variant, literal and their parametric cases
     doc = tmp_path / "reproduction.md"
     doc.write_text(f"# by hand\n\nabove\n\n{BEGIN}\nstale\n{END}\n\nbelow\n")
     args = ["reproduce", "--output", str(tmp_path / "r"), "--quick", "--quiet", "--cases", str(out / "cases")]
     assert main([*args, "--docs", str(doc)]) == 0
     assert _index_lines(out / "cases") == before
     J = json.loads((tmp_path / "r" / "comparison.json").read_text())
-    assert [(f["id"], f["agree"], f["agree_variant"]) for f in J["findings"]] == [
-        (f["id"], f["agree"], f["agree_variant"]) for f in R["findings"]
+    assert [(f["id"], f["agree"], f["agree_variant"], f["agree_literal"]) for f in J["findings"]] == [
+        (f["id"], f["agree"], f["agree_variant"], f["agree_literal"]) for f in R["findings"]
     ]
     text = doc.read_text()
     assert text.startswith("# by hand\n\nabove\n\n" + BEGIN) and text.endswith(END + "\n\nbelow\n")

@@ -50,7 +50,7 @@ def reproduce(
     docs: Path | None,
     quiet: bool,
 ) -> None:
-    """Reproduce the paper's Figs 4-15 and numbers, side by side with ours."""
+    """Reproduce the paper's Figs 4-15 and numbers under three readings (preset, contact variant, literal), with verdicts and mechanisms."""
     from drillvib.paper.reproduce import reproduce as run_reproduction
 
     if output.exists() and not output.is_dir():
@@ -67,8 +67,15 @@ def reproduce(
     R = run_reproduction(
         output, progress=say, quick=quick, workers=workers, scheduler=scheduler, cases_dir=cases_dir, docs=docs
     )
-    agree = sum(f["agree"] == "agree" for f in R["findings"])
+    from drillvib.paper.report import readings_of, verdict_table
+
+    counts = []
+    for c in readings_of(R):
+        key = "agree" if c == "preset" else f"agree_{c}"
+        judged = [f.get(key, "n/a") for f in R["findings"]]
+        counts.append(f"{judged.count('agree')}/{len(judged) - judged.count('n/a')} agree ({c})")
+    click.echo("\n".join(verdict_table(R)))
     click.echo(
-        f"{len(R['figures'])} figures, {agree}/{len(R['findings'])} findings agree (preset); "
-        f"{R['wall_time_s']:.1f} s; see {output / 'comparison.md'}" + (f" and {docs}" if docs else "")
+        f"{len(R['figures'])} figures; findings: {', '.join(counts)}; "
+        f"{R['wall_time_s']:.1f} s; mechanisms in {output / 'comparison.md'}" + (f" and {docs}" if docs else "")
     )

@@ -2,13 +2,16 @@
 
 Ahmadian, Nazari & Jalali, §4.  Every case runs :data:`DURATION` s (the paper's
 100 s) for both :data:`MODELS`; each configuration is the ``paper`` preset with
-the changes of :data:`CONFIGS` (the verdict is read on ``preset``; ``variant`` is
-reported beside it, docs/reproduction.md says why) or of :data:`SENSITIVITY`.
+the changes of :data:`CONFIGS` (three readings of the paper, each with its
+verdicts: ``preset``, the ``variant`` that decides contact at the critical speed,
+and the ``literal`` reading of the printed text; docs/reproduction.md says why)
+or of :data:`SENSITIVITY`.
 """
 
 from __future__ import annotations
 
 from collections.abc import Mapping
+from itertools import combinations
 
 import numpy as np
 
@@ -19,7 +22,10 @@ __all__ = [
     "MODELS",
     "PAPER",
     "CONTACT_VARIANT",
+    "LITERAL_READING",
+    "READING_SWITCHES",
     "CONFIGS",
+    "READING_NAMES",
     "DURATION",
     "FIGURE_SPEEDS",
     "CRITICAL_SPEED",
@@ -43,8 +49,24 @@ PAPER = {
 }
 #: the two choices that decide whether the span reaches the wall at the critical speed.
 CONTACT_VARIANT = {"bit.weight": "static", "model.cubic_stiffening": False}
-#: the two configurations of every figure case: name -> changes to the preset.
-CONFIGS: dict[str, dict] = {"preset": {}, "variant": CONTACT_VARIANT}
+#: the three switches of the paper read as printed, each with why it is the printed reading:
+#: eq. 20 prints a torque decaying in time, Appendix A has no cubic term, and nothing
+#: says the runs started from a pre-twisted steady state.
+READING_SWITCHES: dict[str, tuple[str, object, str]] = {
+    "time-decay law": ("bit.law", "time-decay", "eq. 20 as printed: T = W (f0 + f_t e^(-gamma t))"),
+    "no cubic stiffening": ("model.cubic_stiffening", False, "drop the 1/8 EA (v_s^2+w_s^2)^2 term, as Appendix A"),
+    "run-up from rest": ("initial.steady_twist", False, "no pre-twisted pipe, no drive wind-up at t = 0"),
+}
+#: the literal reading: all three switches of :data:`READING_SWITCHES`.
+LITERAL_READING = {path: value for path, value, _ in READING_SWITCHES.values()}
+#: the three readings of every figure case: name -> changes to the preset.
+CONFIGS: dict[str, dict] = {"preset": {}, "variant": CONTACT_VARIANT, "literal": LITERAL_READING}
+#: how each reading is named in the tables.
+READING_NAMES = {
+    "preset": "the `paper` preset",
+    "variant": "contact variant: static W in eq. 20, no cubic term",
+    "literal": "literal reading: eq. 20 as printed (time decay), no cubic term (Appendix A), run-up from rest",
+}
 #: simulated time of every case [s] (the paper's 100 s).
 DURATION = 100.0
 #: rotary speeds of the figure cases [rad/s]: Figs 4-5, 6-7 (and 8-9, 12-13), 10-11.
@@ -63,6 +85,7 @@ SENSITIVITY: dict[str, tuple[dict, str]] = {
     "static WOB in T_bit": ({"bit.weight": "static"}, "W = -P0 in eq. 20 instead of -P(t)"),
     "no cubic stiffening": ({"model.cubic_stiffening": False}, "drop the 1/8 EA (v_s^2+w_s^2)^2 term, as Appendix A"),
     "static WOB + no cubic": (CONTACT_VARIANT, "both of the above (the contact variant)"),
+    # the readings of the printed text: every combination of the three switches (below)
     "regularised stick": ({"bit.stick_model": "regularised"}, "tanh(w / 0.05 rad/s) instead of Karnopp's band"),
     "3 axial modes": ({"model.axial_modes": 3}, "paper: 1; more modes of the 1000 m string"),
     "J_T = 200 kg m^2": ({"drive.table_inertia": 200.0}, "light top drive"),
@@ -74,6 +97,26 @@ SENSITIVITY: dict[str, tuple[dict, str]] = {
     "f0 = 0": ({"bit.f0": 0.0}, "only the velocity-weakening part of eq. 20"),
     "f0 = 0.0508 m": ({"bit.f0": 0.0508}, "twice the preset: very aggressive bit"),
 }
+
+
+def _readings() -> dict[str, tuple[dict, str]]:
+    """Every non-empty combination of :data:`READING_SWITCHES` but the cubic term alone (listed above)."""
+    out = {}
+    names = list(READING_SWITCHES)
+    for n in (1, 2, 3):
+        for combo in combinations(names, n):
+            if combo == ("no cubic stiffening",):
+                continue
+            name = "literal reading (all three)" if n == 3 else " + ".join(combo)
+            out[name] = (
+                {READING_SWITCHES[c][0]: READING_SWITCHES[c][1] for c in combo},
+                "; ".join(READING_SWITCHES[c][2] for c in combo),
+            )
+    return out
+
+
+_at = list(SENSITIVITY).index("static WOB + no cubic") + 1
+SENSITIVITY = dict(list(SENSITIVITY.items())[:_at] + list(_readings().items()) + list(SENSITIVITY.items())[_at:])
 
 
 def window_speeds(step: float) -> np.ndarray:

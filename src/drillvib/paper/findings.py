@@ -12,7 +12,9 @@ Evidence keys read here: ``linear`` (:func:`drillvib.analysis.modal.modes_summar
 per model), ``runs`` and ``parametric`` (:func:`drillvib.paper.measures.run_metrics`
 per configuration and case), ``sweep`` (speed sweeps with their contact
 ``window``), ``sweep_step``, ``initial_deflection_m`` and, in a full run,
-``lyapunov``.  Configurations: ``preset`` (the verdict) and ``variant``.
+``lyapunov``, and ``mechanisms`` (:mod:`drillvib.paper.diagnostics`).
+Configurations: the readings of :data:`drillvib.paper.cases.CONFIGS`
+(``preset``, ``variant``, ``literal``); each gets its own verdict.
 """
 
 from __future__ import annotations
@@ -24,7 +26,8 @@ from typing import Any
 
 import numpy as np
 
-from drillvib.paper.cases import CRITICAL_SPEED, MODELS, PAPER, PARAMETRIC_SPEED
+from drillvib.paper.cases import CONFIGS, CRITICAL_SPEED, MODELS, PAPER, PARAMETRIC_SPEED
+from drillvib.paper.diagnostics import mechanism_text, window_mechanism_text
 
 __all__ = ["Finding", "FINDINGS", "evaluate", "verdict"]
 
@@ -40,11 +43,13 @@ class Finding:
     """One finding of the paper and how we test it.
 
     ``ours(R, config)`` is our value as shown (a number or a short text built
-    from the run), ``agree(R, config)`` the verdict; ``config`` is ``"preset"``
-    or ``"variant"``.  ``variant=False``: judged on the preset only (linear
-    anchors, which the variant does not change).  ``needs``: a key of the
-    evidence without which the finding is not evaluated (Lyapunov exponents,
-    full run only).
+    from the run), ``agree(R, config)`` the verdict; ``config`` is a reading
+    of :data:`~drillvib.paper.cases.CONFIGS`.  ``variant=False``: judged on the
+    preset only (linear anchors, which no reading changes).  ``needs``: a key
+    of the evidence without which the finding is not evaluated (Lyapunov
+    exponents, full run only).  ``case``: the run whose mechanism diagnostics
+    are shown beside the verdict (``"4.8"``, ``"5.725"``, ``"8"``,
+    ``"parametric"``, ``"window"``; ``None``: a linear anchor).
     """
 
     id: str
@@ -57,6 +62,7 @@ class Finding:
     agree: Rule
     variant: bool = True
     needs: str | None = None
+    case: str | None = None
 
     @property
     def reason(self) -> str:
@@ -69,25 +75,39 @@ def verdict(ok: bool | None) -> str:
     return "n/a" if ok is None else ("agree" if ok else "disagree")
 
 
+def _mechanism(f: Finding, R: dict, c: str) -> str | None:
+    if f.case is None:
+        return None
+    return window_mechanism_text(R, c) if f.case == "window" else mechanism_text(R, c, f.case)
+
+
 def evaluate(R: dict) -> list[dict]:
-    """The comparison rows of the run ``R``: id, finding, paper, ours, agree, ours_variant, agree_variant, reason."""
+    """The comparison rows of the run ``R``.
+
+    Keys: ``id``, ``finding``, ``paper``, ``reason``; ``ours`` and ``agree`` (the
+    preset); for every other reading c of :data:`CONFIGS` present in the run,
+    ``ours_<c>`` and ``agree_<c>`` (``n/a`` where the finding is judged on the
+    preset only); ``mechanism``: reading -> the diagnostics' line (or None).
+    """
+    readings = [c for c in CONFIGS if c in R.get("runs", {})]
     rows = []
     for f in FINDINGS:
         if f.needs is not None and not R.get(f.needs):
             continue
-        judged = f.variant and (f.needs is None or "variant" in R[f.needs])
-        rows.append(
-            {
-                "id": f.id,
-                "finding": f.statement,
-                "paper": f.paper,
-                "ours": f.ours(R, "preset"),
-                "agree": verdict(bool(f.agree(R, "preset"))),
-                "ours_variant": f.ours(R, "variant") if judged else None,
-                "agree_variant": verdict(bool(f.agree(R, "variant")) if judged else None),
-                "reason": f.reason,
-            }
-        )
+        row = {
+            "id": f.id,
+            "finding": f.statement,
+            "paper": f.paper,
+            "ours": f.ours(R, "preset"),
+            "agree": verdict(bool(f.agree(R, "preset"))),
+        }
+        for c in readings[1:]:
+            judged = f.variant and (f.needs is None or c in R[f.needs])
+            row[f"ours_{c}"] = f.ours(R, c) if judged else None
+            row[f"agree_{c}"] = verdict(bool(f.agree(R, c)) if judged else None)
+        row["mechanism"] = {c: _mechanism(f, R, c) for c in readings}
+        row["reason"] = f.reason
+        rows.append(row)
     return rows
 
 
@@ -334,6 +354,7 @@ FINDINGS: tuple[Finding, ...] = (
         "transient: only a parametric instability gets there",
         _growth_txt,
         _grows,
+        case="parametric",
     ),
     Finding(
         "parametric_fewer_impacts",
@@ -344,6 +365,7 @@ FINDINGS: tuple[Finding, ...] = (
         "counts are integers from located events, so the comparison is exact",
         _par_impacts_txt,
         _par_fewer,
+        case="parametric",
     ),
     Finding(
         "contact_4.8",
@@ -354,6 +376,7 @@ FINDINGS: tuple[Finding, ...] = (
         "one located entry is contact; located events do not miss a touch between samples",
         _contact_48,
         _contact_48_ok,
+        case="4.8",
     ),
     Finding(
         "contact_8",
@@ -364,6 +387,7 @@ FINDINGS: tuple[Finding, ...] = (
         "one located entry is contact; located events do not miss a touch between samples",
         _contact_8,
         _contact_8_ok,
+        case="8",
     ),
     Finding(
         "axial_lateral_window_top",
@@ -374,6 +398,7 @@ FINDINGS: tuple[Finding, ...] = (
         "the grid resolves the top of the window to one step, so half a step is its rounding",
         _window_top,
         _window_top_ok,
+        case="window",
     ),
     Finding(
         "coupled_window_wider",
@@ -384,6 +409,7 @@ FINDINGS: tuple[Finding, ...] = (
         "compared on grid speeds, so ties (same grid point) are not 'lower'",
         _windows_txt,
         _wider,
+        case="window",
     ),
     Finding(
         "peak_force",
@@ -394,6 +420,7 @@ FINDINGS: tuple[Finding, ...] = (
         _PRINTED,
         _force_txt,
         _force_match,
+        case="5.725",
     ),
     Finding(
         "peak_force_order",
@@ -404,6 +431,7 @@ FINDINGS: tuple[Finding, ...] = (
         "an ordering needs contact in the reference model; located peaks are exact event values, so no margin",
         _force_txt,
         _lower("peak_force_n"),
+        case="5.725",
     ),
     Finding(
         "impacts",
@@ -414,6 +442,7 @@ FINDINGS: tuple[Finding, ...] = (
         "10 %, a quantitative match; the paper does not define an impact, so no count of ours is tuned to its numbers",
         _counts_txt,
         _impacts_match,
+        case="5.725",
     ),
     Finding(
         "impacts_order",
@@ -424,6 +453,7 @@ FINDINGS: tuple[Finding, ...] = (
         "an ordering needs contact in the reference model; counts are exact integers",
         _impacts_txt,
         _lower("impacts"),
+        case="5.725",
     ),
     Finding(
         "whirl_switching",
@@ -436,6 +466,7 @@ FINDINGS: tuple[Finding, ...] = (
         "(about 91 revolutions) is the least that 'keeps' can mean",
         _switches_txt,
         _switching,
+        case="5.725",
     ),
     Finding(
         "larger_at_critical",
@@ -446,6 +477,7 @@ FINDINGS: tuple[Finding, ...] = (
         "the paper states an ordering, not an amount, so any increase agrees",
         _amp_txt,
         _larger,
+        case="5.725",
     ),
     Finding(
         "chaos",
@@ -457,6 +489,7 @@ FINDINGS: tuple[Finding, ...] = (
         _lyap_txt,
         _chaotic,
         needs="lyapunov",
+        case="5.725",
     ),
 )
 

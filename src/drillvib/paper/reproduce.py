@@ -8,10 +8,15 @@ of the paper and ``comparison.md`` / ``comparison.json``: for each finding of
 :data:`drillvib.paper.findings.FINDINGS` the paper's value, ours, the verdict and
 how it is judged.
 
-Every case is evaluated twice: with the ``paper`` preset as it is, and with the
-*contact variant* ``bit.weight = "static"``, ``model.cubic_stiffening = false``
-(docs/reproduction.md says why this pair of choices matters).  Agreement is
-judged on the preset; the variant's verdict is reported beside it.
+Every case is evaluated under three readings of the paper
+(:data:`drillvib.paper.cases.CONFIGS`): the ``paper`` preset as it is; the
+*contact variant* ``bit.weight = "static"``, ``model.cubic_stiffening = false``;
+and the *literal reading* of the printed text, ``bit.law = "time-decay"`` (eq. 20
+as printed), ``model.cubic_stiffening = false`` (Appendix A) and
+``initial.steady_twist = false`` (a run-up from rest).  Every finding gets a
+verdict under each, and beside it the mechanism
+(:mod:`drillvib.paper.diagnostics`): overspeed, stick share, whirl shares and
+rolling, forcing at the resonances.
 
 The cases run as sweeps (:mod:`drillvib.paper.running`, one folder per
 configuration under ``OUTPUT/cases``), so a reproduction resumes where it
@@ -41,6 +46,7 @@ from drillvib.paper.cases import (
     CONTACT_VARIANT,
     CRITICAL_SPEED,
     FIGURE_SPEEDS,
+    LITERAL_READING,
     MODELS,
     PAPER,
     PARAMETRIC,
@@ -50,6 +56,7 @@ from drillvib.paper.cases import (
     case_speeds,
     window_speeds,
 )
+from drillvib.paper.diagnostics import run_mechanisms
 from drillvib.paper.figures import figures
 from drillvib.paper.findings import evaluate
 from drillvib.paper.measures import contact_window, impact_counts, run_metrics
@@ -61,6 +68,7 @@ __all__ = [
     "PAPER",
     "MODELS",
     "CONTACT_VARIANT",
+    "LITERAL_READING",
     "SENSITIVITY",
     "impact_counts",
     "contact_window",
@@ -81,6 +89,8 @@ def _window_sweep(summary: xr.Dataset, speeds: np.ndarray) -> dict:
             "impacts": imp,
             "peak_force_n": [float(v) for v in line["impact_peak_force_max_n"].values],
             "max_radial_deflection_m": [float(v) for v in line["max_radial_deflection_m"].values],
+            "bit_speed_mean_rad_s": [float(v) for v in line["bit_speed_mean_rad_s"].values],
+            "backward_whirl_fraction": [float(v) for v in line["backward_whirl_fraction"].values],
             "window": contact_window(speeds, imp),
         }
     return out
@@ -92,6 +102,7 @@ def _sensitivity(runner: CaseRunner, base, step: float) -> list[dict]:
     for name, (changes, why) in SENSITIVITY.items():
         res = runner.sweep(f"sensitivity {name}", base_config(base, changes), MODELS, case_speeds(step))
         at = {k: runner.metrics(res, k, CRITICAL_SPEED) for k in MODELS}
+        fig = {om: {k: runner.metrics(res, k, om)["impacts"] for k in MODELS} for om in FIGURE_SPEEDS}
         sw = _window_sweep(res.summary, speeds)
         rows.append(
             {
@@ -99,6 +110,8 @@ def _sensitivity(runner: CaseRunner, base, step: float) -> list[dict]:
                 "changes": dict(changes),
                 "why": why,
                 "impacts_5.725": {k: at[k]["impacts"] for k in MODELS},
+                "impacts_4.8": fig[4.8],
+                "impacts_8": fig[8.0],
                 "peak_force_5.725_n": {k: at[k]["peak_force_n"] for k in MODELS},
                 "max_r_5.725_m": {k: at[k]["max_radial_deflection_m"] for k in MODELS},
                 "window": {k: sw[k]["window"] for k in MODELS},
@@ -148,8 +161,10 @@ def reproduce(
     dict
         The content of ``comparison.json``: ``findings`` (rows with ``id``,
         ``finding``, ``paper``, ``ours``, ``agree``, ``ours_variant``,
-        ``agree_variant``, ``reason``), ``runs``, ``sweep``, ``linear``,
-        ``parametric``, ``sensitivity``, ``figures``, ``wall_time_s``.
+        ``agree_variant``, ``ours_literal``, ``agree_literal``, ``mechanism``
+        (per reading), ``reason``), ``runs``, ``mechanisms`` (per reading, model
+        and case), ``sweep``, ``linear``, ``parametric``, ``sensitivity``,
+        ``figures``, ``wall_time_s``.
     """
     with interrupt_guard() as interrupt:
 
@@ -183,20 +198,28 @@ def _reproduce(out: Path, runner: CaseRunner, say: Callable[[str], None], quick:
 
     step = 1.0 if quick else 0.1
     speeds = window_speeds(step)
+    radius = float(base.collar.outer_diameter) / 2
     D: dict[str, xr.Dataset] = {}
     R["runs"], R["parametric"] = {c: {} for c in CONFIGS}, {c: {} for c in CONFIGS}
+    R["mechanisms"] = {c: {} for c in CONFIGS}
     R["sweep_step"], R["sweep"] = step, {}
+    prefix = {"preset": "", "variant": "var:", "literal": "lit:"}
+
+    def mech(c: str, key: str, k: str, ds: xr.Dataset, e0: float) -> None:
+        R["mechanisms"][c][f"{k}@{key}"] = run_mechanisms(ds, R["linear"][k], radius=radius, eccentricity=e0)
+
     for c, changes in CONFIGS.items():
-        # the figures draw every figure speed of the preset and the critical speed of the variant
-        drawn = {(k, om) for om in FIGURE_SPEEDS for k in MODELS if c == "preset" or om == CRITICAL_SPEED}
-        res = runner.sweep(c, base_config(base, changes), MODELS, case_speeds(step), datasets=drawn)
+        # every figure speed keeps its time series: the figures draw some, the mechanisms read all
+        drawn = {(k, om) for om in FIGURE_SPEEDS for k in MODELS}
+        cfg = base_config(base, changes)
+        res = runner.sweep(c, cfg, MODELS, case_speeds(step), datasets=drawn)
         for om in FIGURE_SPEEDS:
             for k in MODELS:
-                if (k, om) in drawn:
-                    D[f"{'' if c == 'preset' else 'var:'}d{om:g}:{k}"] = runner.dataset(res, k, om)
+                ds = D[f"{prefix.get(c, c + ':')}d{om:g}:{k}"] = runner.dataset(res, k, om)
                 R["runs"][c][f"{k}@{om:g}"] = runner.metrics(res, k, om)
+                mech(c, f"{om:g}", k, ds, cfg.unbalance.eccentricity)
         R["sweep"][c] = _window_sweep(res.summary, speeds)
-        drawn = {(k, PARAMETRIC_SPEED) for k in MODELS} if c == "preset" else set()
+        drawn = {(k, PARAMETRIC_SPEED) for k in MODELS}
         res = runner.sweep(
             f"{c} parametric n=3 e0=0",
             base_config(base, {**changes, **PARAMETRIC}),
@@ -205,9 +228,11 @@ def _reproduce(out: Path, runner: CaseRunner, say: Callable[[str], None], quick:
             datasets=drawn,
         )
         for k in MODELS:
-            if drawn:
-                D[f"par:{k}"] = runner.dataset(res, k, PARAMETRIC_SPEED)
+            ds = runner.dataset(res, k, PARAMETRIC_SPEED)
+            if c == "preset":
+                D[f"par:{k}"] = ds
             R["parametric"][c][k] = runner.metrics(res, k, PARAMETRIC_SPEED)
+            mech(c, "parametric", k, ds, 0.0)
 
     if not quick:
         from drillvib.analysis.lyapunov import model_lyapunov
