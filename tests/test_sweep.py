@@ -1,5 +1,6 @@
 """Sweeps: range parsing, the grid, executors (local processes, Dask), resume after SIGKILL,
 failing cases, changed configs, the summary Dataset and its netCDF round trip, the CLI.
+The store itself (checksums, damage, full disks, the first folder layout): tests/test_store.py.
 
 Short runs (0.5 to 2 s simulated, a few dozen cases at most).  Every comparison of results
 is exact: a case is deterministic (same config, same compiled code, same machine), so
@@ -30,7 +31,7 @@ from drillvib.config.toml import dumps, override, preset
 from drillvib.plotting.sweep import plot_all
 from drillvib.results.dataset import read_netcdf
 from drillvib.sweep import case as sweep_case
-from drillvib.sweep import provenance
+from drillvib.sweep import provenance, store
 
 
 def _base(**extra):
@@ -43,27 +44,30 @@ def _no_timing(ds: xr.Dataset) -> xr.Dataset:
     return ds.drop_vars(["wall_time_s"], errors="ignore")
 
 
+def _series_keys(folder) -> list[str]:
+    """The cases whose time series the store holds."""
+    where = folder / "store.zarr" / "series"
+    return sorted(p.name for p in where.iterdir() if p.is_dir()) if where.exists() else []
+
+
 def _assert_same_results(a, b) -> None:
-    """Two sweep folders hold the same cases, to the bit (timings aside); no case files for
-    cases that kept their metrics only (both folders then have none)."""
-    fa, fb = sorted(os.listdir(a / "cases")), sorted(os.listdir(b / "cases"))
-    assert fa == fb and all(f.endswith(".nc") for f in fa)
-    for f in fa:
-        xr.testing.assert_identical(_no_timing(read_netcdf(a / "cases" / f)), _no_timing(read_netcdf(b / "cases" / f)))
+    """Two sweep folders hold the same cases, to the bit (timings aside): the summaries and
+    every kept time series (both folders keep the same ones)."""
+    ka, kb = _series_keys(a), _series_keys(b)
+    assert ka == kb
+    for k in ka:
+        xr.testing.assert_identical(_no_timing(store.case_dataset(a, k)), _no_timing(store.case_dataset(b, k)))
     xr.testing.assert_identical(_no_timing(read_netcdf(a / "summary.nc")), _no_timing(read_netcdf(b / "summary.nc")))
+    xr.testing.assert_identical(_no_timing(S.summarize(a)), _no_timing(read_netcdf(b / "summary.nc")))
 
 
 def _index_lines(folder) -> list[dict]:
     return [json.loads(line) for line in (folder / "index.jsonl").read_text().splitlines()]
 
 
-def _case_files(folder) -> list[str]:
-    return sorted(f for f in os.listdir(folder / "cases") if f.endswith(".nc"))
-
-
 #: what a case keeps: every guarantee (identical results whatever ran them, resume after
 #: SIGKILL, failure isolation) is tested for both
-KEEPS = pytest.mark.parametrize("keep", ["dataset", "metrics"])
+KEEPS = pytest.mark.parametrize("keep", ["series", "metrics"])
 
 
 # --------------------------------------------------------------------------- values and grid
@@ -138,10 +142,10 @@ def test_local_processes_and_dask_localcluster_give_identical_results(tmp_path, 
     local = S.run(sw, tmp_path / "local", workers=2, progress=False, keep=keep)
     assert local.executor == "local processes (2)" and local.n_run == 8 and not local.failures
     assert np.nanmax(local.summary["impacts"].values) > 0  # impact tables are compared too
-    assert len(_case_files(tmp_path / "local")) == (8 if keep == "dataset" else 0)
+    assert len(_series_keys(tmp_path / "local")) == (8 if keep == "series" else 0)
     with LocalCluster(n_workers=2, threads_per_worker=1, processes=False, dashboard_address=None) as cluster:
         with Client(cluster) as client:
-            # driver-side writing: the Datasets (metrics only: the metrics) travel back through Dask
+            # the Datasets (metrics only: the metrics) travel back through Dask; the driver writes
             dask = S.run(sw, tmp_path / "dask", scheduler=client, write_on="driver", progress=False, keep=keep)
     assert dask.executor.startswith("dask") and dask.n_run == 8
     _assert_same_results(tmp_path / "local", tmp_path / "dask")
@@ -160,14 +164,14 @@ def test_local_processes_and_dask_localcluster_give_identical_results(tmp_path, 
     assert first.executor == second.executor == "local processes (2, shared)" and second.n_run == 8
     _assert_same_results(tmp_path / "local", tmp_path / "shared")
     _assert_same_results(tmp_path / "local", tmp_path / "shared2")
-    if keep == "metrics":  # the summary of the metrics is the summary of the datasets, to the bit
-        S.run(sw, tmp_path / "full", workers=0, progress=False, keep="dataset")
+    if keep == "metrics":  # the summary of the metrics is the summary of the series, to the bit
+        S.run(sw, tmp_path / "full", workers=0, progress=False, keep="series")
         xr.testing.assert_identical(
             _no_timing(read_netcdf(tmp_path / "full" / "summary.nc")),
             _no_timing(read_netcdf(tmp_path / "local" / "summary.nc")),
         )
         recs = _index_lines(tmp_path / "local")
-        assert {r["kept"] for r in recs} == {"metrics"} and {r["file"] for r in recs} == {None}
+        assert {r["kept"] for r in recs} == {"metrics"} and {r["decimate"] for r in recs} == {None}
 
 
 # --------------------------------------------------------------------------- resume after SIGKILL
@@ -217,42 +221,32 @@ def test_resume_after_sigkill_loses_duplicates_and_corrupts_nothing(tmp_path, ke
         with contextlib.suppress(ProcessLookupError):
             os.killpg(proc.pid, signal.SIGKILL)  # the group this test started; nothing if all gone
 
-    # what SIGKILL can leave, made certain: the last index line missing (killed between the
-    # file and its line; with metrics only, killed before the line), a torn line, and a
-    # temporary file of an unfinished atomic write
+    # what SIGKILL can leave, made certain: the last journal line missing (killed between the
+    # store write and its line: the case is not done), a torn line, and a chunk of an
+    # unfinished atomic write (zarr's "*.partial")
     raw = index.read_bytes().splitlines(keepends=True)
     lost = json.loads(raw[-1])
     index.write_bytes(b"".join(raw[:-1]) + b'{"key":"0123abc","outc')
-    (folder / "cases" / "0123abc.nc.x1y2.tmp").write_bytes(b"\x89HDF partial")
-    if keep == "dataset":
-        lost_mtime = (folder / "cases" / f"{lost['key']}.nc").stat().st_mtime_ns
-        finished = {f[:-3] for f in _case_files(folder)}
-    else:  # no files: the index lines are the truth
-        assert _case_files(folder) == []
-        finished = {json.loads(line)["key"] for line in raw[:-1]}
+    (folder / "store.zarr" / "metrics" / "c" / "0" / "0.deadbeef.partial").write_bytes(b"partial chunk")
+    finished = {json.loads(line)["key"] for line in raw[:-1]}
+    assert len(_series_keys(folder)) >= (len(finished) if keep == "series" else 0)
 
     ran = []
     res = S.run(sw, folder, workers=0, progress=False, on_case=ran.append, keep=keep)
     assert res.n_skipped == len(finished) and res.n_run == n - len(finished) == len(ran)
     assert not {r["key"] for r in ran} & finished  # finished cases were not run again
+    assert lost["key"] in {r["key"] for r in ran}  # in the store but not marked done: run again
+    assert res.n_damaged == 0
 
     recs = _index_lines(folder)  # every line parses: the torn one was cut
     counts = collections.Counter(r["key"] for r in recs)
     assert set(counts) == {c.key for c in sw.cases} and set(counts.values()) == {1}  # none lost, none twice
-    rec = next(r for r in recs if r["key"] == lost["key"])
-    if keep == "dataset":
-        assert rec["recovered"] and rec["metrics"] == lost["metrics"]  # rebuilt from its file, not rerun
-        assert (folder / "cases" / f"{lost['key']}.nc").stat().st_mtime_ns == lost_mtime
-        assert _case_files(folder) == sorted(f"{c.key}.nc" for c in sw.cases)
-    else:  # no file: run again, the same metrics (its integration's wall_time_s aside, a timing)
-        assert lost["key"] in {r["key"] for r in ran} and "recovered" not in rec
-        lost["metrics"].pop("wall_time_s")
-        assert {k: v for k, v in rec["metrics"].items() if k != "wall_time_s"} == lost["metrics"]
-    assert all(f.endswith(".nc") for f in os.listdir(folder / "cases"))  # no .tmp left
+    assert _series_keys(folder) == (sorted(c.key for c in sw.cases) if keep == "series" else [])
+    assert not list((folder / "store.zarr").rglob("*.partial"))
 
     clean = S.run(sw, tmp_path / "clean", workers=0, progress=False, keep=keep)
     assert clean.n_run == n
-    _assert_same_results(folder, tmp_path / "clean")  # every file opens and equals a clean run
+    _assert_same_results(folder, tmp_path / "clean")  # every case reads back and equals a clean run
 
 
 # --------------------------------------------------------------------------- failures
@@ -261,45 +255,79 @@ def test_resume_after_sigkill_loses_duplicates_and_corrupts_nothing(tmp_path, ke
 @KEEPS
 @pytest.mark.filterwarnings("ignore:overflow encountered:RuntimeWarning")  # the 1e150 m case, on purpose
 def test_failing_cases_are_recorded_and_the_sweep_goes_on(tmp_path, monkeypatch, keep):
-    real = sweep_case.simulate
+    real = sweep_case.simulate_case
 
-    def flaky(cfg, **kw):
+    def flaky(cfg, variables):
         if cfg.operation.rotary_speed == 7.0:
             raise RuntimeError("disk on fire")
-        return real(cfg, **kw)
+        return real(cfg, variables)
 
-    monkeypatch.setattr(sweep_case, "simulate", flaky)  # workers=0: the cases run in this process
+    monkeypatch.setattr(sweep_case, "simulate_case", flaky)  # workers=0: the cases run in this process
     sw = S.define(
         _base(),
         {
             "operation.rotary_speed": "5, 7",
-            "solver.method": "RK45, Radau",  # Radau: simulate raises (the compiled path has none)
+            "solver.method": "RK45, DOP853",
             "initial.lateral_displacement": [1e-3, 1e150],  # 1e150 m: the solver fails at t = 0
         },
     )
     res = S.run(sw, tmp_path / "f", workers=0, progress=False, keep=keep)
     out = res.summary["outcome"]
-    assert len(_case_files(tmp_path / "f")) == (2 if keep == "dataset" else 0)  # finished and failed
-    assert res.n_run == 8 and res.n_failed == 1 and res.n_errors == 6
+    assert len(_series_keys(tmp_path / "f")) == (4 if keep == "series" else 0)  # finished and failed
+    assert res.n_run == 8 and res.n_failed == 2 and res.n_errors == 4
     pick = {"operation.rotary_speed": 5.0, "solver.method": "RK45"}
     assert out.sel({**pick, "initial.lateral_displacement": 1e-3}).item() == "finished"
     failed = res.summary.sel({**pick, "initial.lateral_displacement": 1e150})
     assert failed["outcome"].item() == "failed" and failed["status"].item() == -1
     assert failed["message"].item().startswith("solver failed at t = 0")
-    radau = res.summary.sel({"operation.rotary_speed": 5.0, "solver.method": "Radau"})
-    assert set(radau["outcome"].values) == {"error"} and "compiled path" in radau["message"].values[0]
-    assert set(res.summary.sel({"operation.rotary_speed": 7.0})["message"].values.ravel()) == {
-        "RuntimeError: disk on fire"
-    }
-    assert np.isnan(radau["impacts"].values).all()  # no result: NaN, not 0
+    fast = res.summary.sel({"operation.rotary_speed": 7.0})
+    assert set(fast["outcome"].values.ravel()) == {"error"}
+    assert set(fast["message"].values.ravel()) == {"RuntimeError: disk on fire"}
+    assert np.isnan(fast["impacts"].values).all()  # no result: NaN, not 0
     err = next(r for r in _index_lines(tmp_path / "f") if r["outcome"] == "error")
     assert "Traceback" in err["traceback"] and S.case_key(err["config_toml"], sw.version) == err["key"]
 
-    # resume: the 6 errors are tried again, the solver failure (deterministic) is not
-    monkeypatch.setattr(sweep_case, "simulate", real)
+    # resume: the 4 errors are tried again, the solver failures (deterministic) are not
+    monkeypatch.setattr(sweep_case, "simulate_case", real)
     again = S.run(sw, tmp_path / "f", workers=0, progress=False, keep=keep)
-    assert again.n_run == 6 and again.n_skipped == 2  # the 6 errors again, not the 2 that ended
-    assert again.n_errors == 4 and again.n_failed == 2  # 7 rad/s with RK45 now runs (and 1e150 fails)
+    assert again.n_run == 4 and again.n_skipped == 4
+    assert again.n_errors == 0 and again.n_failed == 4  # 7 rad/s now runs (and 1e150 fails)
+    # kept as they were: no retry asked
+    assert S.run(sw, tmp_path / "f", workers=0, progress=False, keep=keep, retry_errors=False).n_run == 0
+
+
+def test_a_method_the_compiled_integrator_lacks_is_refused_up_front(tmp_path):
+    with pytest.raises(S.SweepError, match="solver.method = 'Radau': sweeps run the compiled integrator"):
+        S.define(_base(), {"operation.rotary_speed": "5, 7", "solver.method": "RK45, Radau"})
+    with pytest.raises(S.SweepError, match="'Radau'"):
+        S.define(_base(**{"solver.method": "Radau"}), {"operation.rotary_speed": "5, 7"})
+    assert not (tmp_path / "x").exists()
+
+
+def test_an_integer_field_swept_by_a_range_takes_integers():
+    sw = S.define(_base(), {"model.axial_modes": "1:3:1"})
+    assert sw.axes[0].coords == (1, 2, 3) and all(isinstance(v, int) for v in sw.axes[0].values)
+    assert [c.config.model.axial_modes for c in sw.cases] == [1, 2, 3]
+    with pytest.raises(S.SweepError, match="an integer field; 1.5 is not a whole number"):
+        S.define(_base(), {"model.axial_modes": "1:2:0.5"})
+
+
+def test_the_grid_size_is_capped_before_anything_is_built(monkeypatch):
+    built = []
+    monkeypatch.setattr(S.axes, "override", lambda *a, **k: built.append(1))  # nothing may be built
+    # 60001 x 2 x 101 = 12 120 202 cases (issue 15: 1e7 cases grew past 1.4 GB in a minute)
+    axes = {"operation.rotary_speed": "3:9:0.0001", "model.kind": "both", "wob.static": "-2e5:-1e5:1e3"}
+    t = time.perf_counter()
+    with pytest.raises(S.SweepError, match=r"12120202 cases \(60001 x 2 x 101\), more than the cap of 100000"):
+        S.define(_base(), axes)
+    assert not built
+    # generous bound on a loaded 2-core machine: parsing 60001 decimals takes ~0.1 s, building
+    # the grid would take minutes
+    assert time.perf_counter() - t < 10
+    with pytest.raises(S.SweepError, match="more than the cap of 3"):
+        S.define(_base(), {"operation.rotary_speed": "5, 6, 7, 8"}, max_cases=3)
+    monkeypatch.undo()
+    assert S.define(_base(), {"operation.rotary_speed": "5, 6, 7"}, max_cases=3).size == 3
 
 
 # --------------------------------------------------------------------------- what a case keeps
@@ -311,20 +339,20 @@ def test_keep_per_case_and_asking_more_later(tmp_path):
     sw = S.define(_base(), {"model.kind": "both", "operation.rotary_speed": "5, 6"})
     folder = tmp_path / "k"
     res = S.run(
-        sw, folder, workers=0, progress=False, keep=lambda c: "dataset" if c.coords[S.SPEED] == 5.0 else "metrics"
+        sw, folder, workers=0, progress=False, keep=lambda c: "series" if c.coords[S.SPEED] == 5.0 else "metrics"
     )
-    assert res.n_run == 4 and len(_case_files(folder)) == 2
+    assert res.n_run == 4 and len(_series_keys(folder)) == 2
     ds = res.dataset({S.MODEL: "coupled", S.SPEED: 5.0})
     assert ds.attrs["rotary_speed"] == 5.0 and ds.attrs["model_kind"] == "coupled"
     with pytest.raises(S.SweepError, match="kept its metrics only"):
         res.dataset({S.MODEL: "coupled", S.SPEED: 6.0})
     with pytest.raises(S.SweepError, match="missing: operation.rotary_speed"):
         res.dataset({S.MODEL: "coupled"})
-    with pytest.raises(S.SweepError, match="recompute needs the case files"):
+    with pytest.raises(S.SweepError, match="recompute needs the cases' time series"):
         S.summarize(folder, recompute=True)
     assert S.run(sw, folder, workers=0, progress=False, keep="metrics").n_run == 0  # less: nothing to run
-    more = S.run(sw, folder, workers=0, progress=False, keep="dataset")
-    assert more.n_run == 2 and more.n_skipped == 2 and len(_case_files(folder)) == 4
+    more = S.run(sw, folder, workers=0, progress=False, keep="dataset")  # the old name of "series"
+    assert more.n_run == 2 and more.n_skipped == 2 and len(_series_keys(folder)) == 4
     xr.testing.assert_identical(_no_timing(more.summary), _no_timing(res.summary))  # same numbers, every file now
     assert more.dataset({S.MODEL: "axial-lateral", S.SPEED: 6.0}).attrs["rotary_speed"] == 6.0
     with pytest.raises(S.SweepError, match="keep = 'everything'"):
@@ -411,7 +439,7 @@ def test_summary_dataset_round_trips_through_netcdf(tmp_path):
     one = on_disk.isel({"model.kind": 1, "operation.rotary_speed": 0})
     from drillvib.analysis.metrics import summary
 
-    direct = summary(read_netcdf(tmp_path / "r" / "cases" / f"{one['case'].item()}.nc"))
+    direct = summary(store.case_dataset(tmp_path / "r", one["case"].item()))
     assert one["impacts"].item() == direct["impacts"] > 0
     assert one["peak_contact_force_n"].item() == direct["peak_contact_force_n"]
     figs = plot_all(on_disk, tmp_path / "plots")
@@ -421,7 +449,7 @@ def test_summary_dataset_round_trips_through_netcdf(tmp_path):
 
     bd = S.bifurcation(tmp_path / "r", on_disk)
     assert set(bd) == {"coupled", "axial-lateral"}
-    sec = poincare_section(read_netcdf(tmp_path / "r" / "cases" / f"{one['case'].item()}.nc"))
+    sec = poincare_section(store.case_dataset(tmp_path / "r", one["case"].item()))
     row = bd["axial-lateral"]["radial_deflection"].sel(rotary_speed=one["operation.rotary_speed"].item()).values
     np.testing.assert_array_equal(row[: sec.sizes["section"]], sec["radial_deflection"].values)
 
@@ -476,23 +504,45 @@ def cli(capsys):
 def test_cli_sweep_runs_resumes_and_plots(cli, tmp_path):
     args = ["sweep", "--preset", "paper", "--omega", "5:6:0.5", "--model", "both", "--duration", "0.5"]
     args += ["--set", "solver.sample_rate=100", "--output", str(tmp_path / "m"), "--workers", "0", "--json"]
-    rc, out, _ = cli(*args)
+    rc, out, _ = cli(*args, "--keep", "series")
     assert rc == 0
     d = json.loads(out)
     assert d["n_cases"] == 6 and d["n_run"] == 6 and set(d["contact_windows"]) == {"coupled", "axial-lateral"}
     assert (tmp_path / "m" / "plots" / "metrics_vs_speed.png").exists()
     for model in ("coupled", "axial-lateral"):
         assert (tmp_path / "m" / "plots" / f"bifurcation_{model}.png").stat().st_size > 10_000
-    rc, out, _ = cli(*args)
+    rc, out, _ = cli(*args, "--keep", "series")
     assert rc == 0 and json.loads(out)["n_skipped"] == 6
-    # metrics only: the same summary, no case files, no bifurcation diagrams
+    # the default keeps the metrics only: the same summary, no series, no bifurcation diagrams
     args[args.index(str(tmp_path / "m"))] = str(tmp_path / "k")
-    rc, out, _ = cli(*args, "--keep", "metrics")
+    rc, out, _ = cli(*args)
     assert rc == 0 and [os.path.basename(p) for p in json.loads(out)["figures"]] == ["metrics_vs_speed.png"]
-    assert _case_files(tmp_path / "k") == []
+    assert _series_keys(tmp_path / "k") == []
     xr.testing.assert_identical(
         _no_timing(read_netcdf(tmp_path / "k" / "summary.nc")), _no_timing(read_netcdf(tmp_path / "m" / "summary.nc"))
     )
+    # decimated series: every 10th sample of the full one
+    args[args.index(str(tmp_path / "k"))] = str(tmp_path / "d")
+    rc, out, _ = cli(*args, "--keep", "series", "--decimate", "10", "--no-plots")
+    assert rc == 0
+    key = _series_keys(tmp_path / "d")[0]
+    dec, full = store.case_dataset(tmp_path / "d", key), store.case_dataset(tmp_path / "m", key)
+    assert dec.attrs["decimate"] == 10 and dec.sizes["time"] == 6  # 51 samples: 0, 10, ..., 50
+    xr.testing.assert_equal(_no_timing(dec), _no_timing(full.isel(time=slice(None, None, 10))))
+
+
+def test_cli_json_when_no_case_has_metrics(cli, tmp_path, monkeypatch):
+    """Every case raised: the JSON is printed (no KeyError on 'impacts'), exit 1 (issue 15)."""
+
+    def broken(cfg, variables):
+        raise RuntimeError("no metrics today")
+
+    monkeypatch.setattr(sweep_case, "simulate_case", broken)
+    rc, out, err = cli("sweep", "--omega", "5,6", "--duration", "0.5", "--output", str(tmp_path / "e"),
+                       "--workers", "0", "--json")  # fmt: skip
+    assert rc == 1, err
+    d = json.loads(out)
+    assert d["n_errors"] == 2 and d["contact_windows"] == {} and d["figures"] == []
 
 
 @pytest.mark.parametrize(
@@ -504,6 +554,10 @@ def test_cli_sweep_runs_resumes_and_plots(cli, tmp_path):
         (["--omega", "5", "--axis", "operation.rotary_speed=5,6"], "already an axis"),
         (["--scheduler", "nonsense"], "scheduler"),
         (["--model", "both", "--axis", "model.kind=coupled"], "already an axis"),
+        (["--set", "solver.method=Radau", "--omega", "5,6"], "solver.method = 'Radau': sweeps run the compiled"),
+        (["--omega", "5:6:0.5", "--max-cases", "2"], "the grid has 3 cases (3), more than the cap of 2"),
+        (["--omega", "5,6", "--decimate", "2"], "--decimate: only with --keep series"),
+        (["--axis", "model.axial_modes=1:2:0.5"], "an integer field; 1.5 is not a whole number"),
     ],
 )
 def test_cli_bad_input_is_one_line_and_exit_2(cli, tmp_path, extra, message):
@@ -513,7 +567,7 @@ def test_cli_bad_input_is_one_line_and_exit_2(cli, tmp_path, extra, message):
 
 def test_a_start_killed_before_its_manifest_does_not_block_the_folder(tmp_path):
     folder = tmp_path / "half"
-    (folder / "cases").mkdir(parents=True)
+    (folder / "store.zarr").mkdir(parents=True)
     (folder / "sweep.lock").write_text("12345")
     (folder / "base.toml").write_text("# torn")
     res = S.run(S.define(_base(), {"operation.rotary_speed": "5"}), folder, workers=0, progress=False)

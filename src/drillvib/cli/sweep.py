@@ -61,8 +61,8 @@ def _axis_option(item: str) -> tuple[str, str]:
     "--write-on",
     type=click.Choice(["auto", "worker", "driver"]),
     default="auto",
-    show_default=True,
-    help="who writes the case files (worker: needs the folder on the workers' file system)",
+    hidden=True,
+    help="ignored: the results come back and this process writes the sweep's one store",
 )
 @click.option(
     "--if-changed",
@@ -73,11 +73,24 @@ def _axis_option(item: str) -> tuple[str, str]:
 )
 @click.option(
     "--keep",
-    type=click.Choice(["dataset", "metrics"]),
-    default="dataset",
+    type=click.Choice(["metrics", "series", "dataset"]),
+    default="metrics",
     show_default=True,
-    help="what each case keeps: its netCDF file and metrics, or its metrics only (index.jsonl, summary.nc; "
-    "no case files, no bifurcation diagrams)",
+    help="what each case keeps in the sweep's store: its metrics, or its time series too (series; dataset is "
+    "the old name), which the bifurcation diagrams need",
+)
+@click.option(
+    "--decimate",
+    type=click.IntRange(min=1),
+    default=1,
+    show_default=True,
+    help="with --keep series: keep every N-th sample",
+)
+@click.option(
+    "--max-cases",
+    type=click.IntRange(min=1),
+    default=None,
+    help="the largest grid to run (default 100000): a larger one is refused before anything is built",
 )
 @click.option("--retry-errors/--no-retry-errors", default=True, show_default=True, help="rerun cases that raised")
 @click.option("--plots/--no-plots", default=True, show_default=True, help="write the figures into OUTPUT/plots")
@@ -98,12 +111,14 @@ def sweep(
     write_on,
     if_changed,
     keep,
+    decimate,
+    max_cases,
     retry_errors,
     plots,
     as_json,
     quiet,
 ):
-    """Run a sweep over rotary speed and any other field; resumable, one netCDF per case (or metrics only).
+    """Run a sweep over rotary speed and any other field; resumable, one store per sweep (metrics, series if asked).
 
     Example: drillvib sweep --preset paper --omega 3:9:0.05 --model both --duration 100 --output map/
     """
@@ -132,9 +147,12 @@ def sweep(
         grid[k] = v
     if scheduler == "local":
         scheduler = None
-    definition = sw.define(base, grid)
+    if decimate > 1 and keep == "metrics":
+        raise BadInput("--decimate: only with --keep series (the metrics are always of every sample)")
+    definition = sw.define(base, grid, max_cases=sw.MAX_CASES if max_cases is None else max_cases)
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always", sw.SourceChangedWarning)
+        warnings.simplefilter("always", sw.DamagedCasesWarning)
         result = sw.run(
             definition,
             output,
@@ -145,16 +163,18 @@ def sweep(
             if_changed=if_changed,
             retry_errors=retry_errors,
             keep=keep,
+            decimate=decimate,
         )
     for w in caught:
         click.echo(f"drillvib: warning: {w.message}", err=True)
     figures = []
     speed_only = sw.SPEED in result.summary.dims and all(d in (sw.SPEED, sw.MODEL) for d in result.summary.dims)
-    if plots:
+    has_metrics = "impacts" in result.summary  # some case has metrics (not every one raised)
+    if plots and has_metrics:
         from drillvib.plotting.sweep import plot_all  # cli.main has chosen the backend (MPLBACKEND wins)
 
         figures = plot_all(result.summary, result.folder / "plots")
-    if plots and speed_only and keep == "dataset":  # the diagrams read the case files
+    if plots and has_metrics and speed_only and keep != "metrics":  # the diagrams read the kept series
         from drillvib.plotting import plot_bifurcation
 
         # Poincare points of the second half of each run: the transient left out
@@ -166,7 +186,7 @@ def sweep(
         out = result.as_dict()
         out["figures"] = [str(p) for p in figures]
         if speed_only:
-            out["contact_windows"] = sw.contact_windows(result.summary)
+            out["contact_windows"] = sw.contact_windows(result.summary) if has_metrics else {}
         click.echo(json.dumps(out, indent=2))
     else:
         from rich.console import Console

@@ -22,6 +22,7 @@ import errno
 import os
 import stat
 import tempfile
+from collections.abc import Collection
 from pathlib import Path
 
 import numpy as np
@@ -71,16 +72,61 @@ def _events_table(model: Model, integ: Integration) -> dict[str, np.ndarray]:
     }
 
 
-def build_dataset(model: Model, integ: Integration, y0: np.ndarray) -> xr.Dataset:
-    """The labelled result of one run."""
+#: the time series :func:`drillvib.analysis.metrics.case_metrics` reads (with ``time``,
+#: the impact and stick rows and the attrs): what a sweep that keeps only metrics builds
+METRIC_SERIES = ("radial_deflection", "whirl_speed", "bit_speed", "weight_on_bit", "contact_force")
+
+
+def _some_series(model: Model, t: np.ndarray, Y: np.ndarray, names: Collection[str]) -> dict[str, np.ndarray]:
+    """The derived series ``names`` only, each as :func:`drillvib.model.derived.series` computes it
+    (the same functions and expressions, so the same values to the bit; tests/test_store.py)."""
+    lay = model.layout
+    x, y, xd, yd = derived.monitor_kinematics(model, Y)
+    out: dict[str, np.ndarray] = {}
+    if {"contact_force", "friction_force", "contact_torque"} & set(names):
+        out["contact_force"], out["friction_force"], out["contact_torque"] = derived.wall_contact(model, t, Y)
+    if {"bit_speed", "table_speed"} & set(names):
+        _, out["bit_speed"], out["table_speed"] = derived.rotation(model, t, Y)
+    make = {
+        "x": lambda: x,
+        "y": lambda: y,
+        "radial_deflection": lambda: np.hypot(x, y),
+        "whirl_angle": lambda: np.unwrap(np.arctan2(y, x)),
+        "whirl_speed": lambda: derived.whirl_speed(x, y, xd, yd),
+        "bit_torque": lambda: derived.bit_torque(model, t, Y),
+        "weight_on_bit": lambda: -derived.axial_bit_force(model, t, Y),
+        "bit_axial_displacement": lambda: derived.bit_axial_displacement(model, t, Y),
+    }
+    if lay.coupled:
+        make["pipe_twist"] = lambda: Y[:, lay.bha] - Y[:, lay.table]
+        make["drive_torque"] = lambda: derived.drive_torque(model, t, Y)
+    for k in names:
+        if k not in out and k in make:
+            out[k] = make[k]()
+    return {k: out[k] for k in names if k in out}
+
+
+def build_dataset(
+    model: Model, integ: Integration, y0: np.ndarray, *, variables: Collection[str] | None = None
+) -> xr.Dataset:
+    """The labelled result of one run.
+
+    ``variables``: the time series to build (names of :data:`_VARS`); default
+    every one.  A sweep that keeps only the metrics of a case builds
+    :data:`METRIC_SERIES` (the bit torque of the coupled model alone costs about
+    as much as a third of a 100 s integration).  The impact and stick rows and
+    the attrs are always there.
+    """
 
     lay, p = model.layout, model.data.p
     t = integ.t
-    data_vars = {
-        "q": (("time", "dof"), integ.y[:, : lay.nq]),
-        "qdot": (("time", "dof"), integ.y[:, lay.nq :]),
-    }
-    for k, v in derived.series(model, t, integ.y).items():
+    data_vars = {}
+    if variables is None or "q" in variables:
+        data_vars["q"] = (("time", "dof"), integ.y[:, : lay.nq])
+    if variables is None or "qdot" in variables:
+        data_vars["qdot"] = (("time", "dof"), integ.y[:, lay.nq :])
+    series = derived.series(model, t, integ.y) if variables is None else _some_series(model, t, integ.y, variables)
+    for k, v in series.items():
         data_vars[k] = (("time",), np.asarray(v, dtype=float))
     ev = _events_table(model, integ)
     for k, v in ev.items():

@@ -5,15 +5,18 @@ The only way drillvib runs many cases (docs/sweeps.md).  Modules, in data-flow o
 ============  ===============================================================
 module        holds
 ============  ===============================================================
-errors        :class:`SweepError`, :class:`SweepChanged`, the source warning
+errors        :class:`SweepError`, :class:`SweepChanged`, the warnings (source
+              changed, damaged cases run again)
 provenance    case keys, the package version, the source fingerprint
 axes          axis values (``"3:9:0.05"``), :class:`Axis`, :class:`Case`,
               :class:`Sweep`, :func:`define` (the grid)
 case          one case: :func:`~drillvib.sweep.case.run_case`, its metrics,
-              what it keeps (:data:`KEEP`: ``"dataset"`` or ``"metrics"``)
-store         the sweep folder: manifest, case files, index, resume, lock
+              what it keeps (:data:`KEEP`: ``"metrics"`` or ``"series"``)
+store         the sweep folder: manifest, the one Zarr store, the journal
+              with each case's checksum, resume, lock
 summary       :func:`summarize`: the metrics of every case over the axes
-executors     local processes (:class:`LocalPool`: shared by runs), this process, Dask
+executors     local processes (:class:`LocalPool`: shared by runs), this process,
+              Dask; cases in batches
 progress      the progress bar
 interrupt     a Ctrl-C that is not lost (:func:`interrupt_guard`)
 runner        :func:`run`, :class:`SweepResult` (``.dataset(coords)``: one case)
@@ -34,6 +37,7 @@ Examples
 (('model.kind', 'operation.rotary_speed'), (2, 13))
 """
 
+from drillvib.sweep.axes import MAX_CASES as MAX_CASES
 from drillvib.sweep.axes import MODEL as MODEL
 from drillvib.sweep.axes import SPEED as SPEED
 from drillvib.sweep.axes import Axis as Axis
@@ -44,6 +48,7 @@ from drillvib.sweep.axes import parse_values as parse_values
 from drillvib.sweep.bifurcations import bifurcation as bifurcation
 from drillvib.sweep.bifurcations import bifurcation_diagram as bifurcation_diagram
 from drillvib.sweep.case import KEEP as KEEP
+from drillvib.sweep.errors import DamagedCasesWarning as DamagedCasesWarning
 from drillvib.sweep.errors import SourceChangedWarning as SourceChangedWarning
 from drillvib.sweep.errors import SweepChanged as SweepChanged
 from drillvib.sweep.errors import SweepError as SweepError
@@ -61,6 +66,7 @@ __all__ = [
     "SweepError",
     "SweepChanged",
     "SourceChangedWarning",
+    "DamagedCasesWarning",
     "Axis",
     "Case",
     "Sweep",
@@ -69,6 +75,7 @@ __all__ = [
     "SPEED",
     "MODEL",
     "KEEP",
+    "MAX_CASES",
     "parse_values",
     "define",
     "case_key",

@@ -29,6 +29,7 @@ import difflib
 import hashlib
 import itertools
 import json
+import math
 import re
 import tomllib
 from collections.abc import Callable, Mapping, Sequence
@@ -41,13 +42,17 @@ import numpy as np
 import drillvib.sweep.provenance as provenance
 from drillvib.config.schema import MODEL_KINDS, Config, ConfigError
 from drillvib.config.toml import describe, dumps, loads, override
+from drillvib.integrate.solvers import COMPILED_METHODS
 from drillvib.sweep.errors import SweepError
 
 FORMAT = "drillvib-sweep"
-FORMAT_VERSION = 1
+FORMAT_VERSION = 2  # 1: a netCDF file per case; 2: one Zarr store (drillvib.sweep.store)
 SPEED = "operation.rotary_speed"
 MODEL = "model.kind"
 MAX_VALUES = 1_000_000  # per axis: a typo guard ("3:9:0.0000001"), not a limit of the design
+#: cases of a grid unless ``max_cases`` (``--max-cases``) says more: about an hour of 100 s cases
+#: at the sweep's throughput on two cores, and ~0.2 GB of case definitions held in memory
+MAX_CASES = 100_000
 
 # --------------------------------------------------------------------------- values
 
@@ -231,11 +236,26 @@ def _axis_values(path: str, spec: Any) -> list[Any]:
     return vals
 
 
+def _typed(path: str, default: Any, values: list[Any]) -> list[Any]:
+    """The values of an integer field as integers (a range gives floats: 1.0, 2.0, 3.0)."""
+    if not isinstance(default, int) or isinstance(default, bool):
+        return values
+    out = []
+    for v in values:
+        if isinstance(v, float):
+            if not v.is_integer():
+                raise SweepError(f"axis {path}: an integer field; {v:g} is not a whole number")
+            v = int(v)
+        out.append(v)
+    return out
+
+
 def define(
     base: Config,
     axes: Mapping[str, Any] | None = None,
     *,
     derived: Callable[[Config], Mapping[str, Any]] | None = None,
+    max_cases: int | None = MAX_CASES,
 ) -> Sweep:
     """A validated :class:`Sweep`: the Cartesian grid of ``axes`` over ``base``.
 
@@ -250,6 +270,14 @@ def define(
         output sample rate locked to the rotary speed
         (:func:`~drillvib.sweep.bifurcations.bifurcation_diagram`); they are part
         of the case's TOML, and so of its key.
+    max_cases : the largest grid accepted (default :data:`MAX_CASES`; ``None``:
+        no cap).  The grid's size is the product of the axes' lengths, checked
+        before any case is built.
+
+    An integer field (``model.axial_modes``) swept by a range takes its values
+    as integers (``1:3:1`` is 1, 2, 3); a value that is not a whole number is
+    refused.  Sweeps run the compiled integrator, so a ``solver.method`` it
+    does not offer (``Radau``) is refused here, not in every case.
 
     Every case is validated here, so bad input fails before anything runs, with
     a :class:`~drillvib.config.ConfigError` naming the field and the case.
@@ -265,16 +293,34 @@ def define(
         raise SweepError(f"base {type(base).__name__}: must be a drillvib Config")
     params = {p.path: p for p in describe(base)}
     version = provenance.package_version()
-    built: list[Axis] = []
+    if max_cases is not None and (isinstance(max_cases, bool) or not isinstance(max_cases, int) or max_cases < 1):
+        raise SweepError(f"max_cases = {max_cases!r}: must be an integer >= 1, or None (no cap)")
+    parsed: list[tuple[str, str, list[Any]]] = []
     for raw_path, spec in (axes or {}).items():
         path = _canonical(str(raw_path))
         if path not in params:
             close = difflib.get_close_matches(path, list(params), n=1)
             hint = f"; did you mean {close[0]!r}?" if close else " (see `drillvib config show`)"
             raise SweepError(f"axis {raw_path}: not a parameter{hint}")
-        if path in (a.path for a in built):
+        if path in (a for _, a, _ in parsed):
             raise SweepError(f"axis {path}: given twice")
-        values = _axis_values(path, spec)
+        parsed.append((str(raw_path), path, _typed(path, params[path].value, _axis_values(path, spec))))
+    size = math.prod(len(v) for _, _, v in parsed)
+    if max_cases is not None and size > max_cases:
+        shape = " x ".join(str(len(v)) for _, _, v in parsed)
+        raise SweepError(
+            f"the grid has {size} cases ({shape}), more than the cap of {max_cases}; "
+            "give max_cases (--max-cases N) to run it"
+        )
+    methods = [v for _, p, vals in parsed if p == "solver.method" for v in vals] or [base.solver.method]
+    bad = [m for m in methods if m not in COMPILED_METHODS]
+    if bad:
+        raise SweepError(
+            f"solver.method = {bad[0]!r}: sweeps run the compiled integrator, which offers "
+            f"{', '.join(COMPILED_METHODS)}"
+        )
+    built: list[Axis] = []
+    for _, path, values in parsed:
         coords = []
         for v in values:  # validate each value on its own; read back the SI value
             try:

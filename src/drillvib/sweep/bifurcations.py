@@ -24,11 +24,10 @@ from drillvib.analysis.metrics import response_metrics
 from drillvib.analysis.poincare import forcing_period, poincare_section
 from drillvib.config.schema import Config
 from drillvib.config.toml import dumps, loads, override
-from drillvib.results.dataset import read_netcdf
 from drillvib.sweep.axes import MODEL, SPEED, define
 from drillvib.sweep.errors import SweepError
 from drillvib.sweep.runner import run
-from drillvib.sweep.store import DONE_WITH_FILE, case_file
+from drillvib.sweep.store import DONE_WITH_RESULT, case_dataset, load_manifest
 from drillvib.sweep.summary import model_groups, summarize
 
 #: variables sampled at the sections unless asked otherwise
@@ -46,8 +45,8 @@ def bifurcation(
     """Bifurcation diagrams of a speed sweep folder, one per model: Poincare points against Omega.
 
     Each case with a result (finished, or failed with its partial result)
-    is read back from its file ``cases/<key>.nc`` (a sweep run with
-    ``keep="metrics"`` has none: :class:`~drillvib.sweep.errors.SweepError`) and cut once per ``1 / per_revolution``
+    is read back from the sweep's store (a case that kept its metrics only has
+    no series: :class:`~drillvib.sweep.errors.SweepError`) and cut once per ``1 / per_revolution``
     motor revolution by :func:`drillvib.analysis.poincare.poincare_section`,
     after ``discard`` [s].  Needs the rotary speed as the only numeric axis.
 
@@ -84,6 +83,7 @@ def _diagram(
     per_revolution: int,
     variables: list[str],
 ) -> xr.Dataset:
+    man = load_manifest(folder)
     speeds = sub[SPEED].values
     n = speeds.size
     sections: list[xr.Dataset | None] = []
@@ -91,14 +91,14 @@ def _diagram(
     for i in range(n):
         one = sub.isel({SPEED: i})
         sec = None
-        if str(one["outcome"].values) in DONE_WITH_FILE:
-            path = case_file(folder, str(one["case"].values))
-            if not path.exists():
+        if str(one["outcome"].values) in DONE_WITH_RESULT:
+            try:
+                ds = case_dataset(folder, str(one["case"].values), man)
+            except (SweepError, FileNotFoundError):
                 raise SweepError(
                     f"{folder}: the case at {speeds[i]:g} rad/s ({label}) kept its metrics only; "
-                    "bifurcation diagrams read the case files (run the sweep with keep='dataset')"
-                )
-            ds = read_netcdf(path)
+                    "bifurcation diagrams read the cases' time series (run the sweep with keep='series')"
+                ) from None
             sec = poincare_section(ds, per_revolution=per_revolution, discard=discard, variables=variables)
             m = response_metrics(ds, discard=discard)  # the same window as the section points
             status[i], n_imp[i], rmax[i] = int(ds.attrs["status"]), m["impact_count"], m["max_radial_deflection_m"]
@@ -196,6 +196,7 @@ def bifurcation_diagram(
             scheduler=scheduler,
             progress=False,
             on_case=None if progress is None else on_case,
+            keep="series",
         )
         errors = [f for f in res.failures if f["outcome"] == "error"]
         if errors:

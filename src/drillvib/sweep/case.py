@@ -1,10 +1,13 @@
-"""One case: run it (in a worker), its outcome and its metrics.
+"""One case: run it (in a worker), its outcome, its metrics and what it keeps.
 
-:func:`run_case` is the one function the executors send to workers; it never
-raises for a problem of the case: an exception becomes an ``"error"`` outcome.
-What a case keeps (:data:`KEEP`): ``"dataset"``, its result file and its
-metrics; ``"metrics"``, its metrics only (the index record; no file is
-written and no Dataset travels back).
+:func:`run_cases` is the one function the executors send to workers (a batch of
+cases per task, to spread the cost of the round trip); it never raises for a
+problem of a case: an exception becomes an ``"error"`` outcome.  What a case
+keeps (:data:`KEEP`): ``"metrics"``, its metrics only (the store's arrays);
+``"series"`` (old name ``"dataset"``), its time series too, decimated if asked.
+Only what is kept is built: a metrics-only case builds the five series the
+metrics read (:data:`drillvib.results.dataset.METRIC_SERIES`), not the other
+eleven (the same metrics to the bit: tests/test_store.py).
 """
 
 from __future__ import annotations
@@ -12,23 +15,26 @@ from __future__ import annotations
 import numbers
 import time
 import traceback
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from typing import Any
-
-import xarray as xr
 
 import drillvib.sweep.provenance as provenance
 from drillvib.analysis.metrics import case_metrics
 from drillvib.config.toml import loads
-from drillvib.results.dataset import write_netcdf
-from drillvib.simulate import simulate
 from drillvib.sweep.errors import SweepError
 
-#: what a case can keep: its result file and metrics, or its metrics only
-KEEP = ("dataset", "metrics")
+#: what a case can keep: its metrics only, or its time series too ("dataset": the old name of "series")
+KEEP = ("metrics", "series", "dataset")
+#: one case as a worker receives it: (config TOML, key, what it keeps, keep every N-th sample)
+Payload = tuple[str, str, str, int]
 
 
-def metrics(ds: xr.Dataset, *, discard: float = 0.0) -> dict[str, float]:
+def keeps_series(keep: str) -> bool:
+    """Whether ``keep`` asks for the time series."""
+    return keep in ("series", "dataset")
+
+
+def metrics(ds: Any, *, discard: float = 0.0) -> dict[str, float]:
     """The metrics a sweep records per case: the numeric entries of
     :func:`drillvib.analysis.metrics.case_metrics` (every one is a metric), as floats."""
     return numeric(case_metrics(ds, discard=discard))
@@ -44,21 +50,58 @@ def outcome_of(status: int) -> str:
     return "finished" if status == 0 else ("interrupted" if status == -2 else "failed")
 
 
-def run_case(toml: str, key: str, out: str | None, keep: str = "dataset") -> dict[str, Any]:
-    """Run one case (in a worker) and return its outcome and metrics.
+def simulate_case(cfg, variables: Sequence[str] | None) -> tuple[Any, float]:
+    """:func:`drillvib.simulate.simulate` on the compiled path, building only ``variables``
+    (``None``: all, the very Dataset of ``simulate(cfg)``); ``(Dataset, integration wall time [s])``.
 
-    ``keep="dataset"``: write the result file when ``out`` is given, else
-    return the Dataset (the driver writes it); ``keep="metrics"``: neither.
-    Never raises for a problem of the case: an exception becomes an ``"error"`` outcome.
+    The same steps as ``simulate`` (check, memory, assembly, initial state, step
+    budget, integration, labelling), so the same numbers to the bit; ``simulate``
+    has no way to build a part of its Dataset.
     """
+    from drillvib.integrate.common import step_budget
+    from drillvib.integrate.solvers import solver_of
+    from drillvib.model.assembly import assemble
+    from drillvib.model.initial import initial_state
+    from drillvib.results.dataset import build_dataset
+    from drillvib.simulate import check_memory
+
+    s = cfg.solver
+    strategy = solver_of("compiled")
+    strategy.check(s.method)
+    check_memory(cfg)
+    model = assemble(cfg)
+    y0 = initial_state(model)
+    t = time.perf_counter()
+    integ = strategy.integrate(
+        model, y0, s.duration, s.sample_rate, method=s.method, rtol=s.rtol, atol=s.atol, max_step=s.max_step,
+        max_steps=step_budget(s.max_steps_per_second, s.duration), progress=None,
+    )  # fmt: skip
+    t_int = time.perf_counter() - t
+    return build_dataset(model, integ, y0, variables=variables), t_int
+
+
+def run_case(toml: str, key: str, keep: str = "metrics", decimate: int = 1) -> dict[str, Any]:
+    """Run one case (in a worker) and return its outcome, metrics and, if kept, its series.
+
+    Never raises for a problem of the case: an exception becomes an ``"error"``
+    outcome.  ``timing`` holds the seconds spent integrating, building the
+    Dataset and computing the metrics (the benchmark's breakdown).
+    """
+    from drillvib.results.dataset import METRIC_SERIES
+
     start = time.perf_counter()
+    timing: dict[str, float] = {}
     try:
         version = provenance.package_version()
         if provenance.case_key(toml, version) != key:
             raise SweepError(
                 f"this worker runs drillvib {version}; the sweep was defined with another version (case key mismatch)"
             )
-        ds = simulate(loads(toml))
+        cfg = loads(toml)
+        t = time.perf_counter()
+        ds, timing["integrate_s"] = simulate_case(cfg, None if keeps_series(keep) else METRIC_SERIES)
+        timing["simulate_s"] = time.perf_counter() - t
+        t = time.perf_counter()
         status = int(ds.attrs.get("status", 0))
         res: dict[str, Any] = {
             "key": key,
@@ -68,17 +111,24 @@ def run_case(toml: str, key: str, out: str | None, keep: str = "dataset") -> dic
             "metrics": metrics(ds),
             "drillvib_version": str(ds.attrs.get("drillvib_version", "")),
             "source": provenance.source_fingerprint(),
-            "dataset": None,
+            "series": None,
         }
-        if res["outcome"] != "interrupted" and keep == "dataset":
-            if out is not None:
-                write_netcdf(ds, out)
-            else:
-                res["dataset"] = ds
+        timing["metrics_s"] = time.perf_counter() - t
+        if res["outcome"] != "interrupted" and keeps_series(keep):
+            if decimate > 1:
+                ds = ds.isel(time=slice(None, None, decimate))
+                ds.attrs["decimate"] = int(decimate)
+            res["series"] = ds
     except Exception as exc:
         res = error_result(key, exc, traceback.format_exc(limit=8))
     res["wall_time_s"] = time.perf_counter() - start
+    res["timing"] = timing
     return res
+
+
+def run_cases(payloads: Sequence[Payload]) -> list[dict[str, Any]]:
+    """Run a batch of cases one after another (one task of an executor); their results in order."""
+    return [run_case(*p) for p in payloads]
 
 
 def error_result(key: str, exc: BaseException, tb: str = "") -> dict[str, Any]:
@@ -91,5 +141,5 @@ def error_result(key: str, exc: BaseException, tb: str = "") -> dict[str, Any]:
         "message": msg,
         "traceback": tb,
         "metrics": {},
-        "dataset": None,
+        "series": None,
     }

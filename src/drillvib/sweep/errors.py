@@ -15,3 +15,7 @@ class SweepChanged(SweepError):
 
 class SourceChangedWarning(UserWarning):
     """The package's source files changed since the sweep started, under the same version."""
+
+
+class DamagedCasesWarning(UserWarning):
+    """Resume found cases whose stored content does not match its checksum (damaged or edited): they run again."""

@@ -6,10 +6,12 @@ is the same processes shared by several runs (one start-up for all of them);
 ``workers=0`` runs in this process, one case after another;
 ``scheduler="local-cluster"`` a :class:`distributed.LocalCluster`;
 ``scheduler="tcp://HOST:PORT"`` (or a :class:`distributed.Client`) an existing
-Dask cluster, through ``Client.submit`` and ``distributed.as_completed``.  Every
+Dask cluster, through ``Client.submit`` and ``distributed.as_completed``.  The cases
+travel in batches (:func:`batches`), and every result comes back to the driver,
+the one writer of the store.  Every
 case is deterministic, so the results are the same to the bit whichever ran them
 (``wall_time_s`` aside: it is a timing).  Each executor yields ``(case, result)``
-pairs of :func:`~drillvib.sweep.case.run_case` as the cases end.
+pairs of :func:`~drillvib.sweep.case.run_case`, a batch at a time, as the batches end.
 """
 
 from __future__ import annotations
@@ -25,11 +27,22 @@ from collections.abc import Iterator
 from typing import Any
 
 from drillvib.sweep.axes import Case
-from drillvib.sweep.case import error_result, run_case
+from drillvib.sweep.case import error_result, run_cases
 from drillvib.sweep.errors import SweepError
 
-#: a case, where its worker writes its file (None: the driver writes it) and what it keeps
-Task = tuple[Case, str | None, str]
+#: one case to run: the case, what it keeps, keep every N-th sample
+Task = tuple[Case, str, int]
+#: what an executor yields as each batch ends: its cases with their results
+Done = list[tuple[Case, dict[str, Any]]]
+
+
+class ExecutorLost(SweepError):
+    """The executor itself went away (a Dask scheduler killed, a connection lost): the cases not
+    returned yet are not recorded; the same command resumes them."""
+
+
+def _payloads(batch: list[Task]) -> list[tuple[str, str, str, int]]:
+    return [(c.toml, c.key, keep, dec) for c, keep, dec in batch]
 
 
 def _cpu_count() -> int:
@@ -75,9 +88,10 @@ def _main_not_reimported() -> Iterator[None]:
         main.__dict__.update(saved)
 
 
-def _serial(tasks: list[Task]) -> Iterator[tuple[Case, dict[str, Any]]]:
-    for case, out, keep in tasks:
-        yield case, run_case(case.toml, case.key, out, keep)
+def _serial(batches: list[list[Task]]) -> Iterator[Done]:
+    for batch in batches:
+        for task in batch:  # one at a time: each case is written as it ends
+            yield [(task[0], run_cases(_payloads([task]))[0])]
 
 
 class LocalPool:
@@ -132,7 +146,7 @@ class LocalPool:
         self.close()
 
 
-def _processes(tasks: list[Task], workers: LocalPool, own: bool) -> Iterator[tuple[Case, dict[str, Any]]]:
+def _processes(batches: list[list[Task]], workers: LocalPool, own: bool) -> Iterator[Done]:
     """Local worker processes; a pool broken by a dead worker is restarted twice for the rest.
 
     ``own``: the pool is this run's and ends with it; else the caller's, left running
@@ -141,23 +155,24 @@ def _processes(tasks: list[Task], workers: LocalPool, own: bool) -> Iterator[tup
     from concurrent.futures import as_completed
     from concurrent.futures.process import BrokenProcessPool
 
-    pending = list(tasks)
+    pending = list(batches)
     for _attempt in range(3):
-        broken: list[Task] = []
-        futures: dict[Any, Task] = {}
+        broken: list[list[Task]] = []
+        futures: dict[Any, list[Task]] = {}
         try:
             pool = workers.pool()
             with _main_not_reimported():  # the workers start on submit
-                futures = {pool.submit(run_case, c.toml, c.key, out, keep): (c, out, keep) for c, out, keep in pending}
+                futures = {pool.submit(run_cases, _payloads(b)): b for b in pending}
             for fut in as_completed(futures):
-                task = futures.pop(fut)
-                case = task[0]
+                batch = futures.pop(fut)
                 try:
-                    yield case, fut.result()
+                    results = fut.result()
                 except BrokenProcessPool:
-                    broken.append(task)
-                except Exception as exc:  # pickling and the like: the case's failure, not the sweep's
-                    yield case, error_result(case.key, exc)
+                    broken.append(batch)
+                    continue
+                except Exception as exc:  # pickling and the like: the cases' failure, not the sweep's
+                    results = [error_result(c.key, exc) for c, _, _ in batch]
+                yield [(task[0], res) for task, res in zip(batch, results)]
         finally:
             if own or broken:
                 workers.close()
@@ -166,30 +181,38 @@ def _processes(tasks: list[Task], workers: LocalPool, own: bool) -> Iterator[tup
                     fut.cancel()
         if not broken:
             return
-        pending = broken
-    for case, _, _ in pending:
-        yield (
-            case,
-            error_result(case.key, RuntimeError("a worker process died three times running the remaining cases")),
-        )
+        # one case at a time now: the one that kills its worker does not take its batch with it
+        pending = [[t] for b in broken for t in b]
+    for batch in pending:
+        yield [
+            (c, error_result(c.key, RuntimeError("a worker process died three times running the remaining cases")))
+            for c, _, _ in batch
+        ]
 
 
-def _dask(tasks: list[Task], client: Any) -> Iterator[tuple[Case, dict[str, Any]]]:
+def _dask(batches: list[list[Task]], client: Any) -> Iterator[Done]:
+    from concurrent.futures import CancelledError
+
     from distributed import as_completed
 
     futures = {
-        client.submit(run_case, c.toml, c.key, out, keep, key=f"drillvib-case-{c.key}", pure=False, retries=0): c
-        for c, out, keep in tasks
+        client.submit(run_cases, _payloads(b), key=f"drillvib-cases-{b[0][0].key}-{len(b)}", pure=False, retries=0): b
+        for b in batches
     }
     try:
         for fut in as_completed(list(futures)):
-            case = futures.pop(fut)
+            batch = futures.pop(fut)
             try:
-                res = fut.result()
-            except Exception as exc:  # KilledWorker, a lost connection...: recorded, the sweep goes on
-                res = error_result(case.key, exc)
+                results = fut.result()
+            except (CancelledError, OSError, TimeoutError) as exc:  # the scheduler went away, not the case
+                raise ExecutorLost(
+                    f"lost the Dask scheduler ({type(exc).__name__}: {' '.join(str(exc).split()) or 'cancelled'}); "
+                    "the finished cases are kept: run the same command again to resume"
+                ) from None
+            except Exception as exc:  # KilledWorker and the like: recorded, the sweep goes on
+                results = [error_result(c.key, exc) for c, _, _ in batch]
             fut.release()
-            yield case, res
+            yield [(task[0], res) for task, res in zip(batch, results)]
     finally:
         for fut in futures:
             fut.cancel()
@@ -218,22 +241,26 @@ def check_executor(workers: int | None, scheduler: Any, write_on: str) -> None:
 
 
 @contextlib.contextmanager
-def executor(workers: int | None, scheduler: Any, write_on: str):
-    """(name, run(tasks) -> iterator, whether workers write the files)."""
+def executor(workers: int | None, scheduler: Any, write_on: str = "auto"):
+    """``(name, run(batches) -> iterator of Done, the number of workers)``.
+
+    Whatever runs the cases, the results come back to this process, which
+    alone writes the store (``write_on`` is accepted for compatibility; every
+    value means the driver now).
+    """
     check_executor(workers, scheduler, write_on)
     if scheduler is None or scheduler == "local":
         n = _cpu_count() if workers is None else workers
-        on_worker = write_on != "driver"
         if n == 0:
-            yield "in-process (serial)", _serial, on_worker
+            yield "in-process (serial)", _serial, 1
         else:
-            yield f"local processes ({n})", lambda t: _processes(t, LocalPool(n), own=True), on_worker
+            yield f"local processes ({n})", lambda b: _processes(b, LocalPool(n), own=True), n
         return
     if isinstance(scheduler, LocalPool):
         yield (
             f"local processes ({scheduler.workers}, shared)",
-            lambda t: _processes(t, scheduler, own=False),
-            (write_on != "driver"),
+            lambda b: _processes(b, scheduler, own=False),
+            scheduler.workers,
         )
         return
     try:
@@ -242,28 +269,40 @@ def executor(workers: int | None, scheduler: Any, write_on: str):
         raise SweepError("a Dask scheduler needs the 'distributed' package (pip install 'dask[distributed]')") from None
     with contextlib.ExitStack() as stack:
         if isinstance(scheduler, Client):
-            client, name, local = scheduler, f"dask {getattr(scheduler.scheduler, 'address', 'client')}", True
+            client, name = scheduler, f"dask {getattr(scheduler.scheduler, 'address', 'client')}"
         elif hasattr(scheduler, "scheduler_address"):  # a Cluster object
             client = stack.enter_context(Client(scheduler))
-            name, local = f"dask {scheduler.scheduler_address}", True
+            name = f"dask {scheduler.scheduler_address}"
         elif scheduler == "local-cluster":
             n = _cpu_count() if workers is None else workers
             with _main_not_reimported():
                 cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=None)
             stack.enter_context(cluster)
             client = stack.enter_context(Client(cluster))
-            name, local = f"dask LocalCluster ({n} workers)", True
+            name = f"dask LocalCluster ({n} workers)"
         elif isinstance(scheduler, str):
             try:
                 client = stack.enter_context(Client(scheduler, timeout=30))
             except (OSError, TimeoutError) as exc:
                 raise SweepError(f"scheduler {scheduler}: cannot connect ({type(exc).__name__}: {exc})") from None
-            name, local = f"dask {scheduler}", False
+            name = f"dask {scheduler}"
         else:
             raise SweepError(
                 f"scheduler = {scheduler!r}: must be None (local processes), 'local-cluster', "
                 "an address such as 'tcp://host:8786', or a distributed.Client"
             )
-        # remote workers may not see this folder: by default they send results back
-        on_worker = write_on == "worker" or (write_on == "auto" and local)
-        yield name, lambda t: _dask(t, client), on_worker
+        try:
+            n = max(1, sum(w.get("nthreads", 1) for w in client.scheduler_info()["workers"].values()))
+        except Exception:
+            n = 1
+        yield name, lambda b: _dask(b, client), n
+
+
+def batches(tasks: list[Task], workers: int, *, per_worker: int = 4, most: int = 16) -> list[list[Task]]:
+    """``tasks`` in batches, one task of an executor each: about ``per_worker`` batches per
+    worker (so the last ones end together), at most ``most`` cases each (results come back
+    a batch at a time: the progress bar and the store advance by batches)."""
+    if not tasks:
+        return []
+    size = max(1, min(most, len(tasks) // max(1, per_worker * workers)))
+    return [tasks[i : i + size] for i in range(0, len(tasks), size)]

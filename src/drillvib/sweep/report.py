@@ -17,6 +17,8 @@ def summary_table(result: SweepResult):
     tab.add_row("cases", f"{result.n_cases} ({result.n_run} run now, {result.n_skipped} done before)")
     tab.add_row("solver failures", str(result.n_failed))
     tab.add_row("errors", str(result.n_errors))
+    if result.n_damaged:
+        tab.add_row("damaged", f"{result.n_damaged} (stored content did not match its checksum: run again)")
     tab.add_row("executor", result.executor)
     rate = f", {result.cases_per_minute:.4g} cases/min" if result.n_run else ""
     tab.add_row("wall time", f"{result.wall_time_s:.3g} s{rate}")

@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import os
 import time
-import traceback
 import warnings
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
@@ -14,23 +13,25 @@ from typing import Any
 import xarray as xr
 
 import drillvib.sweep.provenance as provenance
-from drillvib.results.dataset import read_netcdf, write_netcdf
+from drillvib.results.dataset import NO_SPACE, write_netcdf
 from drillvib.sweep.axes import Case, Sweep
-from drillvib.sweep.case import KEEP, error_result
-from drillvib.sweep.errors import SourceChangedWarning, SweepError
-from drillvib.sweep.executors import check_executor, executor
+from drillvib.sweep.case import KEEP, keeps_series
+from drillvib.sweep.errors import DamagedCasesWarning, SourceChangedWarning, SweepError
+from drillvib.sweep.executors import batches, check_executor, executor
 from drillvib.sweep.interrupt import interrupt_guard
 from drillvib.sweep.progress import progress_bar
 from drillvib.sweep.store import (
-    CASES,
-    DONE_WITH_FILE,
+    DONE_WITH_RESULT,
     INDEX,
     SUMMARY,
+    CaseStore,
     Index,
-    case_file,
+    case_dataset,
     create,
     json_safe,
+    load_manifest,
     locked,
+    no_space,
     reconcile,
     resolve_folder,
 )
@@ -55,6 +56,11 @@ class SweepResult:
     executor: str
     summary: xr.Dataset
     failures: list[dict[str, Any]] = field(default_factory=list)
+    #: cases whose stored content did not match its checksum on resume: run again
+    n_damaged: int = 0
+    #: per-case seconds of this run, summed: integrate_s, simulate_s, metrics_s, worker_s
+    #: (each case's whole time in its worker) and write_s (the driver's store writes)
+    timing: dict[str, float] = field(default_factory=dict)
 
     @property
     def cases_per_minute(self) -> float:
@@ -63,7 +69,7 @@ class SweepResult:
     def as_dict(self) -> dict[str, Any]:
         d = {
             k: getattr(self, k)
-            for k in ("n_cases", "n_skipped", "n_run", "n_failed", "n_errors", "wall_time_s", "executor")
+            for k in ("n_cases", "n_skipped", "n_run", "n_failed", "n_errors", "n_damaged", "wall_time_s", "executor")
         }
         d["folder"] = str(self.folder)
         d["cases_per_minute"] = self.cases_per_minute
@@ -84,12 +90,14 @@ class SweepResult:
             raise SweepError(f"dataset: give a value of every axis (missing: {', '.join(map(str, missing))})")
         one = self.summary.sel(where)
         key, outcome = str(one["case"].item()), str(one["outcome"].item())
-        path = case_file(self.folder, key)
-        if outcome not in DONE_WITH_FILE:
+        if outcome not in DONE_WITH_RESULT:
             raise SweepError(f"dataset: the case at {where} has no result (outcome {outcome})")
-        if not path.exists():
-            raise SweepError(f"dataset: the case at {where} kept its metrics only (run it with keep='dataset')")
-        return read_netcdf(path)
+        try:
+            return case_dataset(self.folder, key)
+        except SweepError:
+            raise SweepError(f"dataset: the case at {where} kept its metrics only (run it with keep='series')") from None
+        except FileNotFoundError:
+            raise SweepError(f"dataset: the case at {where} kept its metrics only (run it with keep='series')") from None
 
 
 def run(
@@ -104,8 +112,9 @@ def run(
     retry_errors: bool = True,
     on_case: Callable[[dict[str, Any]], None] | None = None,
     keep: Keep = "dataset",
+    decimate: int = 1,
 ) -> SweepResult:
-    """Run the cases of ``sweep`` that ``folder`` does not hold yet; write each as it ends.
+    """Run the cases of ``sweep`` that ``folder`` does not hold yet; store each batch as it ends.
 
     Parameters
     ----------
@@ -120,9 +129,9 @@ def run(
         Dask scheduler, a :class:`distributed.Client` / cluster object, or a
         :class:`~drillvib.sweep.executors.LocalPool` (local processes shared
         by several runs).
-    write_on : who writes the case files: ``"worker"`` (needs the folder on the
-        workers' file system), ``"driver"`` (results travel back), ``"auto"``
-        (worker, except for a scheduler given by address).
+    write_on : accepted for compatibility (``"auto"``, ``"worker"``,
+        ``"driver"``); the results always come back and this process, the one
+        writer, stores them.
     progress : a progress bar on stderr with ETA and failures; ``None``: when
         stderr is a terminal.
     if_changed : the folder holds a sweep with other case keys (config, axes or
@@ -132,62 +141,93 @@ def run(
         free or holds this very sweep.
     retry_errors : run again the cases that raised an exception last time
         (solver failures, status != 0, are deterministic and are not rerun).
-    on_case : called in this process with each index record as it is written.
-    keep : what a case keeps: ``"dataset"`` (its result file ``cases/KEY.nc``
-        and its metrics), ``"metrics"`` (its metrics in the index only: no
-        file, nothing travels back but the metrics), or a function of the
-        :class:`~drillvib.sweep.axes.Case` that returns one of the two.  Not
+    on_case : called in this process with each record once it is stored.
+    keep : what a case keeps: ``"metrics"`` (its metrics in the store),
+        ``"series"`` (its time series too; ``"dataset"`` is the old name and
+        the default here, the CLI's default is ``"metrics"``), or a function of
+        the :class:`~drillvib.sweep.axes.Case` that returns one of them.  Not
         part of the case keys: a case that kept its metrics is done for a later
-        run that asks metrics only, and is run again by one that asks its dataset.
+        run that asks metrics only, and is run again by one that asks its series.
+    decimate : keep every ``decimate``-th sample of the kept series (1: all).
 
-    A solver failure (status -1) is recorded with its message and partial
-    result; an exception in a case is recorded as an ``"error"`` outcome; the
-    sweep goes on.  Ctrl-C stops it (:class:`KeyboardInterrupt`), keeping every
-    finished case, even where Python lost the exception in a finalizer
-    (:mod:`drillvib.sweep.interrupt`).
+    A solver failure (status -1) is recorded with its message and metrics; an
+    exception in a case is recorded as an ``"error"`` outcome; the sweep goes
+    on.  Ctrl-C stops it (:class:`KeyboardInterrupt`), keeping every finished
+    case, even where Python lost the exception in a finalizer
+    (:mod:`drillvib.sweep.interrupt`).  A full disk raises one ``OSError``
+    (``errno.ENOSPC``) naming the folder; what was stored before stays done.
     """
     t0 = time.perf_counter()
     check_executor(workers, scheduler, write_on)
     keeps = _keeps(keep)
+    if isinstance(decimate, bool) or not isinstance(decimate, int) or decimate < 1:
+        raise SweepError(f"decimate = {decimate!r}: must be an integer >= 1 (1: every sample)")
     folder, manifest = resolve_folder(Path(folder), sweep, if_changed)
-    folder.mkdir(parents=True, exist_ok=True)
-    with locked(folder):
-        if manifest is None:
-            create(folder, sweep)
-        elif manifest.get("source_fingerprint") not in (None, provenance.source_fingerprint()):
-            warnings.warn(
-                SourceChangedWarning(
-                    f"{folder}: the drillvib source files changed since this sweep started "
-                    f"(same version {sweep.version}); the finished cases were computed by the earlier code. "
-                    "If the physics changed, bump the version or use a new folder."
-                ),
-                stacklevel=2,
-            )
-        index = Index(folder / INDEX)
-        done = reconcile(folder, sweep, index, retry_errors, keeps)
-        todo = sorted((c for c in sweep.cases if c.key not in done), key=lambda c: c.key)  # mixed order: honest ETA
-        n_bad = sum(r.get("outcome") != "finished" for r in done.values())
-        n_run = 0
-        with interrupt_guard() as interrupt, executor(workers, scheduler, write_on) as (name, execute, on_worker):
-            tasks = [(c, str(case_file(folder, c.key)) if on_worker else None, keeps(c)) for c in todo]
-            with progress_bar(progress, len(todo), len(done)) as bar:
-                for case, res in execute(tasks):
-                    rec = _record(folder, case, res, keeps(case))
-                    index.append(rec)
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+        with locked(folder):
+            return _run(sweep, folder, manifest, workers, scheduler, write_on, progress, retry_errors, on_case,
+                        keeps, decimate, t0)  # fmt: skip
+    except OSError as exc:
+        if exc.errno in NO_SPACE:
+            raise no_space(exc, folder) from None
+        raise
+
+
+def _run(sweep, folder, manifest, workers, scheduler, write_on, progress, retry_errors, on_case, keeps, decimate, t0):
+    if manifest is None:
+        create(folder, sweep)
+    elif manifest.get("source_fingerprint") not in (None, provenance.source_fingerprint()):
+        warnings.warn(
+            SourceChangedWarning(
+                f"{folder}: the drillvib source files changed since this sweep started "
+                f"(same version {sweep.version}); the finished cases were computed by the earlier code. "
+                "If the physics changed, bump the version or use a new folder."
+            ),
+            stacklevel=3,
+        )
+    index = Index(folder / INDEX)
+    store = CaseStore(folder, sweep.size)
+    found = reconcile(folder, sweep, index, store, retry_errors, keeps)
+    done = found.done
+    if found.damaged:
+        warnings.warn(
+            DamagedCasesWarning(
+                f"{folder}: {len(found.damaged)} case(s) whose stored content does not match its checksum "
+                "(damaged or edited): run again"
+            ),
+            stacklevel=3,
+        )
+    position = {c.key: i for i, c in enumerate(sweep.cases)}
+    todo = [c for c in sweep.cases if c.key not in done]
+    n_bad = sum(r.get("outcome") != "finished" for r in done.values())
+    n_run = 0
+    timing = dict.fromkeys(("integrate_s", "simulate_s", "metrics_s", "worker_s", "write_s"), 0.0)
+    with interrupt_guard() as interrupt, executor(workers, scheduler, write_on) as (name, execute, n_workers):
+        tasks = [(c, "series" if keeps_series(keeps(c)) else "metrics", decimate) for c in todo]
+        # batches of neighbours in the grid (one chunk of the store each), run in a mixed order: honest ETA
+        order = sorted(batches(tasks, n_workers), key=lambda b: b[0][0].key)
+        with progress_bar(progress, len(todo), len(done)) as bar:
+            for ended in execute(order):
+                t = time.perf_counter()
+                recs = _store(store, index, ended, position, decimate)
+                timing["write_s"] += time.perf_counter() - t
+                for rec, (_, res) in zip(recs, ended):
                     n_run += 1
+                    for k, v in (res.get("timing") or {}).items():
+                        timing[k] = timing.get(k, 0.0) + v
+                    timing["worker_s"] += res.get("wall_time_s") or 0.0
                     if rec["outcome"] == "interrupted":  # Ctrl-C reached a case run in this process
                         raise KeyboardInterrupt
-                    done[case.key] = rec
+                    done[rec["key"]] = rec
                     n_bad += rec["outcome"] in ("failed", "error")
                     bar.update(n_bad)
                     if on_case is not None:
                         on_case(rec)
-                    interrupt.check()  # a Ctrl-C whose exception a finalizer swallowed
-            interrupt.check()
-        for tmp in (folder / CASES).glob("*.tmp"):
-            tmp.unlink(missing_ok=True)
-        summ = summarize(folder, records=done)
-        write_netcdf(summ, folder / SUMMARY)
+                interrupt.check()  # a Ctrl-C whose exception a finalizer swallowed
+        interrupt.check()
+    summ = summarize(folder, records=done, manifest=load_manifest(folder))
+    write_netcdf(summ, folder / SUMMARY)
     failures = [
         {"coords": r["coords"], "outcome": r["outcome"], "message": r["message"]}
         for c in sweep.cases
@@ -204,6 +244,8 @@ def run(
         executor=name,
         summary=summ,
         failures=failures,
+        n_damaged=len(found.damaged),
+        timing=timing,
     )
 
 
@@ -223,32 +265,36 @@ def _keeps(keep: Keep) -> Callable[[Case], str]:
     return checked
 
 
-def _record(folder: Path, case: Case, res: dict[str, Any], keep: str = "dataset") -> dict[str, Any]:
-    """The index record of a case that ended (the driver writes the file if the worker did not)."""
-    outcome = res["outcome"]
-    ds = res.pop("dataset", None)
-    path = case_file(folder, case.key)
-    if ds is not None:
-        try:
-            write_netcdf(ds, path)
-        except Exception as exc:
-            res, outcome = error_result(case.key, exc, traceback.format_exc(limit=8)), "error"
-    with_file = outcome in DONE_WITH_FILE and keep == "dataset"
-    rec = {
-        "key": case.key,
-        "index": list(case.index),
-        "coords": case.coords,
-        "outcome": outcome,
-        "status": res.get("status"),
-        "message": res.get("message", ""),
-        "file": f"{CASES}/{case.key}.nc" if with_file else None,
-        "kept": keep if outcome in DONE_WITH_FILE else None,
-        "metrics": res.get("metrics", {}),
-        "drillvib_version": res.get("drillvib_version", provenance.package_version()),
-        "source": res.get("source"),
-        "wall_time_s": res.get("wall_time_s"),
-    }
-    if outcome == "error":  # no file holds its inputs: keep them here
-        rec["traceback"] = res.get("traceback", "")
-        rec["config_toml"] = case.toml
-    return rec
+def _store(
+    store: CaseStore, index: Index, ended: list, position: dict[str, int], decimate: int
+) -> list[dict[str, Any]]:
+    """Store a batch of ended cases: their content first, then their journal lines (done)."""
+    batch = [(position[c.key], res) for c, res in ended if res["outcome"] != "interrupted"]
+    sums = dict(zip((r["key"] for _, r in batch), store.write(batch)))
+    recs = []
+    for case, res in ended:
+        outcome = res["outcome"]
+        kept = ("series" if res.get("series") is not None else "metrics") if outcome in DONE_WITH_RESULT else None
+        rec = {
+            "key": case.key,
+            "index": list(case.index),
+            "coords": case.coords,
+            "outcome": outcome,
+            "status": res.get("status"),
+            "message": res.get("message", ""),
+            "kept": kept,
+            "decimate": decimate if kept == "series" else None,
+            "checksum": sums.get(case.key),
+            "drillvib_version": res.get("drillvib_version", provenance.package_version()),
+            "source": res.get("source"),
+            "wall_time_s": res.get("wall_time_s"),
+            "timing": res.get("timing") or {},
+        }
+        if outcome == "error":  # no result holds its inputs: keep them here
+            rec["traceback"] = res.get("traceback", "")
+            rec["config_toml"] = case.toml
+        recs.append(rec)
+    index.append([r for r in recs if r["outcome"] != "interrupted"])
+    for rec, (_, res) in zip(recs, ended):  # the in-memory record carries the metrics, as read back
+        rec["metrics"] = {} if rec["outcome"] == "error" else res.get("metrics", {})
+    return recs

@@ -1,83 +1,100 @@
-"""The sweep folder: manifest, case files, the JSON-lines index, resume, the lock.
+"""The sweep folder: manifest, the one Zarr store, the JSON-lines journal, resume, the lock.
 
-Storage, one folder per sweep (docs/sweeps.md)::
+Storage, one folder per sweep (docs/sweeps.md, "Storage")::
 
     SWEEP_DIR/
       sweep.json      manifest: format, package version, base config, axes, case keys (written once)
       base.toml       the base config (for people; sweep.json is the reference)
-      index.jsonl     one JSON line per case that ended (its metrics), appended and fsync'd by the driver
-      cases/KEY.nc    the result of each finished case that keeps its dataset (its full config
-                      TOML and the version in attrs); none for a case that keeps its metrics only
+      store.zarr/     one chunked, compressed Zarr store (zarr v3) over the flat case index:
+                      outcome, status, message, checksum, wall_time_s (case,) and metrics
+                      (case, metric); series/KEY/: the time series of a case that keeps them
+                      (xarray's Zarr encoding, decimated if asked)
+      index.jsonl     the journal: one JSON line per case that ended, appended and fsync'd
+                      *after* its data is in the store; it marks the case done and holds the
+                      checksum of its content
       summary.nc      the summary Dataset over the axes (rewritten at the end of each run)
       sweep.lock      flock: one run at a time on a folder
 
-A changed config or version gives other case keys: the folder's manifest then
-refuses to mix them (:class:`~drillvib.sweep.errors.SweepChanged`, naming what
-changed) unless ``if_changed="new"`` asks for a new folder.
+One writer: the driver.  Workers send their results back; the driver writes a
+batch of them into the store (Zarr's local store writes each chunk to a
+temporary file and renames it, so a chunk is the old one or the new one), then
+appends their journal lines in one write and fsyncs.  A case is **done** when
+its journal line exists *and* the store's content at its position hashes to the
+line's checksum.  So a SIGKILL at any moment loses no finished case (its chunk
+is whole, its line is there) and counts none twice (the last line of a key
+wins; a case without a line is run again, over whatever the store held for
+it); a torn last line is cut on open; a damaged or edited case (store content
+or journal line) fails its checksum and is run again, and the run says how
+many (:attr:`Reconciled.damaged`).
 
-Why JSON lines and not SQLite: one writer (the driver) appends one line per case;
-a line is self-contained, human-readable (``grep``, ``jq``) and safe on network
-file systems where SQLite's locking is not; the one failure mode of an append, a
-torn last line after SIGKILL, is repaired on open (cut back to the last newline).
-And the index is not the only truth: a case is finished when its netCDF file,
-written atomically (temporary file + ``os.replace``), exists and its attrs hash
-to its key.  A file without an index line (killed between the two writes) is
-recovered from the file; an index line whose file is missing or damaged is run
-again.  Nothing is lost, nothing is counted twice.
-
-A case that keeps its metrics only (``keep="metrics"``: no file) is done when
-its index line says so (``"kept": "metrics"``): the line, appended and fsync'd
-in one write, is then its one truth; a torn line is cut and the case run again.
-Such a case counts as done for a later run that asks metrics only of it; a run
-that asks its dataset runs it again and writes the file (the last line wins).
+A sweep folder of the first layout (``cases/KEY.nc`` per case, the metrics in
+``index.jsonl``) is still read (:func:`records`, :func:`case_dataset`,
+:func:`~drillvib.sweep.summary.summarize`); running it again is refused in one
+line (:func:`resolve_folder`).
 """
 
 from __future__ import annotations
 
 import contextlib
+import dataclasses
+import errno
+import hashlib
 import json
 import math
 import os
+import shutil
 import time
-from collections.abc import Callable, Iterator, Mapping
+from collections.abc import Callable, Iterator, Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
-import xarray as xr
+import numpy as np
 
 import drillvib.sweep.provenance as provenance
 from drillvib.config.schema import ConfigError
 from drillvib.config.toml import describe, loads
-from drillvib.results.dataset import read_netcdf
-from drillvib.sweep.axes import FORMAT, Case, Sweep
-from drillvib.sweep.case import metrics, outcome_of
+from drillvib.sweep.axes import FORMAT, FORMAT_VERSION, Case, Sweep
 from drillvib.sweep.errors import SweepChanged, SweepError
 
-MANIFEST, BASE, INDEX, CASES, SUMMARY, LOCK = (
+MANIFEST, BASE, INDEX, STORE, SUMMARY, LOCK = (
     "sweep.json",
     "base.toml",
     "index.jsonl",
-    "cases",
+    "store.zarr",
     "summary.nc",
     "sweep.lock",
 )
-#: outcomes of a case that ended with a result (solver status 0 or not); a file if it keeps its dataset
-DONE_WITH_FILE = ("finished", "failed")
+#: the case files of the first folder layout (read, not written)
+CASES = "cases"
+#: outcomes of a case that ended with a result (solver status 0 or not)
+DONE_WITH_RESULT = ("finished", "failed")
+#: the old name of :data:`DONE_WITH_RESULT`
+DONE_WITH_FILE = DONE_WITH_RESULT
+#: outcome codes in the store (0: no result written)
+OUTCOMES = ("pending", "finished", "failed", "error", "interrupted")
+#: the store's ``status`` of a case without a solver status (an exception)
+NO_STATUS = -100
+#: cases per chunk along the case dimension
+CASE_CHUNK = 1024
 
 
 def case_file(folder: Path, key: str) -> Path:
-    """Where the result of case ``key`` lives."""
+    """Where the result of case ``key`` lived in the first layout (``cases/KEY.nc``)."""
     return folder / CASES / f"{key}.nc"
 
 
 def write_atomic(path: Path, text: str) -> None:
     """Write ``text`` to a temporary file, fsync it and rename it over ``path``."""
     tmp = path.with_name(f"{path.name}.{os.getpid()}.tmp")
-    with open(tmp, "w", encoding="utf-8", newline="\n") as f:
-        f.write(text)
-        f.flush()
-        os.fsync(f.fileno())
-    os.replace(tmp, path)
+    try:
+        with open(tmp, "w", encoding="utf-8", newline="\n") as f:
+            f.write(text)
+            f.flush()
+            os.fsync(f.fileno())
+        os.replace(tmp, path)
+    finally:
+        if tmp.exists():
+            tmp.unlink()
 
 
 def json_safe(x: Any) -> Any:
@@ -91,8 +108,11 @@ def json_safe(x: Any) -> Any:
     return x
 
 
+# --------------------------------------------------------------------------- the journal
+
+
 class Index:
-    """The append-only JSON-lines index; the last line of a key wins."""
+    """The append-only JSON-lines journal; the last line of a key wins."""
 
     def __init__(self, path: Path):
         self.path = path
@@ -115,32 +135,315 @@ class Index:
             try:
                 rec = json.loads(line)
                 out[rec["key"]] = rec
-            except (ValueError, KeyError, TypeError):  # damaged in the middle: the files decide
+            except (ValueError, KeyError, TypeError):  # damaged in the middle: that case runs again
                 self.skipped_lines += 1
         return out
 
-    def append(self, rec: dict[str, Any]) -> None:
-        data = (json.dumps(json_safe(rec), separators=(",", ":"), allow_nan=False) + "\n").encode()
+    def append(self, recs: dict[str, Any] | Sequence[dict[str, Any]]) -> None:
+        """Append one record or several in one write, then fsync."""
+        if isinstance(recs, dict):
+            recs = [recs]
+        if not recs:
+            return
+        data = b"".join(
+            (json.dumps(json_safe(r), separators=(",", ":"), allow_nan=False) + "\n").encode() for r in recs
+        )
         fd = os.open(self.path, os.O_WRONLY | os.O_APPEND | os.O_CREAT, 0o644)
         try:
-            os.write(fd, data)
+            view = memoryview(data)
+            while view:
+                view = view[os.write(fd, view) :]
             os.fsync(fd)
         finally:
             os.close(fd)
 
 
-def _file_key(path: Path) -> str | None:
-    """The case key a result file's own attrs hash to; None if it cannot be read."""
-    import h5py
+# --------------------------------------------------------------------------- checksums
 
-    try:
-        with h5py.File(path, "r") as f:
-            toml, version = f.attrs["config_toml"], f.attrs["drillvib_version"]
-    except Exception:  # missing, torn or foreign: not a finished case
-        return None
-    toml = toml.decode() if isinstance(toml, bytes) else str(toml)
-    version = version.decode() if isinstance(version, bytes) else str(version)
-    return provenance.case_key(toml, version)
+
+def series_digest(ds: Any) -> str:
+    """SHA-256 (24 hex digits) of a kept time series: every variable's name, shape and values.
+
+    Strings are hashed as text, so the digest of a Dataset and of its Zarr
+    round trip agree (object and NumPy string dtypes alike).
+    """
+    h = hashlib.sha256()
+    for name in sorted(map(str, ds.variables)):
+        v = np.asarray(ds[name].values)
+        h.update(f"{name}\0{v.shape}\0{v.dtype.kind in 'OUST'}\0".encode())
+        if v.dtype.kind in "OUST":
+            h.update("\0".join(map(str, v.ravel())).encode())
+        else:
+            h.update(np.ascontiguousarray(v).tobytes())
+    return h.hexdigest()[:24]
+
+
+def checksum(
+    key: str, outcome: str, status: int, message: str, names: Sequence[str], values: np.ndarray, series: str = ""
+) -> str:
+    """SHA-256 (24 hex digits) of what the store holds of one case: key, outcome, status,
+    message, the metric names and their float64 values (none for an exception), the digest of
+    its kept series."""
+    if outcome == "error":
+        names, values = (), np.empty(0)
+    h = hashlib.sha256(f"{key}\0{outcome}\0{int(status)}\0{message}\0{','.join(names)}\0{series}\0".encode())
+    h.update(np.ascontiguousarray(np.asarray(values, dtype="<f8")).tobytes())
+    return h.hexdigest()[:24]
+
+
+# --------------------------------------------------------------------------- the store
+
+
+def _zarr():
+    import zarr
+
+    return zarr
+
+
+class CaseStore:
+    """The one Zarr store of a sweep: arrays over the flat case index, kept series in groups.
+
+    Only the driver writes (:meth:`write`); every case's position is its place
+    in the grid's C order (``Sweep.cases``).
+    """
+
+    def __init__(self, folder: Path, n_cases: int, *, create: bool = False):
+        zarr = _zarr()
+        self.path = folder / STORE
+        self.n = n_cases
+        if create or not (self.path / "zarr.json").exists():
+            self.root = zarr.open_group(str(self.path), mode="a", zarr_format=3)
+            kw = {"shape": (n_cases,), "chunks": (min(CASE_CHUNK, max(n_cases, 1)),), "dimension_names": ("case",)}
+            for name, dtype, fill in (
+                ("outcome", "i1", 0),
+                ("status", "i4", NO_STATUS),
+                ("message", str, ""),
+                ("checksum", str, ""),
+                ("wall_time_s", "f8", np.nan),
+            ):
+                if name not in self.root:
+                    self.root.create_array(name, dtype=dtype, fill_value=fill, **kw)
+            self.root.attrs.update(n_cases=n_cases)
+        else:
+            self.root = zarr.open_group(str(self.path), mode="a", zarr_format=3)
+        for p in self.path.rglob("*.partial"):  # a chunk write that SIGKILL stopped before its rename
+            p.unlink(missing_ok=True)
+
+    # ----------------------------------------------------------------- names and arrays
+
+    @property
+    def metric_names(self) -> list[str]:
+        return list(self.root.attrs.get("metric_names", []))
+
+    def _metrics_array(self, names: Sequence[str]):
+        """The (case, metric) array, created with ``names`` at the first write."""
+        if "metrics" not in self.root:
+            self.root.attrs["metric_names"] = list(names)
+            self.root.create_array(
+                "metrics",
+                shape=(self.n, len(names)),
+                chunks=(min(CASE_CHUNK, max(self.n, 1)), max(len(names), 1)),
+                dtype="f8",
+                fill_value=np.nan,
+                dimension_names=("case", "metric"),
+            )
+        return self.root["metrics"]
+
+    # ----------------------------------------------------------------- writing
+
+    def write(self, batch: Sequence[tuple[int, dict[str, Any]]]) -> list[str]:
+        """Write the results of a batch ``[(position, result), ...]``; their checksums, in order.
+
+        The series of a case that kept them go first (one group each), then the
+        arrays; the caller appends the journal lines after (that marks them done).
+        """
+        if not batch:
+            return []
+        pos = np.array([i for i, _ in batch], dtype=np.int64)
+        order = np.argsort(pos)
+        names = self.metric_names
+        first = next((r["metrics"] for _, r in batch if r.get("metrics")), None)
+        if not names and first:
+            names = list(first)
+        values = np.full((len(batch), len(names)), np.nan)
+        sums = []
+        for j, (_, r) in enumerate(batch):
+            m = r.get("metrics") or {}
+            for k, name in enumerate(names):
+                v = m.get(name)
+                values[j, k] = np.nan if v is None else float(v)
+            digest = ""
+            ds = r.get("series")
+            if ds is not None:
+                self.write_series(r["key"], ds)
+                digest = series_digest(ds)
+            r["series_digest"] = digest
+            status = NO_STATUS if r.get("status") is None else int(r["status"])
+            sums.append(checksum(r["key"], r["outcome"], status, r.get("message", ""), names, values[j], digest))
+        pos_s = pos[order]
+        if names:
+            self._metrics_array(names).oindex[pos_s, :] = values[order]
+        self.root["outcome"].oindex[pos_s] = np.array([OUTCOMES.index(batch[j][1]["outcome"]) for j in order], "i1")
+        st = [NO_STATUS if batch[j][1].get("status") is None else int(batch[j][1]["status"]) for j in order]
+        self.root["status"].oindex[pos_s] = np.array(st, "i4")
+        self.root["message"].oindex[pos_s] = np.array([batch[j][1].get("message", "") for j in order], dtype=object)
+        self.root["checksum"].oindex[pos_s] = np.array([sums[j] for j in order], dtype=object)
+        wall = [batch[j][1].get("wall_time_s") for j in order]
+        self.root["wall_time_s"].oindex[pos_s] = np.array([np.nan if w is None else w for w in wall], "f8")
+        return sums
+
+    def write_series(self, key: str, ds: Any) -> None:
+        """The time series of case ``key`` into ``series/KEY`` (replacing what a killed run left)."""
+        ds.to_zarr(str(self.path), group=f"series/{key}", mode="w", consolidated=False, zarr_format=3)
+
+    # ----------------------------------------------------------------- reading
+
+    def arrays(self) -> dict[str, np.ndarray]:
+        """Every per-case array, loaded: outcome (str), status, message, checksum, wall_time_s, metrics."""
+        out = {k: self.root[k][:] for k in ("outcome", "status", "message", "checksum", "wall_time_s")}
+        out["outcome"] = np.array(OUTCOMES, dtype=object)[np.clip(out["outcome"], 0, len(OUTCOMES) - 1)]
+        names = self.metric_names
+        out["metrics"] = self.root["metrics"][:] if names and "metrics" in self.root else np.full((self.n, 0), np.nan)
+        return out
+
+    def has_series(self, key: str) -> bool:
+        return (self.path / "series" / key / "zarr.json").exists()
+
+    def series(self, key: str):
+        """The kept time series of case ``key`` (fully loaded)."""
+        import xarray as xr
+
+        with xr.open_zarr(str(self.path), group=f"series/{key}", consolidated=False, chunks=None) as ds:
+            return ds.load()
+
+    def stored_checksum(self, i: int, key: str, a: Mapping[str, np.ndarray], with_series: bool) -> str:
+        """The checksum of what the store holds at position ``i`` now (``a``: :meth:`arrays`)."""
+        digest = ""
+        if with_series:
+            try:
+                digest = series_digest(self.series(key))
+            except Exception:  # missing or damaged group
+                digest = "unreadable"
+        return checksum(
+            key, str(a["outcome"][i]), int(a["status"][i]), str(a["message"][i]), self.metric_names,
+            a["metrics"][i], digest,
+        )  # fmt: skip
+
+
+# --------------------------------------------------------------------------- records
+
+
+def _record(case: Case, pos: int, line: Mapping[str, Any], a: Mapping[str, np.ndarray], names: list[str]) -> dict:
+    """The in-memory record of a done case: its journal line with the store's content."""
+    status = int(a["status"][pos])
+    rec = dict(line)
+    rec.update(
+        key=case.key,
+        index=list(case.index),
+        coords=case.coords,
+        outcome=str(a["outcome"][pos]),
+        status=None if status == NO_STATUS else status,
+        message=str(a["message"][pos]),
+        metrics=({} if rec.get("outcome") == "error" else dict(zip(names, map(float, a["metrics"][pos])))),
+        wall_time_s=float(a["wall_time_s"][pos]),
+    )
+    return rec
+
+
+@dataclasses.dataclass
+class Reconciled:
+    """What resume found: the done cases' records by key, and the keys run again because their
+    content did not match its checksum (damaged store, edited journal line)."""
+
+    done: dict[str, dict[str, Any]]
+    damaged: list[str]
+    torn_lines: int = 0
+
+
+def reconcile(
+    folder: Path,
+    sweep: Sweep,
+    index: Index,
+    store: CaseStore,
+    retry_errors: bool,
+    keeps: Callable[[Case], str] = lambda case: "metrics",
+) -> Reconciled:
+    """The cases that are done, each verified against its checksum (module docstring)."""
+    lines = index.load()
+    a = store.arrays()
+    names = store.metric_names
+    done: dict[str, dict[str, Any]] = {}
+    damaged: list[str] = []
+    for pos, case in enumerate(sweep.cases):
+        line = lines.get(case.key)
+        if line is None or line.get("outcome") not in (*DONE_WITH_RESULT, "error"):
+            continue  # not run, or interrupted: run it
+        if line.get("outcome") == "error" and retry_errors:
+            continue
+        with_series = line.get("kept") == "series"
+        if line.get("checksum") != store.stored_checksum(pos, case.key, a, with_series) or str(
+            a["outcome"][pos]
+        ) != line.get("outcome"):
+            damaged.append(case.key)
+            continue
+        if line.get("outcome") in DONE_WITH_RESULT and keeps(case) in ("series", "dataset") and not with_series:
+            continue  # kept its metrics only; this run asks its series
+        done[case.key] = _record(case, pos, line, a, names)
+    return Reconciled(done, damaged, index.skipped_lines)
+
+
+def records(folder: Path, man: Mapping[str, Any]) -> dict[str, dict[str, Any]]:
+    """The records of a folder's done cases by key, for reading (checksums verified; the first
+    layout: its index lines as they are)."""
+    if is_legacy(man):
+        return Index(folder / INDEX).load()
+    keys = man["cases"]
+    store = CaseStore(folder, len(keys)) if (folder / STORE / "zarr.json").exists() else None
+    if store is None:
+        return {}
+    lines = Index(folder / INDEX).load()
+    a = store.arrays()
+    names = store.metric_names
+    out = {}
+    for pos, key in enumerate(keys):
+        line = lines.get(key)
+        if line is None or line.get("outcome") not in (*DONE_WITH_RESULT, "error"):
+            continue
+        if line.get("checksum") != store.stored_checksum(pos, key, a, line.get("kept") == "series"):
+            continue
+        case = Case(tuple(line.get("index", ())), line.get("coords", {}), "", key)
+        out[key] = _record(case, pos, line, a, names)
+    return out
+
+
+def has_series(rec: Mapping[str, Any]) -> bool:
+    """Whether a record's case kept its time series (the first layout: a result file)."""
+    return rec.get("outcome") in DONE_WITH_RESULT and rec.get("kept", "dataset") in ("series", "dataset")
+
+
+#: the old name of :func:`has_series`
+has_dataset = has_series
+
+
+def case_dataset(folder: Path, key: str, man: Mapping[str, Any] | None = None):
+    """The kept time series of case ``key`` of a sweep folder (either layout)."""
+    man = load_manifest(folder) if man is None else man
+    if is_legacy(man):
+        from drillvib.results.dataset import read_netcdf
+
+        return read_netcdf(case_file(folder, key))
+    store = CaseStore(folder, len(man["cases"]))
+    if not store.has_series(key):
+        raise SweepError(f"{folder}: case {key} kept its metrics only (run it with keep='series')")
+    return store.series(key)
+
+
+# --------------------------------------------------------------------------- manifest
+
+
+def is_legacy(man: Mapping[str, Any]) -> bool:
+    """A manifest of the first layout (one netCDF file per case)."""
+    return int(man.get("format_version", 1)) < 2
 
 
 def _diff_manifest(old: Mapping[str, Any], new: Mapping[str, Any]) -> str:
@@ -205,7 +508,7 @@ def _is_fresh(folder: Path) -> bool:
     if not folder.is_dir() or (folder / MANIFEST).exists():
         return False
     for p in folder.iterdir():
-        if p.name == CASES and p.is_dir() and not any(p.iterdir()):
+        if p.name in (CASES, STORE) and p.is_dir() and not any(p.iterdir()):
             continue
         if p.name not in (LOCK, BASE) and not p.name.endswith(".tmp"):
             return False
@@ -236,6 +539,11 @@ def resolve_folder(folder: Path, sweep: Sweep, if_changed: str) -> tuple[Path, d
                 raise SweepError(f"{man}: unreadable manifest ({exc})") from None
             if old.get("format") != FORMAT:
                 problem = SweepError(f"{man}: not a drillvib sweep manifest")
+            elif is_legacy(old):
+                problem = SweepError(
+                    f"{cand}: a sweep folder of the earlier layout (one netCDF file per case); it is still read "
+                    "(summarize, bifurcation) but not resumed: run the sweep into another folder"
+                )
             elif old.get("cases") == new["cases"] and old.get("drillvib_version") == new["drillvib_version"]:
                 return cand, old
             else:
@@ -251,9 +559,12 @@ def resolve_folder(folder: Path, sweep: Sweep, if_changed: str) -> tuple[Path, d
 
 
 def create(folder: Path, sweep: Sweep) -> dict[str, Any]:
-    """Start a new sweep folder: ``cases/``, ``base.toml`` and the manifest (written last)."""
-    (folder / CASES).mkdir(parents=True, exist_ok=True)
+    """Start a new sweep folder: the store, ``base.toml`` and the manifest (written last)."""
+    if (folder / STORE).exists():  # left by a start killed before its manifest
+        shutil.rmtree(folder / STORE)
+    CaseStore(folder, sweep.size, create=True)
     man = sweep.manifest()
+    man["format_version"] = FORMAT_VERSION
     man["created"] = time.strftime("%Y-%m-%dT%H:%M:%S%z")
     man["source_fingerprint"] = provenance.source_fingerprint()
     write_atomic(folder / BASE, man["base_config_toml"])
@@ -267,68 +578,13 @@ def load_manifest(folder: Path) -> dict[str, Any]:
         man = json.loads((folder / MANIFEST).read_text(encoding="utf-8"))
     except FileNotFoundError:
         raise SweepError(f"{folder}: not a drillvib sweep folder (no {MANIFEST})") from None
+    except (OSError, ValueError) as exc:
+        raise SweepError(f"{folder / MANIFEST}: unreadable manifest ({exc})") from None
     if man.get("format") != FORMAT:
         raise SweepError(f"{folder / MANIFEST}: not a drillvib sweep manifest")
     return man
 
 
-def _record_from_dataset(case: Case, ds: xr.Dataset, outcome: str) -> dict[str, Any]:
-    return {
-        "key": case.key,
-        "index": list(case.index),
-        "coords": case.coords,
-        "outcome": outcome,
-        "status": int(ds.attrs.get("status", 0)),
-        "message": str(ds.attrs.get("message", "")),
-        "file": f"{CASES}/{case.key}.nc",
-        "kept": "dataset",
-        "metrics": metrics(ds),
-        "drillvib_version": str(ds.attrs.get("drillvib_version", "")),
-        "source": None,  # unknown: the code that wrote it is not in the file
-        "wall_time_s": float(ds.attrs.get("wall_time_s", math.nan)),  # the integration's, not the case's
-    }
-
-
-def has_dataset(rec: Mapping[str, Any]) -> bool:
-    """Whether an index record's case has a result file (it ended with a result and kept its dataset)."""
-    return rec.get("outcome") in DONE_WITH_FILE and rec.get("kept", "dataset") == "dataset"
-
-
-def reconcile(
-    folder: Path,
-    sweep: Sweep,
-    index: Index,
-    retry_errors: bool,
-    keeps: Callable[[Case], str] = lambda case: "dataset",
-) -> dict[str, dict[str, Any]]:
-    """Records of the cases that are done; recovers files that have no index line yet.
-
-    ``keeps(case)`` is what this run asks a case to keep: a case whose record
-    kept metrics only is done unless its dataset is asked now.
-    """
-    cases_dir = folder / CASES
-    cases_dir.mkdir(exist_ok=True)
-    for tmp in cases_dir.glob("*.tmp"):  # an atomic write that SIGKILL stopped before its rename
-        tmp.unlink(missing_ok=True)
-    records = index.load()
-    done: dict[str, dict[str, Any]] = {}
-    for case in sweep.cases:
-        rec = records.get(case.key)
-        path = case_file(folder, case.key)
-        has_file = path.exists() and _file_key(path) == case.key
-        if path.exists() and not has_file:  # damaged: keep it aside, run the case again
-            os.replace(path, path.with_name(path.name + ".damaged"))
-        if rec is not None and rec.get("outcome") in DONE_WITH_FILE and has_file:
-            done[case.key] = rec
-        elif rec is not None and rec.get("kept") == "metrics" and rec.get("outcome") in DONE_WITH_FILE:
-            if keeps(case) == "metrics":
-                done[case.key] = rec
-        elif rec is not None and rec.get("outcome") == "error" and not retry_errors:
-            done[case.key] = rec
-        elif has_file:  # killed between the file and its index line
-            ds = read_netcdf(path)
-            rec = _record_from_dataset(case, ds, outcome_of(int(ds.attrs.get("status", 0))))
-            rec["recovered"] = True
-            index.append(rec)
-            done[case.key] = rec
-    return done
+def no_space(exc: OSError, where: Path) -> OSError:
+    """``exc`` (a full disk, a file-size limit) as one ``OSError(ENOSPC)`` naming ``where``."""
+    return OSError(errno.ENOSPC, "no space left on device", str(where))

@@ -13,11 +13,11 @@ import xarray as xr
 
 from drillvib.config.schema import ConfigError
 from drillvib.config.toml import loads
-from drillvib.results.dataset import read_netcdf
 from drillvib.sweep.axes import MODEL
 from drillvib.sweep.case import metrics
 from drillvib.sweep.errors import SweepError
-from drillvib.sweep.store import INDEX, Index, case_file, has_dataset, load_manifest
+from drillvib.sweep.store import DONE_WITH_RESULT, case_dataset, has_series, load_manifest
+from drillvib.sweep.store import records as stored_records
 
 
 def _coord_array(values: list[Any]) -> np.ndarray:
@@ -36,6 +36,7 @@ def summarize(
     recompute: bool = False,
     discard: float = 0.0,
     records: Mapping[str, dict[str, Any]] | None = None,
+    manifest: Mapping[str, Any] | None = None,
 ) -> xr.Dataset:
     """The summary Dataset of a sweep folder: one variable per numeric metric over the sweep axes.
 
@@ -44,33 +45,34 @@ def summarize(
     :func:`drillvib.analysis.metrics.case_metrics` as float64 (integers such as
     ``impacts`` included, so that a case without a result can be NaN),
     ``outcome`` (``finished`` / ``failed`` / ``error`` / ``pending``), ``message``
-    and ``case`` (the key; the result, where the case kept it, is
-    ``cases/<case>.nc``).  The same to the bit whatever the cases kept.
-    ``recompute=True`` reads every case file again and applies the metrics with
-    ``discard`` [s] (e.g. to drop a transient); a sweep with cases that kept
-    their metrics only has no files to read them from (:class:`SweepError`).
-    The default uses the metrics in the index.
-    ``records``: the index records by key, when the caller holds them already
-    (:func:`~drillvib.sweep.runner.run`); default: read ``index.jsonl``.
+    and ``case`` (the key; its series, where the case kept them, are
+    ``store.zarr/series/<case>``).  The same to the bit whatever the cases kept.
+    ``recompute=True`` reads every case's kept series again and applies the
+    metrics with ``discard`` [s] (e.g. to drop a transient); a sweep with cases
+    that kept their metrics only cannot (:class:`SweepError`).  The default uses
+    the stored metrics, each case's checksum verified (a case whose content
+    does not match counts as pending).  ``records``: the records by key, when
+    the caller holds them already (:func:`~drillvib.sweep.runner.run`).
+    A folder of the first layout (a netCDF file per case) is read the same way.
     """
     folder = Path(folder)
-    man = load_manifest(folder)
+    man = load_manifest(folder) if manifest is None else manifest
     if records is None:
-        records = Index(folder / INDEX).load()
+        records = stored_records(folder, man)
     keys = man["cases"]
     shape = tuple(man["shape"])
     records = {k: records[k] for k in keys if k in records}
     if recompute:
-        no_file = [k for k, rec in records.items() if rec.get("kept") == "metrics"]
-        if no_file:
+        no_series = [k for k, rec in records.items() if rec.get("outcome") in DONE_WITH_RESULT and not has_series(rec)]
+        if no_series:
             raise SweepError(
-                f"{folder}: recompute needs the case files; {len(no_file)} case(s) kept their metrics only "
-                "(run the sweep again with keep='dataset')"
+                f"{folder}: recompute needs the cases' time series; {len(no_series)} case(s) kept their metrics only "
+                "(run the sweep again with keep='series')"
             )
         for k, rec in records.items():
-            if has_dataset(rec):
+            if has_series(rec):
                 rec = dict(rec)
-                rec["metrics"] = metrics(read_netcdf(case_file(folder, k)), discard=discard)
+                rec["metrics"] = metrics(case_dataset(folder, k, man), discard=discard)
                 records[k] = rec
     names: list[str] = []
     for rec in records.values():
@@ -105,7 +107,7 @@ def summarize(
     data["case"] = (
         dims,
         np.array(keys, dtype=object).reshape(shape),
-        {"long_name": "case key; result in cases/<case>.nc where kept"},
+        {"long_name": "case key; its time series in store.zarr/series/<case> where kept"},
     )
     ds = xr.Dataset(data, coords=coords)
     ds.attrs.update(
