@@ -335,6 +335,7 @@ def _internal(exc: Exception) -> int:
 
 
 # commands defined in their own modules (they import drillvib.cli.common, never this module)
+from drillvib.cli.attractors import attractors  # noqa: E402
 from drillvib.cli.bha import modes, statics  # noqa: E402
 from drillvib.cli.convergence import converge, ensemble  # noqa: E402
 from drillvib.cli.export import export  # noqa: E402
@@ -353,6 +354,7 @@ app.add_command(plot_command)
 app.add_command(stability)
 app.add_command(reproduce)
 app.add_command(sweep)
+app.add_command(attractors)
 
 
 if __name__ == "__main__":

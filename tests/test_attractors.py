@@ -1,0 +1,178 @@
+"""Coexisting states: the classification of a run's tail, the start states, the basin shares, the CLI.
+
+The classifier's thresholds are reasoned in drillvib.analysis.attractors (a settled state fills
+95 % of the tail; rolling is within 1 % of -R theta'/D_c); here they are checked on hand-made
+series whose answer is known by construction, and the state transfer on its invariants.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+
+import numpy as np
+import pytest
+import xarray as xr
+
+from drillvib.analysis.attractors import (
+    BACKWARD,
+    FORWARD,
+    MIXED,
+    NO_CONTACT,
+    ROLLING,
+    basin_shares,
+    classify,
+    final_state,
+    perturbed_states,
+    sampled_starts,
+    transfer_state,
+)
+from drillvib.paper.attractors import answer
+
+pytestmark = pytest.mark.analytic
+
+R, DC = 0.1, 0.05
+
+
+def _series(whirl, spin, force, r=0.04, impacts=(), open_contact=False):
+    """A result-like Dataset of 20 s at 200 Hz with the given whirl speed, spin, contact force, deflection;
+    ``impacts``: located entries of 3 ms contacts; ``open_contact``: one entry at 0.1 s never left."""
+    t = np.arange(0, 20.0 + 1e-9, 0.005)
+    n = t.size
+
+    def full(x):
+        return np.broadcast_to(np.asarray(x, dtype=float), (n,)).copy() if np.ndim(x) == 0 else np.asarray(x, float)
+
+    imp = np.asarray([0.1] if open_contact else impacts, dtype=float)
+    end = np.full(imp.size, np.nan) if open_contact else imp + 0.003
+    return xr.Dataset(
+        {
+            "radial_deflection": ("time", full(r)),
+            "whirl_speed": ("time", full(whirl)),
+            "bit_speed": ("time", full(spin)),
+            "table_speed": ("time", full(spin)),
+            "weight_on_bit": ("time", np.full(n, 1e5)),
+            "contact_force": ("time", full(force)),
+            "impact_start": ("impact", imp),
+            "impact_end": ("impact", end),
+            "impact_duration": ("impact", end - imp),
+            "impact_peak_force": ("impact", np.full(imp.size, 1e5)),
+            "impact_peak_time": ("impact", imp + 0.0015),
+            "impact_station": ("impact", np.zeros(imp.size)),
+            "impact_peak_penetration": ("impact", np.full(imp.size, 1e-4)),
+        },
+        coords={"time": t},
+        attrs={"clearance": DC, "rotary_speed": 8.0, "locates_contacts": 1, "locates_sticks": 0},
+    )
+
+
+def test_classify_each_state():
+    """One series per label, each built to be it: free forward whirl; forward whirl with impacts;
+    rolling at exactly -R Omega / D_c in permanent contact; backward whirl at 0.6 of rolling with
+    impacts; and a whirl that switches direction every 2 s."""
+    assert classify(_series(8.0, 8.0, 0.0), radius=R)["label"] == NO_CONTACT
+    hits = np.arange(10.5, 20.0, 0.5)
+    f = np.zeros(4001)
+    f[(hits / 0.005).astype(int)] = 1e5
+    assert classify(_series(8.0, 8.0, f, impacts=hits), radius=R)["label"] == FORWARD
+    roll = classify(_series(-R * 8.0 / DC, 8.0, 2e4, r=DC, open_contact=True), radius=R)
+    assert roll["label"] == ROLLING and roll["rolling_ratio_median"] == pytest.approx(1.0)
+    assert classify(_series(-0.6 * R * 8.0 / DC, 8.0, f, impacts=hits), radius=R)["label"] == BACKWARD
+    t = np.arange(0, 20.0 + 1e-9, 0.005)
+    switching = np.where(np.floor(t / 2) % 2 == 0, 8.0, -8.0)
+    assert classify(_series(switching, 8.0, f, impacts=hits), radius=R)["label"] == MIXED
+
+
+def test_rolling_needs_the_rolling_speed():
+    """Permanent backward contact 2 % off pure rolling is not rolling (the 1 % tolerance), it is
+    a backward whirl that slips."""
+    assert classify(_series(-1.02 * R * 8.0 / DC, 8.0, 2e4, r=DC, open_contact=True), radius=R)["label"] == BACKWARD
+
+
+def _coupled_names():
+    return ["alpha_1", "beta_1", "gamma_1", "phi_T", "lambda"]
+
+
+def test_transfer_coupled_to_axial_lateral_keeps_the_phase_to_the_unbalance():
+    """theta = Omega t restarts at 0 in the axial-lateral model, so the lateral state is turned by
+    -lambda: the span's angle relative to the collar (the unbalance) and its radius are kept."""
+    lam = 123.4
+    q = [1e-4, 0.03 * math.cos(lam + 0.7), 0.03 * math.sin(lam + 0.7), 100.0, lam]
+    qd = [0.0, -0.3 * math.sin(lam + 0.7), 0.3 * math.cos(lam + 0.7), 8.0, 8.1]
+    y = transfer_state(np.array(q + qd), _coupled_names(), ["alpha_1", "beta_1", "gamma_1"], time=15.0, rotary_speed=8.0)
+    assert y.shape == (6,)
+    assert math.atan2(y[2], y[1]) == pytest.approx(0.7)  # relative to theta = 0
+    assert math.hypot(y[1], y[2]) == pytest.approx(0.03) and math.hypot(y[4], y[5]) == pytest.approx(0.3)
+    assert y[0] == q[0]
+
+
+def test_transfer_coupled_to_coupled_keeps_twist_and_phase():
+    """Both angles shift by the same whole number of turns: twist, unbalance phase and sin(n lambda)
+    unchanged, the lateral state untouched, and the drive's integral error is at most K_up pi."""
+    q = [0.0, 0.01, 0.02, 119.0, 120.5]
+    y = transfer_state(np.array(q + [0.0, 0.0, 0.0, 8.0, 8.0]), _coupled_names(), _coupled_names(), time=15.0,
+                       rotary_speed=8.0)  # fmt: skip
+    assert y[4] - y[3] == pytest.approx(1.5)
+    assert math.sin(y[4]) == pytest.approx(math.sin(120.5)) and math.cos(y[4]) == pytest.approx(math.cos(120.5))
+    assert list(y[1:3]) == q[1:3]
+    assert abs(8.0 * 15.0 - (q[3] - y[3])) <= math.pi + 1e-9
+
+
+def test_perturbed_and_sampled_starts():
+    """Member 0 is the state itself; perturbed members keep the radius within the spread and the
+    axial and torsional coordinates; sampled starts lie inside the clearance, with whirl speeds
+    between pure rolling and synchronous forward whirl."""
+    names = _coupled_names()
+    y = np.array([1e-4, 0.03, 0.0, 1.0, 2.0, 0.0, 0.0, 0.24, 8.0, 8.0])
+    fam = perturbed_states(y, names, 6, spread=0.2, seed=3)
+    assert np.array_equal(fam[0], y) and len(fam) == 6
+    for s in fam[1:]:
+        assert 0.8 * 0.03 <= math.hypot(s[1], s[2]) <= 1.2 * 0.03
+        assert s[0] == y[0] and list(s[3:5]) == [1.0, 2.0] and list(s[8:]) == [8.0, 8.0]
+    st = sampled_starts(y, names, 50, clearance=DC, spin=8.0, radius=R, seed=1)
+    for s in st[1:]:
+        r = math.hypot(s[1], s[2])
+        assert r <= DC
+        w = (s[1] * s[7] - s[2] * s[6]) / (r * r)
+        assert -R * 8.0 / DC - 1e-9 <= w <= 8.0 + 1e-9
+
+
+def test_basin_shares_and_answer():
+    """Shares sum to 1 over every label; the answer tells a start that selects among shared
+    attractors from an attractor one model never reaches."""
+    sh = basin_shares([ROLLING, ROLLING, NO_CONTACT, MIXED])
+    assert sh[ROLLING] == 0.5 and sh[NO_CONTACT] == 0.25 and sum(sh.values()) == pytest.approx(1.0)
+
+    def case(model, labels):
+        return {"model": model, "speed_rad_s": 8.0, "members": [{"label": x} for x in labels], "selected": labels[0]}
+
+    shared = answer({"cases": [case("axial-lateral", [NO_CONTACT, ROLLING]), case("coupled", [ROLLING, NO_CONTACT])]})
+    assert shared[0]["verdict"] == "shared attractors; the start selects"
+    apart = answer({"cases": [case("axial-lateral", [NO_CONTACT, NO_CONTACT]), case("coupled", [BACKWARD, NO_CONTACT])]})
+    assert apart[0]["verdict"] == "different attractors" and apart[0]["missing"] == {"axial-lateral": [BACKWARD]}
+
+
+def test_final_state_is_the_last_sample():
+    ds = xr.Dataset(
+        {"q": (("time", "dof"), np.arange(6.0).reshape(2, 3)), "qdot": (("time", "dof"), -np.arange(6.0).reshape(2, 3))},
+        coords={"time": [0.0, 1.0], "dof": ["alpha_1", "beta_1", "gamma_1"]},
+    )
+    assert list(final_state(ds)) == [3.0, 4.0, 5.0, -3.0, -4.0, -5.0]
+
+
+@pytest.mark.slow
+def test_cli_attractors(tmp_path, capsys):
+    """The command end to end in this process (one start per model, 12 s): JSON with a case per
+    model and speed and an answer per speed; bad input is one line and exit 2."""
+    from drillvib.cli.main import main
+
+    args = ["attractors", "--preset", "paper", "--model", "both", "--omega", "8", "--members", "1",
+            "--duration", "12", "--tail", "2", "--workers", "0", "--json", "--quiet"]  # fmt: skip
+    assert main(args) == 0
+    J = json.loads(capsys.readouterr().out)
+    assert {(c["model"], c["speed_rad_s"]) for c in J["cases"]} == {("axial-lateral", 8.0), ("coupled", 8.0)}
+    assert J["answer"][0]["speed_rad_s"] == 8.0
+    assert main(["attractors", "--omega", "x", "--members", "1"]) == 2
+    assert main(["attractors", "--from-run", str(tmp_path / "none.nc")]) == 2
+    err = capsys.readouterr().err
+    assert "--omega 'x'" in err and "none.nc: no such file" in err and "Traceback" not in err
