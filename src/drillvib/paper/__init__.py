@@ -3,16 +3,21 @@
 Ahmadian, H., Nazari, S. & Jalali, H., "Drill string vibration modeling
 including coupling effects".  ``drillvib reproduce`` (docs/reproduction.md).
 
-==========  ===============================================================
+=========== ===============================================================
 module      holds
-==========  ===============================================================
-cases       the paper's numbers, configurations, speed grids (data)
+=========== ===============================================================
+cases       the paper's numbers, the three readings (preset, contact
+            variant, literal), the sensitivity study, speed grids (data)
 measures    what is measured per run beyond the metric set; contact window
 findings    the findings as records: statement, paper, how ours is
             measured, agreement rule and why; :func:`evaluate`
+diagnostics the mechanism beside every verdict (overspeed, stick, whirl,
+            rolling, forcing at the resonances) and its text
 running     the cases as sweeps of :mod:`drillvib.sweep` (resume, Dask)
 figures     one PNG per figure pair of the paper, the contact window
 report      ``comparison.md``, strict JSON, the generated docs section
 reproduce   :func:`reproduce`: the whole reproduction
-==========  ===============================================================
+attractors  :func:`attractor_study`: which states coexist at a speed and
+            their basins (``drillvib attractors``)
+=========== ===============================================================
 """
