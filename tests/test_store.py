@@ -1,0 +1,279 @@
+"""The sweep's one store: checksums that catch damaged or edited cases, the lock, full disks,
+the first folder layout, and the partial Dataset a metrics-only case builds.
+
+Every comparison of results is exact (a case is deterministic: same config, same compiled
+code, same machine); ``wall_time_s`` is a timing and is left out.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import resource
+import shutil
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+import xarray as xr
+
+import drillvib.sweep as S
+from drillvib.analysis.metrics import case_metrics
+from drillvib.config.toml import override, preset
+from drillvib.results.dataset import METRIC_SERIES, read_netcdf
+from drillvib.simulate import simulate
+from drillvib.sweep import case as sweep_case
+from drillvib.sweep import store
+
+pytestmark = pytest.mark.faults
+
+
+def _base(**extra):
+    return override(preset("paper"), {"solver.duration": 0.5, "solver.sample_rate": 100.0, **extra})
+
+
+def _no_timing(ds: xr.Dataset) -> xr.Dataset:
+    ds = ds.copy()
+    ds.attrs.pop("wall_time_s", None)
+    return ds.drop_vars(["wall_time_s"], errors="ignore")
+
+
+def _sweep():
+    return S.define(_base(), {"model.kind": "both", "operation.rotary_speed": "5, 6.5"})
+
+
+def _lines(folder) -> list[dict]:
+    return [json.loads(line) for line in (folder / "index.jsonl").read_text().splitlines()]
+
+
+# --------------------------------------------------------------------------- what a case builds
+
+
+@pytest.mark.parametrize("kind", ["coupled", "axial-lateral"])
+def test_a_metrics_only_case_builds_part_of_the_dataset_with_the_same_values(kind):
+    cfg = override(preset("paper"), {"solver.duration": 3.0, "operation.rotary_speed": 8.0, "model.kind": kind})
+    full = simulate(cfg)
+    part, _ = sweep_case.simulate_case(cfg, METRIC_SERIES)
+    everything, _ = sweep_case.simulate_case(cfg, None)
+    xr.testing.assert_identical(_no_timing(everything), _no_timing(full))  # the path of simulate, to the bit
+    # the five series the metrics read, and the impact and stick rows (no time axis)
+    assert set(part.data_vars) == {*METRIC_SERIES, *(v for v in full.data_vars if "time" not in full[v].dims)}
+    for v in part.data_vars:
+        np.testing.assert_array_equal(part[v].values, full[v].values)
+    a, b = case_metrics(part), case_metrics(full)
+    a.pop("wall_time_s"), b.pop("wall_time_s")
+    np.testing.assert_equal(a, b)  # exact, NaN equal to NaN
+
+
+# --------------------------------------------------------------------------- checksums
+
+
+@pytest.mark.slow
+def test_damaged_or_edited_cases_are_found_run_again_and_said(tmp_path):
+    """Issue 15: resume trusted damaged content.  Each case's journal line carries the checksum
+    of what the store holds of it; a case whose content does not match runs again."""
+    sw = _sweep()
+    folder = tmp_path / "s"
+    first = S.run(sw, folder, workers=0, progress=False, keep="series")
+    assert first.n_run == 4
+    keys = [c.key for c in sw.cases]
+
+    # 1. overwritten metrics of case 0 in the store
+    import zarr
+
+    root = zarr.open_group(str(folder / "store.zarr"), mode="a")
+    row = root["metrics"][0]
+    root["metrics"][0, 3] = row[3] + 1.0
+    # 2. an edited metrics-bearing line: case 1's checksum changed by hand
+    lines = _lines(folder)
+    lines[1]["checksum"] = "0" * 24
+    # 3. overwritten samples of case 2's kept series
+    bad = _no_timing(store.case_dataset(folder, keys[2]))
+    bad["x"][5] = 1.0
+    store.CaseStore(folder, sw.size).write_series(keys[2], bad)
+    (folder / "index.jsonl").write_text("".join(json.dumps(r) + "\n" for r in lines))
+
+    ran = []
+    with pytest.warns(S.DamagedCasesWarning, match=r"3 case\(s\) whose stored content does not match"):
+        again = S.run(sw, folder, workers=0, progress=False, keep="series", on_case=ran.append)
+    assert again.n_damaged == 3 and again.n_run == 3 and sorted(r["key"] for r in ran) == sorted(keys[:3])
+    clean = S.run(sw, tmp_path / "clean", workers=0, progress=False, keep="series")
+    xr.testing.assert_identical(_no_timing(again.summary), _no_timing(clean.summary))
+    for k in keys:
+        xr.testing.assert_identical(
+            _no_timing(store.case_dataset(folder, k)), _no_timing(store.case_dataset(tmp_path / "clean", k))
+        )
+    assert S.run(sw, folder, workers=0, progress=False, keep="series").n_run == 0  # all sound now
+
+
+def test_a_damaged_case_is_pending_in_a_summary_read_from_the_folder(tmp_path):
+    sw = _sweep()
+    folder = tmp_path / "s"
+    S.run(sw, folder, workers=0, progress=False, keep="metrics")
+    import zarr
+
+    root = zarr.open_group(str(folder / "store.zarr"), mode="a")
+    root["message"][1] = "edited"
+    summ = S.summarize(folder)
+    assert summ["outcome"].values.ravel().tolist() == ["finished", "pending", "finished", "finished"]
+    assert np.isnan(summ["impacts"].values.ravel()[1])
+
+
+@pytest.mark.slow
+def test_an_error_record_keeps_its_checksum_when_the_metrics_array_comes_later(tmp_path, monkeypatch):
+    real = sweep_case.simulate_case
+
+    def first_fails(cfg, variables):
+        if cfg.operation.rotary_speed == 5.0:
+            raise RuntimeError("first")
+        return real(cfg, variables)
+
+    monkeypatch.setattr(sweep_case, "simulate_case", first_fails)
+    sw = S.define(_base(), {"operation.rotary_speed": "5, 6"})
+    S.run(sw, tmp_path / "e", workers=0, progress=False, keep="metrics")
+    res = S.run(sw, tmp_path / "e", workers=0, progress=False, keep="metrics", retry_errors=False)
+    assert res.n_run == 0 and res.n_damaged == 0 and res.n_errors == 1
+
+
+# --------------------------------------------------------------------------- the lock
+
+
+@pytest.mark.slow
+def test_a_second_sweep_on_the_same_folder_is_refused(tmp_path):
+    sw = _sweep()
+    folder = tmp_path / "s"
+    S.run(sw, folder, workers=0, progress=False)
+    before = (folder / "index.jsonl").read_bytes()
+    code = f"""
+import sys, time
+from pathlib import Path
+from drillvib.sweep import store
+with store.locked(Path({str(folder)!r})):
+    print("locked", flush=True)
+    time.sleep(60)
+"""
+    holder = subprocess.Popen([sys.executable, "-c", code], stdout=subprocess.PIPE, text=True)
+    try:
+        assert holder.stdout.readline().strip() == "locked"
+        with pytest.raises(S.SweepError, match=rf"another drillvib sweep is running on this folder \(pid {holder.pid}\)"):
+            S.run(sw, folder, workers=0, progress=False, retry_errors=True)
+    finally:
+        holder.kill()
+        holder.wait(10)
+    assert (folder / "index.jsonl").read_bytes() == before
+
+
+# --------------------------------------------------------------------------- full disk
+
+
+def _fsize_limit(nbytes: int):
+    def limit():
+        resource.setrlimit(resource.RLIMIT_FSIZE, (nbytes, nbytes))
+
+    return limit
+
+
+SERIES_SWEEP = ["sweep", "--preset", "paper", "--omega", "5,6,7", "--duration", "30", "--keep", "series",
+                "-j", "0", "--no-plots", "-q"]  # fmt: skip
+
+
+def _check_full_disk(p: subprocess.CompletedProcess, folder) -> None:
+    lines = p.stderr.strip().splitlines()
+    assert p.returncode == 2 and len(lines) == 1, p.stderr
+    assert lines[0].startswith("drillvib: error: no space left on device writing ") and str(folder) in lines[0]
+    assert not list(folder.rglob("*.partial")) and not list(folder.rglob("*.tmp"))
+
+
+@pytest.mark.slow
+def test_a_file_size_limit_in_a_sweep_gives_one_line_and_resume_trusts_nothing_half_written(tmp_path):
+    """The documented equivalent of a full disk that always runs (tests/test_faults.py): RLIMIT_FSIZE
+    of 100 kB; a 30 s case's series is ~1 MB, so its first large chunk fails with EFBIG."""
+    folder = tmp_path / "fs"
+    p = subprocess.run([sys.executable, "-m", "drillvib", *SERIES_SWEEP, "-o", str(folder)], cwd=tmp_path,
+                       capture_output=True, text=True, timeout=300, preexec_fn=_fsize_limit(100_000))  # fmt: skip
+    _check_full_disk(p, folder)
+    done_before = len(_lines(folder)) if (folder / "index.jsonl").exists() else 0
+    assert done_before < 3
+    again = subprocess.run([sys.executable, "-m", "drillvib", *SERIES_SWEEP, "-o", str(folder), "--json"],
+                           cwd=tmp_path, capture_output=True, text=True, timeout=300)  # fmt: skip
+    assert again.returncode == 0, again.stderr
+    d = json.loads(again.stdout)
+    assert d["n_run"] == 3 - done_before and d["n_damaged"] == 0
+
+
+@pytest.mark.slow
+def test_a_full_tmpfs_in_a_sweep_gives_one_line(tmp_path):
+    where = tmp_path / "tiny"
+    where.mkdir()
+    if os.geteuid() != 0 or shutil.which("mount") is None or subprocess.run(
+        ["mount", "-t", "tmpfs", "-o", "size=1m", "tmpfs", str(where)], capture_output=True
+    ).returncode:
+        pytest.skip("mounting a tmpfs needs root (mount -t tmpfs); the RLIMIT_FSIZE test covers the write error")
+    try:
+        folder = where / "s"
+        p = subprocess.run([sys.executable, "-m", "drillvib", *SERIES_SWEEP, "-o", str(folder)], cwd=tmp_path,
+                           capture_output=True, text=True, timeout=300)  # fmt: skip
+        _check_full_disk(p, folder)
+    finally:
+        subprocess.run(["umount", str(where)], check=False)
+
+
+# --------------------------------------------------------------------------- the first layout
+
+
+def _legacy_folder(tmp_path):
+    """A sweep folder of the first layout (format 1: cases/KEY.nc, the metrics in index.jsonl),
+    made from a run of the current one."""
+    sw = S.define(_base(), {"operation.rotary_speed": "5, 6"})
+    new = S.run(sw, tmp_path / "new", workers=0, progress=False, keep="series")
+    old = tmp_path / "old"
+    (old / "cases").mkdir(parents=True)
+    man = json.loads((tmp_path / "new" / "sweep.json").read_text())
+    man["format_version"] = 1
+    (old / "sweep.json").write_text(json.dumps(man))
+    lines = []
+    for c in sw.cases:
+        ds = store.case_dataset(tmp_path / "new", c.key)
+        ds.to_netcdf(old / "cases" / f"{c.key}.nc", engine="h5netcdf")
+        one = new.summary.sel({S.SPEED: c.coords[S.SPEED]})
+        metrics = {v: float(one[v]) for v in new.summary.data_vars if v not in ("outcome", "message", "case")}
+        lines.append({"key": c.key, "index": list(c.index), "coords": c.coords, "outcome": "finished", "status": 0,
+                      "message": str(one["message"].item()), "file": f"cases/{c.key}.nc", "kept": "dataset",
+                      "metrics": metrics})  # fmt: skip
+    (old / "index.jsonl").write_text("".join(json.dumps(r) + "\n" for r in lines))
+    return sw, new, old
+
+
+@pytest.mark.slow
+def test_a_folder_of_the_first_layout_is_read_and_not_resumed(tmp_path):
+    sw, new, old = _legacy_folder(tmp_path)
+    summ = S.summarize(old)
+    xr.testing.assert_equal(summ.drop_vars("case"), new.summary.drop_vars("case"))
+    xr.testing.assert_identical(
+        _no_timing(S.summarize(old, recompute=True)).drop_vars("case"), _no_timing(new.summary).drop_vars("case")
+    )
+    k = sw.cases[0].key
+    xr.testing.assert_identical(store.case_dataset(old, k), read_netcdf(old / "cases" / f"{k}.nc"))
+    with pytest.raises(S.SweepError, match="earlier layout .* not resumed: run the sweep into another folder"):
+        S.run(sw, old, workers=0, progress=False)
+
+
+@pytest.mark.slow
+def test_the_cli_refuses_to_resume_a_first_layout_folder_in_one_line(tmp_path):
+    _, _, old = _legacy_folder(tmp_path)
+    p = subprocess.run([sys.executable, "-m", "drillvib", "sweep", "--preset", "paper", "--omega", "5,6",
+                        "--duration", "0.5", "--set", "solver.sample_rate=100", "-j", "0", "-o", str(old)],
+                       capture_output=True, text=True, timeout=120)  # fmt: skip
+    assert p.returncode == 2 and len(p.stderr.strip().splitlines()) == 1, p.stderr
+    assert "earlier layout" in p.stderr
+
+
+@pytest.mark.slow
+def test_a_36_case_map_takes_a_few_hundred_kilobytes(tmp_path):
+    """Issue 14: a 36-case map took 128 MB; with the metrics only (the default), a few kB a case."""
+    sw = S.define(_base(), {"operation.rotary_speed": "4:9:1", "wob.static": "-1.5e5:-1e5:1e4"})
+    assert sw.size == 36
+    S.run(sw, tmp_path / "m", workers=0, progress=False, keep="metrics")
+    size = sum(p.stat().st_size for p in (tmp_path / "m").rglob("*") if p.is_file())
+    assert size < 1_000_000, size  # "a few MB" was the issue's bound; measured ~0.1 MB
