@@ -340,6 +340,7 @@ from drillvib.cli.bha import modes, statics  # noqa: E402
 from drillvib.cli.convergence import converge, ensemble  # noqa: E402
 from drillvib.cli.export import export  # noqa: E402
 from drillvib.cli.post import metrics_command, plot_command  # noqa: E402
+from drillvib.cli.report import report  # noqa: E402
 from drillvib.cli.reproduce import reproduce  # noqa: E402
 from drillvib.cli.stability import stability  # noqa: E402
 from drillvib.cli.sweep import sweep  # noqa: E402
@@ -354,6 +355,7 @@ app.add_command(plot_command)
 app.add_command(stability)
 app.add_command(reproduce)
 app.add_command(sweep)
+app.add_command(report)
 app.add_command(attractors)
 
 
