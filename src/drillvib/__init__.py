@@ -28,16 +28,6 @@ cli           the ``drillvib`` command
 """
 
 from drillvib._version import __version__ as __version__
-from drillvib.analysis.campbell import campbell as campbell
-from drillvib.analysis.campbell import critical_speed_table as critical_speed_table
-from drillvib.analysis.floquet import instability_intervals as instability_intervals
-from drillvib.analysis.floquet import stability_chart as stability_chart
-from drillvib.analysis.metrics import response_metrics as response_metrics
-from drillvib.analysis.metrics import summary as summary
-from drillvib.analysis.modal import modes_summary as modes_summary
-from drillvib.analysis.poincare import poincare_section as poincare_section
-from drillvib.analysis.spectra import power_spectrum as power_spectrum
-from drillvib.analysis.torsion import torsional_stability as torsional_stability
 from drillvib.config import Config as Config
 from drillvib.config import ConfigError as ConfigError
 from drillvib.config import load as load
@@ -54,8 +44,20 @@ from drillvib.results.dataset import read_netcdf as read_netcdf
 from drillvib.results.dataset import write_netcdf as write_netcdf
 from drillvib.simulate import simulate as simulate
 
-#: names whose modules import heavy libraries (matplotlib, Dask, lasio, openpyxl): imported on first use
+#: names whose modules import heavy libraries (matplotlib, Dask, lasio, openpyxl, scipy.signal and
+#: scipy.optimize for the linear analysis): imported on first use, so that ``import drillvib`` (and a
+#: sweep's worker, which needs only the simulation and the metrics) starts quickly
 _LAZY = {
+    "campbell": ("drillvib.analysis.campbell", "campbell"),
+    "critical_speed_table": ("drillvib.analysis.campbell", "critical_speed_table"),
+    "instability_intervals": ("drillvib.analysis.floquet", "instability_intervals"),
+    "stability_chart": ("drillvib.analysis.floquet", "stability_chart"),
+    "response_metrics": ("drillvib.analysis.metrics", "response_metrics"),
+    "summary": ("drillvib.analysis.metrics", "summary"),
+    "modes_summary": ("drillvib.analysis.modal", "modes_summary"),
+    "poincare_section": ("drillvib.analysis.poincare", "poincare_section"),
+    "power_spectrum": ("drillvib.analysis.spectra", "power_spectrum"),
+    "torsional_stability": ("drillvib.analysis.torsion", "torsional_stability"),
     "plot": ("drillvib.plotting", "plot"),
     "plot_run": ("drillvib.plotting", "plot_run"),
     "sweep": ("drillvib.sweep", None),

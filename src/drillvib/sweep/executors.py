@@ -298,7 +298,7 @@ def executor(workers: int | None, scheduler: Any, write_on: str = "auto"):
         yield name, lambda b: _dask(b, client), n
 
 
-def batches(tasks: list[Task], workers: int, *, per_worker: int = 4, most: int = 16) -> list[list[Task]]:
+def batches(tasks: list[Task], workers: int, *, per_worker: int = 8, most: int = 8) -> list[list[Task]]:
     """``tasks`` in batches, one task of an executor each: about ``per_worker`` batches per
     worker (so the last ones end together), at most ``most`` cases each (results come back
     a batch at a time: the progress bar and the store advance by batches)."""
