@@ -336,7 +336,13 @@ WINDOW = (1400, 10000)
 
 
 @pytest.fixture(scope="module")
-def rendered(pages, tmp_path_factory):
+def browser():
+    """The path of the headless browser (asked for before the pages are built: a skip costs nothing)."""
+    return _chromium()
+
+
+@pytest.fixture(scope="module")
+def rendered(browser, pages, tmp_path_factory):
     """name -> (probe record, screenshot RGB array [uint8]) of each page of :data:`BROWSED` in headless Chromium.
 
     One browser start per page: the DOM is dumped (with the probe's record) and the
@@ -344,7 +350,6 @@ def rendered(pages, tmp_path_factory):
     """
     import matplotlib.image as mpimg
 
-    browser = _chromium()
     d = tmp_path_factory.mktemp("browser")
     out = {}
     for name in BROWSED:
