@@ -241,6 +241,23 @@ def check_executor(workers: int | None, scheduler: Any, write_on: str) -> None:
 
 
 @contextlib.contextmanager
+def _quiet_dask_client() -> Iterator[None]:
+    """No tracebacks from Dask's client and comms on stderr while a sweep uses them: a lost
+    scheduler is said in one line (:class:`ExecutorLost`), a lost case in its record."""
+    import logging
+
+    loggers = [logging.getLogger(n) for n in ("distributed.client", "distributed.comm", "distributed.core")]
+    levels = [lg.level for lg in loggers]
+    for lg in loggers:
+        lg.setLevel(logging.CRITICAL)
+    try:
+        yield
+    finally:
+        for lg, level in zip(loggers, levels):
+            lg.setLevel(level)
+
+
+@contextlib.contextmanager
 def executor(workers: int | None, scheduler: Any, write_on: str = "auto"):
     """``(name, run(batches) -> iterator of Done, the number of workers)``.
 
@@ -268,6 +285,7 @@ def executor(workers: int | None, scheduler: Any, write_on: str = "auto"):
     except ImportError:
         raise SweepError("a Dask scheduler needs the 'distributed' package (pip install 'dask[distributed]')") from None
     with contextlib.ExitStack() as stack:
+        stack.enter_context(_quiet_dask_client())
         if isinstance(scheduler, Client):
             client, name = scheduler, f"dask {getattr(scheduler.scheduler, 'address', 'client')}"
         elif hasattr(scheduler, "scheduler_address"):  # a Cluster object
