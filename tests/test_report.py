@@ -47,6 +47,8 @@ def files(tmp_path_factory):
     d = tmp_path_factory.mktemp("report")
     paper = dv.simulate(dv.override(dv.preset("paper"), {"solver.duration": 3.0, "operation.rotary_speed": 8.0}))
     dv.write_netcdf(paper, d / "paper.nc")
+    al = dv.simulate(dv.override(dv.preset("paper"), {"solver.duration": 2.0, "model.kind": "axial-lateral"}))
+    dv.write_netcdf(al, d / "axial-lateral.nc")
     land = dv.simulate(dv.override(dv.preset("land-12in"), {"solver.duration": 2.0}))
     dv.write_netcdf(land, d / "land.nc")
     base = dv.override(dv.preset("paper"), {"solver.duration": 2.0})
@@ -66,6 +68,7 @@ def pages(files):
         "paper-field": ["paper.nc", "--units", "field"],
         "paper-two-sensors": ["paper.nc", "--sensor", "5 m,3 in,0,low", "--sensor", "15 m,3 in,90 deg,high"],
         "land": ["land.nc", "--units", "field"],
+        "axial-lateral": ["axial-lateral.nc"],
         "speed-sweep": ["speed-sweep"],
         "grid-sweep": ["grid-sweep", "--units", "field"],
     }.items():
@@ -232,6 +235,8 @@ def test_field_units_and_sensors_asked_for(pages):
     assert "asked for (--sensor)" in two and "lateral g, low" in two and "lateral g, high" in two
     land = pages["land"].read_text(encoding="utf-8")
     assert "the whole BHA (finite elements" in land and "lateral g, mwd" in land
+    al = pages["axial-lateral"].read_text(encoding="utf-8")  # no drive torque in this model: the bit's torque only
+    assert "surface drive torque" not in al and "downhole torque (bit)" in al and "Shocks by level" in al
 
 
 @pytest.mark.slow

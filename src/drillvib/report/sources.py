@@ -19,8 +19,9 @@ from drillvib.results.dataset import read_netcdf
 
 __all__ = ["Source", "read_run", "read_sweep", "read_source", "source_of"]
 
-#: variables a run must hold for the report (the result of :func:`drillvib.simulate`)
-RUN_VARIABLES = ("time", "q", "qdot", "bit_speed", "table_speed", "weight_on_bit", "drive_torque", "contact_force",
+#: variables a run must hold for the report (the result of :func:`drillvib.simulate`; the axial-lateral
+#: model has no drive torque, which the tracks then leave out)
+RUN_VARIABLES = ("time", "q", "qdot", "bit_speed", "table_speed", "weight_on_bit", "contact_force",
                  "radial_deflection", "whirl_speed", "x", "y")  # fmt: skip
 #: the title attribute of a sweep summary (:func:`drillvib.sweep.summarize`)
 SWEEP_TITLE = "drillvib sweep summary"

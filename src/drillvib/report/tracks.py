@@ -79,7 +79,7 @@ def run_tracks(ds: xr.Dataset, units: str = "si") -> go.Figure:
     """The mud-log tracks of a run with sensor logs: one panel each, a shared time axis.
 
     Rotary speed at the surface (rotary table), at the bit and at each sensor;
-    surface and downhole torque; downhole weight on bit; lateral acceleration
+    surface (the coupled model's drive torque) and downhole torque; downhole weight on bit; lateral acceleration
     of each sensor [g]; wall contact force.  ``ds`` is SI (a result with the
     logs of :func:`drillvib.results.sensors.add_sensors`); ``units`` the
     system shown.
@@ -93,11 +93,11 @@ def run_tracks(ds: xr.Dataset, units: str = "si") -> go.Figure:
     for j, s in enumerate(sensors):
         speed.append(_line(t, v["sensor_rotation_speed"].isel(sensor=j).values, f"sensor {s}", _COLOURS[2 + j % 4], dash="dot"))
     panels.append((f"rotary speed [{_unit(v, 'bit_speed')}]", speed))
-    torque = [_line(t, v["drive_torque"].values, "surface drive torque", _COLOURS[0])]
+    torque = [_line(t, v["drive_torque"].values, "surface drive torque", _COLOURS[0])] if "drive_torque" in v else []
     wob_name = "downhole_weight_on_bit" if "downhole_weight_on_bit" in v else "weight_on_bit"
-    if "downhole_torque" in v:
-        torque.append(_line(t, v["downhole_torque"].values, "downhole torque (bit)", _COLOURS[1]))
-    panels.append((f"torque [{_unit(v, 'drive_torque')}]", torque))
+    down = "downhole_torque" if "downhole_torque" in v else "bit_torque"
+    torque.append(_line(t, v[down].values, "downhole torque (bit)" if down == "downhole_torque" else "bit torque", _COLOURS[1]))
+    panels.append((f"torque [{_unit(v, down)}]", torque))
     panels.append((f"WOB [{_unit(v, wob_name)}]", [_line(t, v[wob_name].values, "downhole WOB", _COLOURS[1])]))
     if sensors:
         lat = [_line(t, v["sensor_acc_lateral_g"].isel(sensor=j).values, f"lateral g, {s}", _COLOURS[2 + j % 4])
