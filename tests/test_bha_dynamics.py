@@ -30,6 +30,7 @@ What is checked, and where each bound comes from:
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from pathlib import Path
 
@@ -45,9 +46,9 @@ from drillvib.integrate import compiled as ivp
 from drillvib.integrate.reference import integrate as reference_integrate
 from drillvib.model import energy
 from drillvib.model.assembly import assemble
-from drillvib.model.initial import initial_state, modal_static_state
+from drillvib.model.initial import STATIC_RESIDUAL, initial_state, modal_static_state
 from drillvib.model.kernels import rhs_numba
-from drillvib.model.lateral_basis import bha_beam_model
+from drillvib.model.lateral_basis import GAUSS_PER_ELEMENT, bha_beam_model, fe_basis
 from drillvib.results.dataset import read_netcdf
 
 DATA = Path(__file__).parent / "data"
@@ -198,3 +199,126 @@ def test_land_case_in_a_30_degree_hole_lies_on_the_low_side(capsys, tmp_path):
         frac = union_length(ds["impact_start"].values[sel], ds["impact_end"].values[sel], t[0], t[-1]) / (t[-1] - t[0])
         assert frac == pytest.approx(1.0, abs=1e-9), (j, frac)  # in contact from t = 0 to the end (measured 1.0)
     assert float(ds["x"].mean()) > 0.5 * float(ds.attrs["clearance"])  # the monitor station sits on the low side
+
+
+def _land(n_modes: int, inclination: str):
+    return override(preset("land-12in"), {"model.kind": "coupled", "model.lateral_modes": n_modes,
+                                          "hole.inclination": inclination})  # fmt: skip
+
+
+def test_strain_tensors_give_the_quadrature_loops_forces():
+    """The whole BHA's kernel takes the strain terms from the tensors A, B (model.assembly.strain_tensors).
+
+    The loop over the 585 quadrature points sums the same products in another
+    order: equal to rounding.  Bound: 1e-12 of each component's largest value
+    over the states (about 10^3 terms per component, each with a relative
+    rounding of 1e-16: measured 5e-14).  Drag off in both (it is the loop's
+    other term, on its own rule).
+    """
+    m = assemble(_land(6, "30 deg"))
+    d = m.data
+    loop = d._replace(Aq=np.zeros((0, 0, 0)), Bq=np.zeros((0, 0, 0, 0)),
+                      Zq=np.zeros((d.Zsq.shape[0], d.Zq.shape[1])), wdrag=np.zeros(d.Zsq.shape[0]))  # fmt: skip
+    tensor = d._replace(wdrag=np.zeros_like(d.wdrag))
+    rng = np.random.default_rng(11)
+    y0 = initial_state(m)
+    nq = m.layout.nq
+    Y = y0 + np.concatenate([1e-2 * rng.standard_normal((40, nq)), rng.standard_normal((40, nq))], axis=1)
+    a = np.array([rhs_numba(0.1 * i, y, tensor) for i, y in enumerate(Y)])
+    b = np.array([rhs_numba(0.1 * i, y, loop) for i, y in enumerate(Y)])
+    scale = np.max(np.abs(b), axis=0)
+    assert np.all(np.abs(a - b) <= 1e-12 * scale + 1e-300)
+    assert d.Aq.shape == (3, 6, 6) and d.Bq.shape == (6, 6, 6, 6)
+    assert assemble(preset("paper")).data.Bq.size == 0  # the paper's span keeps its loop (golden master)
+
+
+def test_drag_on_the_element_midpoints_is_the_three_point_rule_to_its_error():
+    """The BHA's mud drag uses one point per element; the strain terms keep three.
+
+    The midpoint rule's error is O(h^2 |f''|) per element (h = 0.49 m here,
+    mode half-waves of 8 m and more): measured at most 1e-5 of the drag's
+    generalised force over 2 s of the 30 degree case.  Bound 1e-4: ten times
+    the measurement, and far below the drag coefficient's own uncertainty
+    (a mud C_D is known to tens of per cent).
+    """
+    cfg = _land(6, "30 deg")
+    m = assemble(cfg)
+    d, lay = m.data, m.layout
+    basis = fe_basis(bha_beam_model(cfg), 6)
+    s, w = basis.quadrature(0)
+    assert d.Zq.shape[0] * GAUSS_PER_ELEMENT == s.size  # one drag point per element, three strain points
+    rho_cd = cfg.mud.density * cfg.mud.drag_coefficient
+    radius = d.wdrag / (w.reshape(-1, GAUSS_PER_ELEMENT).sum(axis=1) * rho_cd)  # the element's OD / 2
+    Z, w_full = basis.values(s), w * rho_cd * np.repeat(radius, GAUSS_PER_ELEMENT)
+    res = ivp.integrate(m, initial_state(m), 2.0, 100.0, rtol=1e-6, atol=1e-9)
+    vel_b, vel_g = slice(lay.nq + lay.beta.start, lay.nq + lay.beta.stop), slice(lay.nq + lay.gamma.start, lay.nq + lay.gamma.stop)
+
+    def drag(Zr, wr, y):
+        vd, wd = Zr @ y[vel_b], Zr @ y[vel_g]
+        c = wr * np.hypot(vd, wd)
+        return np.concatenate([Zr.T @ (c * vd), Zr.T @ (c * wd)])
+
+    worst = 0.0
+    for y in res.y[::20]:
+        full, mid = drag(Z, w_full, y), drag(d.Zq, d.wdrag, y)
+        if np.max(np.abs(full)) > 0:
+            worst = max(worst, float(np.max(np.abs(full - mid)) / np.max(np.abs(full))))
+    assert 0.0 < worst < 1e-4
+
+
+def _generalised_forces(m, y, data):
+    """M a of the axial and X-plane coordinates [N] of the axial-lateral model at ``y``."""
+    lay = m.layout
+    acc = rhs_numba(0.0, y, data)[lay.nq :]
+    return np.concatenate([np.linalg.solve(m.data.Ma_inv, acc[lay.alpha]), np.linalg.solve(m.data.Ml_inv, acc[lay.beta])])
+
+
+@pytest.mark.parametrize("inclination", ["2 deg", "10 deg", "30 deg"])
+def test_static_state_of_a_bha_on_the_wall_converges(inclination, recwarn):
+    """The start of an inclined run is the modal model's equilibrium, where Powell's method alone failed.
+
+    At 2 and 10 degrees with 6 modes (and at 30 degrees after a rounding-level
+    change of the kernel) MINPACK's hybrid method stopped short, and the run
+    silently started from the FE statics' projection (6 % off in beta_1 at
+    30 degrees, and then another transient: 5x the right-hand-side
+    evaluations).  The energy minimum polished by Powell's method converges:
+    at the start, with the perturbation off and no rotation, the generalised
+    forces M a over the lateral load max|gX| are below STATIC_RESIDUAL (1e-6;
+    measured <= 4e-9), and no warning is given.
+    """
+    m = assemble(override(_land(6, inclination), {"model.kind": "axial-lateral"}))
+    y = initial_state(m)
+    assert not [w for w in recwarn if issubclass(w.category, RuntimeWarning)]
+    y[m.layout.gamma] = 0.0  # the perturbation off: the equilibrium itself
+    at_rest = m.data._replace(p=m.data.p._replace(rotary_speed=0.0, wob_fluctuation=0.0))
+    assert np.max(np.abs(_generalised_forces(m, y, at_rest))) / np.max(np.abs(m.data.gX)) < STATIC_RESIDUAL
+
+
+def test_the_potential_energy_gradient_is_minus_the_generalised_forces():
+    """What the static solve minimises (model.initial.modal_static_state) is the potential of the RHS's forces.
+
+    Central differences of V_el + V_P + V_g off the static state of the 10
+    degree case, step 1e-7 of a modal coordinate [m]: truncation O(step^2)
+    times the third derivative and cancellation O(eps |V| / step) are both
+    below 1e-6 of the largest force (measured 1e-9).
+    """
+    m = assemble(override(_land(6, "10 deg"), {"model.kind": "axial-lateral"}))
+    lay = m.layout
+    data = m.data._replace(p=m.data.p._replace(rotary_speed=0.0, wob_fluctuation=0.0))
+    at_rest = dataclasses.replace(m, data=data)
+    y = initial_state(m)
+    y[lay.nq :] = 0.0
+    y[lay.beta] += 1e-4  # off the equilibrium, where the forces are not zero
+
+    def V(z):
+        return float(energy.elastic_energy(at_rest, 0.0, z) + energy.wob_potential(at_rest, 0.0, z)
+                     + energy.gravity_potential(at_rest, 0.0, z))  # fmt: skip
+
+    idx = np.r_[lay.alpha, lay.beta]
+    grad = np.empty(idx.size)
+    for k, i in enumerate(idx):
+        e = np.zeros_like(y)
+        e[i] = 1e-7
+        grad[k] = (V(y + e) - V(y - e)) / 2e-7
+    forces = _generalised_forces(m, y, data)
+    assert np.max(np.abs(grad + forces)) < 1e-6 * np.max(np.abs(forces))

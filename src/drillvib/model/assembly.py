@@ -28,7 +28,7 @@ from drillvib.config.schema import Config
 from drillvib.model import bha_statics, statics
 from drillvib.model.beam_fe import BeamModel, mesh
 from drillvib.model.bha import added_mass
-from drillvib.model.lateral_basis import LateralBasis, bha_beam_model, fe_basis, lateral_basis
+from drillvib.model.lateral_basis import GAUSS_PER_ELEMENT, LateralBasis, bha_beam_model, fe_basis, lateral_basis
 from drillvib.model.record import KernelParams, kernel_params
 from drillvib.physics import shapes
 
@@ -47,15 +47,18 @@ class KernelData(NamedTuple):
     Gr: np.ndarray  # (N, N) gyroscopic matrix  int rhoI z' z' ds
     Cl: np.ndarray  # (N, N) lateral modal damping
     eR: np.ndarray  # (N,) unbalance vector  int rhoA e0 z ds
-    Zq: np.ndarray  # (nq, N) lateral shapes at the span quadrature points
+    Zq: np.ndarray  # (nq, N) lateral shapes at the span quadrature points (whole BHA: at the drag points, nd)
     Zsq: np.ndarray  # (nq, N) their slopes d/ds
     Fsq: np.ndarray  # (nq, M) axial shape slopes d/dx at the span points
     wEA: np.ndarray  # (nq,) quadrature weight * EA
-    wdrag: np.ndarray  # (nq,) quadrature weight * rho_f C_D R
+    wdrag: np.ndarray  # (nq,) quadrature weight * rho_f C_D R (whole BHA: (nd,), the elements' midpoints)
     Zc: np.ndarray  # (nst, N) lateral shapes at the contact stations
     clr: np.ndarray  # (nst,) radial clearance of each station to the wall [m]
     rad: np.ndarray  # (nst,) contact radius of each station (collar or blade OD / 2) [m]
     gX: np.ndarray  # (N,) generalised buoyed weight on the X (beta) coordinates  int w_b sin(i) z ds [N]
+    # the strain coupling as tensors (whole BHA; empty for the paper's span: its kernels keep the quadrature loop)
+    Aq: np.ndarray  # (M, N, N) int EA phi_i' z_k' z_l' ds, or (0, 0, 0)
+    Bq: np.ndarray  # (N, N, N, N) int EA z_k' z_l' z_m' z_n' ds, or (0, 0, 0, 0)
 
 
 @dataclass(frozen=True)
@@ -228,8 +231,35 @@ def _lateral_damping(cfg: Config, ka, bphi, kl, gl, Zs, wEA, Fs, ml) -> np.ndarr
     return _modal_damping(ml, k_static, cfg.damping.lateral_ratio)
 
 
-def _kernel_data(p: KernelParams, ma: np.ndarray, ml: np.ndarray, **arrays: np.ndarray) -> KernelData:
-    """The :class:`KernelData`: the mass matrices inverted, every array C-contiguous for the kernels."""
+def strain_tensors(Zsq: np.ndarray, Fsq: np.ndarray, wEA: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The strain coupling's quadrature sums as tensors, ``(A, B)``.
+
+    ``A[i, k, l] = sum_q wEA_q Fsq_qi Zsq_qk Zsq_ql`` ~ int EA phi_i' z_k' z_l' ds and
+    ``B[k, l, m, n] = sum_q wEA_q Zsq_qk Zsq_ql Zsq_qm Zsq_qn`` ~ int EA z_k' z_l' z_m' z_n' ds
+    over the span quadrature points.  With them the kernel's strain terms
+    (docs/model.md §4: the axial force of the lateral stretch on the axial
+    modes, and the axial strain and the cubic term on the lateral ones) cost
+    M N^2 + N^4 per evaluation instead of a loop over every quadrature point:
+    the same sums in another order (equal to rounding, tests/test_bha_dynamics.py).
+    """
+    A = np.einsum("q,qi,qk,ql->ikl", wEA, Fsq, Zsq, Zsq, optimize=True)
+    B = np.einsum("q,qk,ql,qm,qn->klmn", wEA, Zsq, Zsq, Zsq, Zsq, optimize=True)
+    return A, B
+
+
+def _kernel_data(p: KernelParams, ma: np.ndarray, ml: np.ndarray, *, tensors: bool = False, **arrays: np.ndarray) -> KernelData:
+    """The :class:`KernelData`: the mass matrices inverted, every array C-contiguous for the kernels.
+
+    ``tensors=True`` adds the strain tensors of :func:`strain_tensors` (the
+    kernels then use them instead of the quadrature loop for the strain terms);
+    otherwise they are empty and the kernels loop over the quadrature points.
+    """
+    if tensors:
+        arrays["Aq"], arrays["Bq"] = strain_tensors(arrays["Zsq"], arrays["Fsq"], arrays["wEA"])
+    else:  # the kernels' loop takes the shapes, slopes and strain weights at the same points
+        if not (arrays["Zq"].shape[0] == arrays["Zsq"].shape[0] == arrays["wdrag"].shape[0]):
+            raise ValueError("kernel data: the quadrature loop needs Zq, Zsq and wdrag at the same points")
+        arrays["Aq"], arrays["Bq"] = np.zeros((0, 0, 0)), np.zeros((0, 0, 0, 0))
     return KernelData(
         p=p,
         Ma_inv=np.ascontiguousarray(np.linalg.inv(ma)),
@@ -455,9 +485,15 @@ def assemble_bha(cfg: Config) -> Model:
     params = kernel_params(cfg, table_inertia=jt, bha_inertia=jc_total, pipe_stiffness=kdp, collar_radius=float(rad.min()) if rad.size else 0.0)
     params = params._replace(clearance=float(clr.min()) if clr.size else math.inf)  # the integrators' scalar: the smallest
     flex = float(np.sum(w / EA))  # int_0^top ds / EA [1/N]
+    # the mud drag, the one term that stays a loop, on the elements' midpoints (the middle Gauss point):
+    # one point per element instead of three; on land-12in at 30 deg, 6 modes, its generalised force
+    # differs from the 3-point rule's by at most 1e-5 of itself over a 10 s run (docs/model.md §4.2)
+    mid = slice(GAUSS_PER_ELEMENT // 2, None, GAUSS_PER_ELEMENT)
+    w_mid = w.reshape(-1, GAUSS_PER_ELEMENT).sum(axis=1)
     data = _kernel_data(
-        params, ma, ml, Ka=ka, Ca=ca, bphi=bphi, Kl=kl, Gl=gl, Gr=gr, Cl=cl, eR=eR, Zq=Z, Zsq=Zs, Fsq=Fs,
-        wEA=w * EA, wdrag=w * cfg.mud.density * cfg.mud.drag_coefficient * radius, Zc=Zc, clr=clr, rad=rad, gX=gX,
+        params, ma, ml, Ka=ka, Ca=ca, bphi=bphi, Kl=kl, Gl=gl, Gr=gr, Cl=cl, eR=eR, Zq=Z[mid], Zsq=Zs, Fsq=Fs,
+        wEA=w * EA, wdrag=w_mid * cfg.mud.density * cfg.mud.drag_coefficient * radius[mid], Zc=Zc, clr=clr, rad=rad,
+        gX=gX, tensors=True,  # hundreds of quadrature points along the BHA: the strain terms as tensors
     )
     i_mon = min(int(np.searchsorted(tops, monitor)), len(tops) - 1)
     mon = secs[i_mon]

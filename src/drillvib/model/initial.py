@@ -26,10 +26,13 @@ preset's stiffness).
 
 from __future__ import annotations
 
+import dataclasses
+import warnings
+
 import numpy as np
 import scipy.optimize
 
-from drillvib.model import statics
+from drillvib.model import energy, statics
 from drillvib.model.assembly import Layout, Model
 from drillvib.model.kernels import rhs_numba
 from drillvib.model.record import AXIAL_LATERAL
@@ -58,6 +61,10 @@ def mean_bit_torque(model: Model) -> float:
     )
 
 
+#: largest residual of an accepted static state: |M a| / max|gX| (the generalised forces against the lateral load)
+STATIC_RESIDUAL = 1e-6
+
+
 def modal_static_state(model: Model) -> tuple[np.ndarray, np.ndarray]:
     """(alpha, beta): the static state of the modal equations with the forcing off [m].
 
@@ -67,8 +74,15 @@ def modal_static_state(model: Model) -> tuple[np.ndarray, np.ndarray]:
     coupling, ``(Kl + P0 Gl) beta + contact + coupling = gX``.  Started from
     the static axial state and ``model.static_lateral``; solved by MINPACK's
     hybrid Powell method (:func:`scipy.optimize.root`) to its default
-    tolerance (relative 1.5e-8 of the coordinates).  Returns the start when
-    there is no lateral load (gX = 0, the paper's span).
+    tolerance (relative 1.5e-8 of the coordinates).  Powell's method fails on
+    some BHAs lying on the wall (the Hertz stations make the residual stiff:
+    land-12in at 1-45 deg with 6 modes): then the state is the minimum of the
+    potential energy V = V_el + V_P + V_g (:mod:`drillvib.model.energy`,
+    whose gradient is minus these generalised forces), found by BFGS, and
+    polished by Powell's method from there.  A state whose residual is above
+    :data:`STATIC_RESIDUAL` warns (RuntimeWarning) and starts from the FE
+    statics' projection.  Returns the start when there is no lateral load
+    (gX = 0, the paper's span).
     """
     d, lay = model.data, model.layout
     alpha0 = statics.static_axial_state(model)
@@ -77,19 +91,45 @@ def modal_static_state(model: Model) -> tuple[np.ndarray, np.ndarray]:
         return alpha0, beta0
     al = Layout("axial-lateral", lay.n_axial, lay.n_lateral)
     d0 = d._replace(p=d.p._replace(kind=AXIAL_LATERAL, rotary_speed=0.0, wob_fluctuation=0.0))
+    at_rest = dataclasses.replace(model, layout=al, data=d0)
     idx = np.r_[al.alpha, al.beta]
     scale = np.concatenate([np.maximum(np.abs(alpha0), 1e-6), np.full(lay.n_lateral, max(float(np.max(np.abs(beta0))), 1e-6))])
+    load = float(np.max(np.abs(d.gX)))
 
-    def accel(x):
+    def state(x):
         y = np.zeros(2 * al.nq)
         y[idx] = x * scale
-        f = rhs_numba(0.0, y, d0)[al.nq + idx]
-        # the generalised forces M a (residuals in N), scaled by the lateral load
-        return np.concatenate([np.linalg.solve(d.Ma_inv, f[: lay.n_axial]),
-                               np.linalg.solve(d.Ml_inv, f[lay.n_axial :])]) / np.max(np.abs(d.gX))
+        return y
 
-    sol = scipy.optimize.root(accel, np.concatenate([alpha0, beta0]) / scale, method="hybr")
-    x = (sol.x if sol.success else np.concatenate([alpha0, beta0]) / scale) * scale
+    def force(x):  # the generalised forces M a [N] at rest
+        f = rhs_numba(0.0, state(x), d0)[al.nq + idx]
+        return np.concatenate([np.linalg.solve(d.Ma_inv, f[: lay.n_axial]), np.linalg.solve(d.Ml_inv, f[lay.n_axial :])])
+
+    def residual(x):  # scaled by the lateral load
+        return force(x) / load
+
+    def potential(x):
+        y = state(x)
+        return float(energy.elastic_energy(at_rest, 0.0, y) + energy.wob_potential(at_rest, 0.0, y)
+                     + energy.gravity_potential(at_rest, 0.0, y))  # fmt: skip
+
+    x0 = np.concatenate([alpha0, beta0]) / scale
+    sol = scipy.optimize.root(residual, x0, method="hybr")
+    if not sol.success:
+        low = scipy.optimize.minimize(potential, x0, jac=lambda x: -force(x) * scale, method="BFGS",
+                                      options={"gtol": 1e-10 * load * float(np.max(scale)), "maxiter": 5000})  # fmt: skip
+        sol = scipy.optimize.root(residual, low.x, method="hybr")
+        if not sol.success and np.max(np.abs(residual(low.x))) < np.max(np.abs(sol.fun)):
+            sol = scipy.optimize.OptimizeResult(x=low.x, fun=residual(low.x))
+    if np.max(np.abs(sol.fun)) > STATIC_RESIDUAL:
+        warnings.warn(
+            f"the static state of the BHA's modal model did not converge (residual {np.max(np.abs(sol.fun)):.2g} of "
+            "the lateral load): the run starts from the FE statics' state instead",
+            RuntimeWarning,
+            stacklevel=2,
+        )
+        return alpha0, beta0
+    x = sol.x * scale
     return x[: lay.n_axial], x[lay.n_axial :]
 
 

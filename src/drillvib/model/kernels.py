@@ -48,6 +48,60 @@ def bit_torque_series_numba(t, Y, d):
 
 
 @numba.njit(cache=True, fastmath=False)
+def _strain_tensor_forces(y, d, M, N, b0, g0, quart, fa, fb, fg):
+    """The strain terms of the quadrature loop below through the tensors ``d.Aq``, ``d.Bq``.
+
+    With S_mn = beta_m beta_n + gamma_m gamma_n (the lateral stretch), the loop's
+    sums are fa_i -= 1/2 A_imn S_mn and (fb, fg)_k -= H_kl (beta, gamma)_l with
+    H_kl = alpha_i A_ikl + quart 1/2 B_klmn S_mn (assembly.strain_tensors).
+    """
+    S = np.empty((N, N))
+    for m in range(N):
+        for n in range(N):
+            S[m, n] = y[b0 + m] * y[b0 + n] + y[g0 + m] * y[g0 + n]
+    for i in range(M):
+        acc = 0.0
+        for m in range(N):
+            for n in range(N):
+                acc += d.Aq[i, m, n] * S[m, n]
+        fa[i] -= 0.5 * acc
+    for k in range(N):
+        hb = 0.0
+        hg = 0.0
+        for l in range(N):
+            h = 0.0
+            for i in range(M):
+                h += y[i] * d.Aq[i, k, l]
+            if quart != 0.0:
+                c = 0.0
+                for m in range(N):
+                    for n in range(N):
+                        c += d.Bq[k, l, m, n] * S[m, n]
+                h += 0.5 * quart * c
+            hb += h * y[b0 + l]
+            hg += h * y[g0 + l]
+        fb[k] -= hb
+        fg[k] -= hg
+
+
+@numba.njit(cache=True, fastmath=False)
+def _drag_forces(y, d, N, nq, b0, g0, fb, fg):
+    """The mud drag of the quadrature loop below alone (its only term that is not a polynomial)."""
+    for q in range(d.Zq.shape[0]):
+        if d.wdrag[q] == 0.0:
+            continue
+        vd = 0.0
+        wd = 0.0
+        for k in range(N):
+            vd += d.Zq[q, k] * y[nq + b0 + k]
+            wd += d.Zq[q, k] * y[nq + g0 + k]
+        cd = d.wdrag[q] * math.sqrt(vd * vd + wd * wd)
+        for k in range(N):
+            fb[k] -= cd * vd * d.Zq[q, k]
+            fg[k] -= cd * wd * d.Zq[q, k]
+
+
+@numba.njit(cache=True, fastmath=False)
 def _rhs_impl(t, y, d):
     """(dy/dt, bit torque)."""
     p = d.p
@@ -94,7 +148,10 @@ def _rhs_impl(t, y, d):
 
     # ---- span quadrature: axial-lateral strain coupling and mud drag
     quart = (1.0 if p.cubic_stiffening else 0.0)
-    for q in range(d.Zq.shape[0]):
+    if d.Bq.shape[0] > 0:
+        _strain_tensor_forces(y, d, M, N, b0, g0, quart, fa, fb, fg)
+        _drag_forces(y, d, N, nq, b0, g0, fb, fg)
+    for q in range(d.Zq.shape[0] if d.Bq.shape[0] == 0 else 0):
         vs = 0.0
         ws = 0.0
         vd = 0.0
