@@ -425,7 +425,7 @@ def test_summary_dataset_round_trips_through_netcdf(tmp_path):
     sw = S.define(
         _base(**{"initial.lateral_displacement": 0.06}), {"model.kind": "both", "operation.rotary_speed": "5:6:1"}
     )
-    res = S.run(sw, tmp_path / "r", workers=0, progress=False)
+    res = S.run(sw, tmp_path / "r", workers=0, progress=False, keep="series")
     on_disk = read_netcdf(tmp_path / "r" / "summary.nc")
     xr.testing.assert_identical(on_disk, res.summary)
     xr.testing.assert_identical(on_disk, S.summarize(tmp_path / "r"))

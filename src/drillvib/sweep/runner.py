@@ -111,7 +111,7 @@ def run(
     if_changed: str = "error",
     retry_errors: bool = True,
     on_case: Callable[[dict[str, Any]], None] | None = None,
-    keep: Keep = "dataset",
+    keep: Keep = "metrics",
     decimate: int = 1,
 ) -> SweepResult:
     """Run the cases of ``sweep`` that ``folder`` does not hold yet; store each batch as it ends.
@@ -142,10 +142,10 @@ def run(
     retry_errors : run again the cases that raised an exception last time
         (solver failures, status != 0, are deterministic and are not rerun).
     on_case : called in this process with each record once it is stored.
-    keep : what a case keeps: ``"metrics"`` (its metrics in the store),
-        ``"series"`` (its time series too; ``"dataset"`` is the old name and
-        the default here, the CLI's default is ``"metrics"``), or a function of
-        the :class:`~drillvib.sweep.axes.Case` that returns one of them.  Not
+    keep : what a case keeps: ``"metrics"`` (default: its metrics in the
+        store), ``"series"`` (its time series too; ``"dataset"`` is the old
+        name), or a function of the :class:`~drillvib.sweep.axes.Case` that
+        returns one of them.  Not
         part of the case keys: a case that kept its metrics is done for a later
         run that asks metrics only, and is run again by one that asks its series.
     decimate : keep every ``decimate``-th sample of the kept series (1: all).
