@@ -46,8 +46,9 @@ from drillvib.integrate import compiled as ivp
 from drillvib.integrate.reference import integrate as reference_integrate
 from drillvib.model import energy
 from drillvib.model.assembly import assemble
+from drillvib.model.derived import impact_peak_force
 from drillvib.model.initial import STATIC_RESIDUAL, initial_state, modal_static_state
-from drillvib.model.kernels import rhs_numba
+from drillvib.model.kernels import rhs_numba, rhs_python
 from drillvib.model.lateral_basis import GAUSS_PER_ELEMENT, bha_beam_model, fe_basis
 from drillvib.results.dataset import read_netcdf
 
@@ -322,3 +323,38 @@ def test_the_potential_energy_gradient_is_minus_the_generalised_forces():
         grad[k] = (V(y + e) - V(y - e)) / 2e-7
     forces = _generalised_forces(m, y, data)
     assert np.max(np.abs(grad + forces)) < 1e-6 * np.max(np.abs(forces))
+
+
+def test_a_stabilizer_touches_the_wall_with_its_own_stiffness():
+    """Each contact station takes its component's ``contact_stiffness`` (0: ``contact.hertz_stiffness``).
+
+    The undergauge string stabilizer as a contact station with its own blade
+    stiffness: that station, and only it, gets it; the compiled kernel and its
+    NumPy twin (which applies the force law station by station through
+    drillvib.physics.forces) agree on states that push every station into the
+    wall (bound 1e-12 of each component's largest value: the same arithmetic in
+    another order); a located impact's peak force uses its station's stiffness.
+    """
+    k_blade = 2.0e10
+    cfg = override(_land(3, "0 deg"), {"string.sections.3.support": "contact", "string.sections.3.blade_diameter": "12 in",
+                                       "string.sections.3.contact_stiffness": k_blade})  # fmt: skip
+    m = assemble(cfg)
+    d = m.data
+    stab = cfg.string.sections[3]
+    j = int(np.argmin(np.abs(d.clr - 0.5 * (cfg.hole.diameter - stab.blade_diameter))))
+    assert d.khz[j] == k_blade and np.all(np.delete(d.khz, j) == cfg.contact.hertz_stiffness)
+    assert d.clr[j] == pytest.approx(0.5 * (cfg.hole.diameter - stab.blade_diameter), rel=1e-12)
+    rng = np.random.default_rng(5)
+    y0 = initial_state(m)
+    lay = m.layout
+    Y = np.repeat(y0[None, :], 20, axis=0)
+    Y[:, lay.beta] += 0.2 * rng.standard_normal((20, lay.n_lateral))  # 0.2 m modal amplitudes: every station in the wall
+    Y[:, lay.nq :] += rng.standard_normal((20, lay.nq))
+    a = np.array([rhs_numba(0.1, y, d) for y in Y])
+    b = np.array([rhs_python(0.1, y, d) for y in Y])
+    assert np.all(np.abs(a - b) <= 1e-12 * np.max(np.abs(b), axis=0) + 1e-300)
+    pen = np.array([1e-5, 1e-5])
+    np.testing.assert_array_equal(impact_peak_force(m, pen, np.array([j, (j + 1) % d.khz.size])),
+                                  [k_blade * 1e-5**1.5, cfg.contact.hertz_stiffness * 1e-5**1.5])  # fmt: skip
+    with pytest.raises(ValueError, match="give the impacts' stations"):
+        impact_peak_force(m, pen)

@@ -117,6 +117,16 @@ class Section(Group):
             ge=0.0,
         ),
     )
+    contact_stiffness: float = field(
+        default=0.0,
+        metadata=param(
+            "N/m^1.5",
+            "Hertz stiffness of this component's contact stations against the wall (a stabilizer's blades, "
+            "a collar's body); 0: contact.hertz_stiffness",
+            "chosen: contact.hertz_stiffness, docs/parameters.md (Components)",
+            ge=0.0,
+        ),
+    )
     support: str = field(
         default="pinned",
         metadata=param(

@@ -64,12 +64,10 @@ def auto_max_step(model: Model) -> float:
     stiffness.
     """
     d = model.data
-    kh = d.p.hertz_stiffness
-    if kh == 0.0:  # no contact stiffness
-        return math.inf
-    # modal mass seen at station j: 1 / (z_j^T M^-1 z_j)
-    m_eff = min(1.0 / float(z @ d.Ml_inv @ z) for z in d.Zc)
-    return hertz_contact_duration(m_eff, kh, APPROACH_SPEED_BOUND)
+    # station j: modal mass 1 / (z_j^T M^-1 z_j) against its own stiffness; a station without any has no bound
+    bounds = [hertz_contact_duration(1.0 / float(z @ d.Ml_inv @ z), kh, APPROACH_SPEED_BOUND)
+              for z, kh in zip(d.Zc, d.khz) if kh > 0.0]  # fmt: skip
+    return min(bounds) if bounds else math.inf
 
 
 def step_bound(max_step: float, contact_bound: float = math.inf) -> float:

@@ -55,6 +55,7 @@ class KernelData(NamedTuple):
     Zc: np.ndarray  # (nst, N) lateral shapes at the contact stations
     clr: np.ndarray  # (nst,) radial clearance of each station to the wall [m]
     rad: np.ndarray  # (nst,) contact radius of each station (collar or blade OD / 2) [m]
+    khz: np.ndarray  # (nst,) Hertz stiffness of each station against the wall, K_h [N/m^1.5]
     gX: np.ndarray  # (N,) generalised buoyed weight on the X (beta) coordinates  int w_b sin(i) z ds [N]
     # the strain coupling as tensors (whole BHA; empty for the paper's span: its kernels keep the quadrature loop)
     Aq: np.ndarray  # (M, N, N) int EA phi_i' z_k' z_l' ds, or (0, 0, 0)
@@ -320,7 +321,8 @@ def assemble(cfg: Config, *, whole_bha: bool | None = None) -> Model:
     data = _kernel_data(
         params, ma, ml, Ka=ka, Ca=ca, bphi=bphi, Kl=kl, Gl=gl, Gr=gr, Cl=cl, eR=eR, Zq=Z, Zsq=Zs, Fsq=Fs,
         wEA=w * EA, wdrag=w * cfg.mud.density * cfg.mud.drag_coefficient * col.outer_radius, Zc=Zc,
-        clr=np.full(len(st), params.clearance), rad=np.full(len(st), params.collar_radius), gX=np.zeros(N),
+        clr=np.full(len(st), params.clearance), rad=np.full(len(st), params.collar_radius),
+        khz=np.full(len(st), col.contact_stiffness or params.hertz_stiffness), gX=np.zeros(N),
     )
     return Model(
         config=cfg,
@@ -372,8 +374,10 @@ def _half_waves(basis: LateralBasis, a: float, b: float) -> int:
     return most
 
 
-def bha_stations(cfg: Config, fem: BeamModel, basis: LateralBasis) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Contact stations of the BHA: (positions [m], radial clearances [m], contact radii [m]).
+def bha_stations(
+    cfg: Config, fem: BeamModel, basis: LateralBasis
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """Contact stations of the BHA: (positions [m], radial clearances [m], contact radii [m], stiffnesses).
 
     In each free span (between the bit, the pinned supports and the top) ``n``
     equally spaced interior stations: ``contact.stations`` when given, else 1
@@ -383,7 +387,9 @@ def bha_stations(cfg: Config, fem: BeamModel, basis: LateralBasis) -> tuple[np.n
     radius OD / 2 of the component it lies on; none on a full-gauge body (the
     bit).  Without a hole diameter every station has ``contact.clearance``
     (the paper's wall).  Each contact stabilizer adds a station at its centre
-    with its blade clearance and the blade radius.
+    with its blade clearance and the blade radius.  Each station's Hertz
+    stiffness [N/m^1.5] is its component's ``contact_stiffness``, or
+    ``contact.hertz_stiffness`` where that is 0.
     """
     ends = span_ends(fem)
     N = basis.n_modes
@@ -393,7 +399,11 @@ def bha_stations(cfg: Config, fem: BeamModel, basis: LateralBasis) -> tuple[np.n
         pos.append(a + (b - a) * (np.arange(1, n + 1) / (n + 1)))
     s = np.concatenate(pos)
     tops = np.array([seg.top for seg in fem.segments])
-    od = np.array([seg.outer_diameter for seg in fem.segments])[np.minimum(np.searchsorted(tops, s), len(tops) - 1)]
+
+    def component(x):  # segment i is (a part of) component i (model.bha.beam_model)
+        return np.minimum(np.searchsorted(tops, x), len(tops) - 1)
+
+    od = np.array([seg.outer_diameter for seg in fem.segments])[component(s)]
     hole = fem.hole_diameter
     if hole > 0.0:
         clr = 0.5 * (hole - od)
@@ -404,8 +414,10 @@ def bha_stations(cfg: Config, fem: BeamModel, basis: LateralBasis) -> tuple[np.n
     for sup in fem.supports:
         if sup.kind == "contact":
             s, clr, rad = np.append(s, sup.position), np.append(clr, sup.clearance), np.append(rad, 0.5 * hole - sup.clearance)
+    own = np.array([sec.contact_stiffness for sec in cfg.string.sections])[component(s)]
+    khz = np.where(own > 0.0, own, float(cfg.contact.hertz_stiffness))
     order = np.argsort(s, kind="stable")
-    return s[order], clr[order], rad[order]
+    return s[order], clr[order], rad[order], khz[order]
 
 
 def _project_static(fem: BeamModel, basis: LateralBasis, s, w, Z, Zs, mass, rhoI, ml) -> np.ndarray:
@@ -474,7 +486,7 @@ def assemble_bha(cfg: Config) -> Model:
     Fs = np.array([shapes.axial_shape_dx_above_bit(s, i + 1, L) for i in range(M)]).T  # (nq, M)
     cl = _lateral_damping(cfg, ka, bphi, kl, gl, Zs, w * EA, Fs, ml)
 
-    st, clr, rad = bha_stations(cfg, fem, basis)
+    st, clr, rad, khz = bha_stations(cfg, fem, basis)
     Zc = basis.values(st).reshape(len(st), N)
     ends = span_ends(fem)
     longest = int(np.argmax(np.diff(ends)))
@@ -493,7 +505,7 @@ def assemble_bha(cfg: Config) -> Model:
     data = _kernel_data(
         params, ma, ml, Ka=ka, Ca=ca, bphi=bphi, Kl=kl, Gl=gl, Gr=gr, Cl=cl, eR=eR, Zq=Z[mid], Zsq=Zs, Fsq=Fs,
         wEA=w * EA, wdrag=w_mid * cfg.mud.density * cfg.mud.drag_coefficient * radius[mid], Zc=Zc, clr=clr, rad=rad,
-        gX=gX, tensors=True,  # hundreds of quadrature points along the BHA: the strain terms as tensors
+        khz=khz, gX=gX, tensors=True,  # hundreds of quadrature points along the BHA: the strain terms as tensors
     )
     i_mon = min(int(np.searchsorted(tops, monitor)), len(tops) - 1)
     mon = secs[i_mon]

@@ -82,7 +82,7 @@ def wall_contact(model: Model, t: np.ndarray, Y: np.ndarray) -> tuple[np.ndarray
             Qd[:, lay.gamma] @ z,
             spin,
             clearance=d.clr[j],
-            stiffness=p.hertz_stiffness,
+            stiffness=d.khz[j],
             friction=p.friction,
             radius=d.rad[j],
             slip_scale=p.slip_speed,
@@ -143,9 +143,19 @@ def bit_axial_displacement(model: Model, t: np.ndarray, Y: np.ndarray) -> np.nda
     return P * model.span_length / model.collar_axial_rigidity + Y[:, model.layout.alpha] @ model.bit_shapes
 
 
-def impact_peak_force(model: Model, penetration: np.ndarray) -> np.ndarray:
-    """Hertz force K_h pen^{3/2} (eq. 3) at the located peak penetrations [N]; NaN stays NaN."""
-    kh = model.data.p.hertz_stiffness
+def impact_peak_force(model: Model, penetration: np.ndarray, station: np.ndarray | None = None) -> np.ndarray:
+    """Hertz force K_h pen^{3/2} (eq. 3) at the located peak penetrations [N]; NaN stays NaN.
+
+    ``station``: the impacts' station indices, whose stiffness ``model.data.khz``
+    each takes; None: every station has the same (the paper's span).
+    """
+    khz = model.data.khz
+    if station is None:
+        if khz.size and np.any(khz != khz[0]):
+            raise ValueError("impact_peak_force: the stations' stiffnesses differ; give the impacts' stations")
+        kh = khz[0] if khz.size else model.data.p.hertz_stiffness
+    else:
+        kh = khz[np.asarray(station, dtype=int)]
     return np.where(np.isfinite(penetration), kh * np.clip(penetration, 0, None) ** 1.5, np.nan)
 
 

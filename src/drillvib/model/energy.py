@@ -120,7 +120,7 @@ def elastic_energy(model: Model, t, y):
     e = 0.5 * (_quad(al, d.Ka) + _quad(be, d.Kl) + _quad(ga, d.Kl))
     e += np.sum(d.wEA * (0.5 * eps * lat2 + (1.0 if p.cubic_stiffening else 0.0) * lat2**2 / 8.0), axis=1)
     v, w, _, _ = _stations(model, Y)
-    e += np.sum(forces.hertz_potential(np.hypot(v, w), d.clr, p.hertz_stiffness), axis=1)
+    e += np.sum(forces.hertz_potential(np.hypot(v, w), d.clr, d.khz), axis=1)
     if lay.coupled:
         e += 0.5 * p.pipe_stiffness * (Q[:, lay.bha] - Q[:, lay.table]) ** 2
     return _out(e, single)
@@ -173,7 +173,7 @@ def powers(model: Model, t, y) -> dict:
     v, w, vd, wd = _stations(model, Y)
     spin = thd[:, None]
     _, _, _, fn, ft = forces.wall_contact_forces(
-        v, w, vd, wd, spin, clearance=d.clr, stiffness=p.hertz_stiffness, friction=p.friction, radius=d.rad, slip_scale=p.slip_speed
+        v, w, vd, wd, spin, clearance=d.clr, stiffness=d.khz, friction=p.friction, radius=d.rad, slip_scale=p.slip_speed
     )
     vpc = forces.contact_slip_velocity(v, w, vd, wd, d.rad, spin)
     P = derived.axial_bit_force(model, T, Y)

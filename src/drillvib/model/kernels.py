@@ -190,7 +190,7 @@ def _rhs_impl(t, y, d):
         r = math.sqrt(v * v + w * w)
         pen = r - d.clr[j]
         if pen > 0.0:
-            fn = p.hertz_stiffness * pen * math.sqrt(pen)
+            fn = d.khz[j] * pen * math.sqrt(pen)
             vpc = (v * wd - w * vd) / r + R * thd
             ft = -p.friction * fn * math.tanh(vpc / p.slip_speed)
             fx = (-fn * v - ft * w) / r
@@ -383,7 +383,7 @@ def _twin_system(t: float, y: np.ndarray, d: KernelData):
         d.Zc @ gad,
         thd,
         clearance=d.clr,
-        stiffness=p.hertz_stiffness,
+        stiffness=d.khz,
         friction=p.friction,
         radius=d.rad,
         slip_scale=p.slip_speed,

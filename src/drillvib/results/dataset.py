@@ -68,7 +68,7 @@ def _events_table(model: Model, integ: Integration) -> dict[str, np.ndarray]:
         "impact_duration": arr[:, 2] - arr[:, 1],
         "impact_peak_time": arr[:, 3],
         "impact_peak_penetration": pen,
-        "impact_peak_force": derived.impact_peak_force(model, pen),
+        "impact_peak_force": derived.impact_peak_force(model, pen, arr[:, 0].astype(np.int32)),
     }
 
 
