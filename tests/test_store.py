@@ -91,7 +91,7 @@ def test_damaged_or_edited_cases_are_found_run_again_and_said(tmp_path):
     # 3. overwritten samples of case 2's kept series
     bad = _no_timing(store.case_dataset(folder, keys[2]))
     bad["x"][5] = 1.0
-    store.CaseStore(folder, sw.size).write_series(keys[2], bad)
+    store.CaseStore(folder, sw.size, writer=True).write_series(keys[2], bad)
     (folder / "index.jsonl").write_text("".join(json.dumps(r) + "\n" for r in lines))
 
     ran = []

@@ -187,7 +187,7 @@ def _run(sweep, folder, manifest, workers, scheduler, write_on, progress, retry_
             stacklevel=3,
         )
     index = Index(folder / INDEX)
-    store = CaseStore(folder, sweep.size)
+    store = CaseStore(folder, sweep.size, writer=True)
     found = reconcile(folder, sweep, index, store, retry_errors, keeps)
     done = found.done
     if found.damaged:

@@ -203,14 +203,18 @@ def _zarr():
 class CaseStore:
     """The one Zarr store of a sweep: arrays over the flat case index, kept series in groups.
 
-    Only the driver writes (:meth:`write`); every case's position is its place
-    in the grid's C order (``Sweep.cases``).
+    Only the driver writes (:meth:`write`, ``writer=True``, under the folder's
+    lock); a reader (``writer=False``) opens it read-only and changes nothing,
+    so a summary can be read while a sweep runs.  Every case's position is its
+    place in the grid's C order (``Sweep.cases``).
     """
 
-    def __init__(self, folder: Path, n_cases: int, *, create: bool = False):
+    def __init__(self, folder: Path, n_cases: int, *, create: bool = False, writer: bool = False):
         zarr = _zarr()
         self.path = folder / STORE
         self.n = n_cases
+        if not writer and not (self.path / "zarr.json").exists():
+            raise SweepError(f"{folder}: no sweep store ({STORE}); the sweep has not stored a case yet")
         if create or not (self.path / "zarr.json").exists():
             self.root = zarr.open_group(str(self.path), mode="a", zarr_format=3)
             kw = {"shape": (n_cases,), "chunks": (min(CASE_CHUNK, max(n_cases, 1)),), "dimension_names": ("case",)}
@@ -225,9 +229,10 @@ class CaseStore:
                     self.root.create_array(name, dtype=dtype, fill_value=fill, **kw)
             self.root.attrs.update(n_cases=n_cases)
         else:
-            self.root = zarr.open_group(str(self.path), mode="a", zarr_format=3)
-        for p in self.path.rglob("*.partial"):  # a chunk write that SIGKILL stopped before its rename
-            p.unlink(missing_ok=True)
+            self.root = zarr.open_group(str(self.path), mode="a" if writer else "r", zarr_format=3)
+        if writer:  # under the folder's lock: no other writer
+            for p in self.path.rglob("*.partial"):  # a chunk write that SIGKILL stopped before its rename
+                p.unlink(missing_ok=True)
 
     # ----------------------------------------------------------------- names and arrays
 
@@ -562,7 +567,7 @@ def create(folder: Path, sweep: Sweep) -> dict[str, Any]:
     """Start a new sweep folder: the store, ``base.toml`` and the manifest (written last)."""
     if (folder / STORE).exists():  # left by a start killed before its manifest
         shutil.rmtree(folder / STORE)
-    CaseStore(folder, sweep.size, create=True)
+    CaseStore(folder, sweep.size, create=True, writer=True)
     man = sweep.manifest()
     man["format_version"] = FORMAT_VERSION
     man["created"] = time.strftime("%Y-%m-%dT%H:%M:%S%z")
