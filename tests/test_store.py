@@ -50,7 +50,7 @@ def _lines(folder) -> list[dict]:
 # --------------------------------------------------------------------------- what a case builds
 
 
-@pytest.mark.parametrize("kind", ["coupled", "axial-lateral"])
+@pytest.mark.parametrize("kind", [pytest.param("coupled", marks=pytest.mark.slow), "axial-lateral"])  # 1.8 s, 0.1 s
 def test_a_metrics_only_case_builds_part_of_the_dataset_with_the_same_values(kind):
     cfg = override(preset("paper"), {"solver.duration": 3.0, "operation.rotary_speed": 8.0, "model.kind": kind})
     full = simulate(cfg)

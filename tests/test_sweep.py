@@ -252,7 +252,7 @@ def test_resume_after_sigkill_loses_duplicates_and_corrupts_nothing(tmp_path, ke
 # --------------------------------------------------------------------------- failures
 
 
-@KEEPS
+@pytest.mark.parametrize("keep", [pytest.param("series", marks=pytest.mark.slow), "metrics"])  # series: 3.6 s
 @pytest.mark.filterwarnings("ignore:overflow encountered:RuntimeWarning")  # the 1e150 m case, on purpose
 def test_failing_cases_are_recorded_and_the_sweep_goes_on(tmp_path, monkeypatch, keep):
     real = sweep_case.simulate_case
