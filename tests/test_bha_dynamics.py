@@ -38,6 +38,8 @@ import numpy as np
 import pytest
 
 from drillvib.analysis.bha_statics import static_state
+from drillvib.analysis.events import impacts_by_station
+from drillvib.analysis.metrics import summary
 from drillvib.analysis.modal import lateral_natural_frequencies
 from drillvib.analysis.series import union_length
 from drillvib.cli.main import main
@@ -184,6 +186,12 @@ def test_land_case_in_a_30_degree_hole_lies_on_the_low_side(capsys, tmp_path):
     assert main(["run", "--preset", "land-12in", "--set", "hole.inclination=30 deg", "-T", "2", "-o", str(out)]) == 0
     ds = read_netcdf(out)
     assert ds.sizes["impact"] > 0  # the collars reach the wall (with the preset's forcing they bounce on it)
+    # the summary names where: the components of the preset, from its own configuration
+    names = {sec.name for sec in preset("land-12in").string.sections}
+    where = impacts_by_station(ds)
+    assert where and {e["component"] for e in where} <= names
+    assert sum(e["impacts"] for e in where) == summary(ds)["impacts"]
+    assert "impacts at" in capsys.readouterr().out
     # forcing off (no fluctuation, unbalance or perturbation): the stations in contact at rest stay on the wall
     calm = tmp_path / "calm.nc"
     sets = ["wob.fluctuation=0", "unbalance.eccentricity=0", "initial.lateral_displacement=0", "hole.inclination=30 deg"]

@@ -322,3 +322,19 @@ def test_contact_windows_are_runs_of_grid_speeds_with_contact():
     assert W.contact_intervals(s, [1] * 6) == [(3.0, 5.5)]  # a window reaching the end of the grid
     with pytest.raises(ValueError, match="equal"):
         W.contact_intervals(s, [1, 2])
+
+
+def test_impacts_by_station_counts_the_window_entries_per_station():
+    """Where the impacts were: per station, most first; entries before the window or at t_0 are left out."""
+    from drillvib.analysis.events import impacts_by_station
+
+    t = np.linspace(0.0, 10.0, 1001)
+    imp = {"start": np.array([0.0, 1.0, 2.0, 3.0, 6.0, 7.0]), "end": np.array([0.5, 1.1, 2.1, 3.1, 6.1, 7.1]),
+           "peak_force": np.array([9.0, 1.0, 5.0, 2.0, 3.0, 4.0]), "station": np.array([2, 2, 0, 2, 0, 1])}  # fmt: skip
+    ds = synthetic_run(t, impacts=imp).assign_coords(station=("station", [1.0, 5.0, 9.0]))
+    got = impacts_by_station(ds)
+    # the row at t_0 = 0 is a contact the run began in, not an entry (analysis.events.entry_rows)
+    assert [(e["station"], e["impacts"], e["peak_force_max_n"]) for e in got] == [(0, 2, 5.0), (2, 2, 2.0), (1, 1, 4.0)]
+    assert got[0]["position_m"] == 1.0 and got[0]["component"] == ""  # no configuration in a synthetic result
+    assert [e["impacts"] for e in impacts_by_station(ds, discard=5.0)] == [1, 1]
+    assert impacts_by_station(synthetic_run(t)) == []

@@ -17,7 +17,7 @@ from __future__ import annotations
 import numpy as np
 import xarray as xr
 
-__all__ = ["analysis_window", "entry_rows", "locates", "window_impacts"]
+__all__ = ["analysis_window", "entry_rows", "locates", "window_impacts", "impacts_by_station"]
 
 
 def analysis_window(ds: xr.Dataset, discard: float) -> tuple[np.ndarray, float, float]:
@@ -85,3 +85,44 @@ def window_impacts(ds: xr.Dataset, discard: float) -> dict[str, np.ndarray]:
         "t_a": t_a,
         "t_b": t_b,
     }
+
+
+def impacts_by_station(ds: xr.Dataset, *, discard: float = 0.0) -> list[dict]:
+    """Where the impacts of the window happened: one entry per station that had any, most impacts first.
+
+    Each entry: ``station`` (index), ``position_m`` (above the bit), ``component``
+    (the name of the string section the station lies on, from the run's own
+    configuration; "" if the result carries none), ``impacts`` (located entries,
+    :func:`window_impacts`) and ``peak_force_max_n`` [N].
+    """
+    if int(ds.sizes.get("impact", 0)) == 0:
+        return []
+    start = ds["impact_start"].values
+    sel = entry_rows(start, float(ds["time"].values[0]), *analysis_window(ds, discard)[1:])
+    st = ds["impact_station"].values[sel].astype(int)
+    force = ds["impact_peak_force"].values[sel]
+    pos = ds["station"].values if "station" in ds.coords else np.full(int(st.max(initial=0)) + 1, np.nan)
+    names = _component_names(ds, pos)
+    out = []
+    for j in np.unique(st):
+        f = force[st == j]
+        out.append({
+            "station": int(j),
+            "position_m": float(pos[j]),
+            "component": names[j],
+            "impacts": int(np.sum(st == j)),
+            "peak_force_max_n": float(np.nanmax(f)) if np.any(np.isfinite(f)) else float("nan"),
+        })
+    return sorted(out, key=lambda e: (-e["impacts"], e["position_m"]))
+
+
+def _component_names(ds: xr.Dataset, positions: np.ndarray) -> list[str]:
+    """The name of the string section at each position above the bit [m] ("" without a configuration)."""
+    if "config_toml" not in ds.attrs:
+        return [""] * len(positions)
+    from drillvib.results.dataset import config_of
+
+    sections = config_of(ds).string.sections
+    tops = np.cumsum([sec.length for sec in sections])
+    idx = np.minimum(np.searchsorted(tops, positions), len(sections) - 1)
+    return [sections[i].name for i in idx]

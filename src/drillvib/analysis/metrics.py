@@ -48,7 +48,7 @@ from collections.abc import Mapping
 import numpy as np
 import xarray as xr
 
-from drillvib.analysis.events import analysis_window, entry_rows, locates, window_impacts
+from drillvib.analysis.events import analysis_window, entry_rows, impacts_by_station, locates, window_impacts
 from drillvib.analysis.series import (
     MIN_DWELL,
     direction_runs,
@@ -403,9 +403,11 @@ def _count(v: float) -> int | float:
 
 def summary(ds: xr.Dataset, *, discard: float = 0.0) -> dict[str, float | int | str]:
     """The ``drillvib run`` headline: :data:`SUMMARY` selected from :func:`run_info` and
-    :func:`response_metrics` over ``t >= discard`` [s] (``impacts`` as an int)."""
+    :func:`response_metrics` over ``t >= discard`` [s] (``impacts`` as an int), and where the
+    impacts happened (``impacts_by_station``, :func:`drillvib.analysis.events.impacts_by_station`)."""
     out = select({**run_info(ds), **response_metrics(ds, discard=discard)}, SUMMARY)
     out["impacts"] = _count(out["impacts"])
+    out["impacts_by_station"] = impacts_by_station(ds, discard=discard)
     return out
 
 

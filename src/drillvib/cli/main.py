@@ -212,6 +212,19 @@ def _run(config, preset, sets, model, omega, duration, sample_rate, output, plot
 _PER_RPM = 1.0 / RPM  # rpm per rad/s
 
 
+def _where(stations: list[dict], units: str, most: int = 3) -> str:
+    """The stations with the most impacts: 'name at 38.5 ft: 8; ...' (and how many more)."""
+    from drillvib.results.units import to_system
+
+    parts = []
+    for e in stations[:most]:
+        pos, unit = to_system(e["position_m"], "m", units, "position")
+        name = e["component"] or f"station {e['station']}"
+        parts.append(f"{name} at {pos:.4g} {unit}: {e['impacts']}")
+    more = len(stations) - most
+    return "; ".join(parts) + (f"; {more} more station{'s' if more > 1 else ''}" if more > 0 else "")
+
+
 def _print_summary(s: dict, output: Path | None, plot: Path | None, units: str = "si") -> None:
     """The run's headline table: SI (rad/s with rpm beside it, mm, kN) or field units (rpm, in, klbf)."""
     from rich.console import Console
@@ -234,6 +247,7 @@ def _print_summary(s: dict, output: Path | None, plot: Path | None, units: str =
         ("simulated", f"{s['duration_s']:.4g} s in {s['wall_time_s']:.3g} s wall time"),
         ("max radial deflection", f"{length('max_radial_deflection_m')} (clearance {length('clearance_m')})"),
         ("impacts", f"{s['impacts']} ({s['impact_rate_per_s']:.3g} per s)"),
+        *([("impacts at", _where(s["impacts_by_station"], units))] if s.get("impacts_by_station") else []),
         ("peak contact force", f"{force[0]:.4g} {force[1]}"),
         ("bit speed", f"mean {speeds('mean_bit_speed_rad_s')}; range {speeds('min_bit_speed_rad_s', 'max_bit_speed_rad_s')}"),
         ("forward whirl", f"{100 * s['forward_whirl_fraction']:.1f} % of the time"),
