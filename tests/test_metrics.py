@@ -214,7 +214,8 @@ def test_summary_and_case_metrics_are_selections_of_the_one_set():
     ds = synthetic_run(T_GRID, **circular_orbit(T_GRID, 0.03, -2.0), impacts=IMPACTS)
     full = {**M.run_info(ds), **M.response_metrics(ds, discard=2.5)}
     s = M.summary(ds, discard=2.5)
-    assert list(s) == list(M.SUMMARY)
+    assert list(s) == [*M.SUMMARY, "impacts_by_station"]  # the headline, then where the impacts were
+    assert sum(e["impacts"] for e in s["impacts_by_station"]) == s["impacts"]
     for key, name in M.SUMMARY.items():
         assert _same(float(s[key]) if key == "impacts" else s[key], full[name]), key
     c = M.case_metrics(ds, discard=2.5)
