@@ -61,6 +61,9 @@ def test_a_metrics_only_case_builds_part_of_the_dataset_with_the_same_values(kin
     assert set(part.data_vars) == {*METRIC_SERIES, *(v for v in full.data_vars if "time" not in full[v].dims)}
     for v in part.data_vars:
         np.testing.assert_array_equal(part[v].values, full[v].values)
+    # every series asked by name is derived.series' own (a guard against the two drifting apart)
+    named, _ = sweep_case.simulate_case(cfg, [*full.data_vars])
+    xr.testing.assert_identical(_no_timing(named), _no_timing(full))
     a, b = case_metrics(part), case_metrics(full)
     a.pop("wall_time_s"), b.pop("wall_time_s")
     np.testing.assert_equal(a, b)  # exact, NaN equal to NaN
