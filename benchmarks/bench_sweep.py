@@ -7,6 +7,7 @@ Runs of the same sweep, each into a fresh folder:
 * local processes, 1 worker      -> T1
 * local processes, N workers     -> TN, efficiency T1 / (N TN)
 * Dask LocalCluster, N workers   -> Td, efficiency T1 / (N Td)   (--skip-dask leaves it out)
+* a running Dask cluster         -> Tc, efficiency T1 / (N Tc)   (--scheduler tcp://HOST:PORT)
 
 Times are end to end as a user sees them (worker start-up, the store writes, the summary).
 For each run the breakdown of the workers' time, summed over the cases (each case's
@@ -21,6 +22,8 @@ summaries of all runs are compared to the bit (timings aside).  Prints one JSON 
     python benchmarks/bench_sweep.py                         # the issue's size (2000 cases)
     python benchmarks/bench_sweep.py --speeds 100            # 200 cases: a minute on 2 cores
     python benchmarks/bench_sweep.py --speeds 20 --keep series --decimate 10
+    dask scheduler --port 8786 & dask worker tcp://127.0.0.1:8786 --nthreads 1 --nworkers 2 &
+    python benchmarks/bench_sweep.py --speeds 100 --skip-dask --scheduler tcp://127.0.0.1:8786
 """
 
 from __future__ import annotations
@@ -66,6 +69,11 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--omega-max", type=float, default=8.995, help="highest speed [rad/s]")
     ap.add_argument("--workers", type=int, default=2, help="workers of the parallel runs (default 2)")
     ap.add_argument("--skip-dask", action="store_true", help="leave out the Dask LocalCluster run")
+    ap.add_argument(
+        "--scheduler",
+        default=None,
+        help="also run on this Dask cluster (tcp://HOST:PORT; --workers: how many workers it has)",
+    )
     ap.add_argument("--skip-serial", action="store_true", help="leave out the 1-worker run (no efficiency)")
     ap.add_argument("--keep-folders", type=Path, default=None, help="keep the sweep folders under this folder")
     ap.add_argument("--keep", choices=("metrics", "series"), default="metrics", help="what each case keeps")
@@ -82,6 +90,8 @@ def main(argv: list[str] | None = None) -> int:
     runs.append((f"local_{a.workers}", {"workers": a.workers}))
     if not a.skip_dask:
         runs.append((f"dask_localcluster_{a.workers}", {"workers": a.workers, "scheduler": "local-cluster"}))
+    if a.scheduler:
+        runs.append((f"dask_tcp_{a.workers}", {"scheduler": a.scheduler}))
     out: dict = {
         "benchmark": "drillvib sweep",
         "drillvib_version": __version__,
@@ -103,7 +113,7 @@ def main(argv: list[str] | None = None) -> int:
             res = run(sw, root / name, progress=False, keep=a.keep, decimate=a.decimate, **kw)
             wall = time.perf_counter() - t
             assert res.n_run == sw.size, f"{name}: {res.n_run} of {sw.size} cases ran"
-            n = int(kw["workers"])
+            n = int(kw.get("workers", a.workers))
             tm = res.timing
             worker = tm["worker_s"]
             out[name] = {
