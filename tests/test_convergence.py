@@ -34,7 +34,7 @@ from drillvib.analysis.ensembles import (
     run_ensemble,
     window_statistics,
 )
-from drillvib.config.toml import dumps, override
+from drillvib.config.toml import dumps, override, preset
 
 MODES = "model.lateral_modes"
 
@@ -194,11 +194,35 @@ def test_ensemble_on_the_sweep_equals_the_local_members(paper_config, tmp_path):
     from drillvib.cli.convergence import sweep_ensemble
 
     cfg = override(paper_config, {**CONTACT, "solver.duration": 3.0})
-    local = ensemble_statistics(run_ensemble(cfg, 3, phases=False, discard=1.0))
-    _, swept = sweep_ensemble(cfg, 3, tmp_path / "ens", discard=1.0)
-    # phase 0: the member's start state is the default state of its config, so the same runs to the bit
+    # with the phases: on the sweep each member's phase is its config field initial.lateral_phase, set from
+    # its displacement; the member's start state is the default state of its config, so the same runs to the bit
+    local = ensemble_statistics(run_ensemble(cfg, 3, phases=True, discard=1.0))
+    summary, swept = sweep_ensemble(cfg, 3, tmp_path / "ens", discard=1.0)
     for m in ("impact_count", "max_radial_deflection_m", "contact_time_fraction"):
         assert float(local[m]) == float(swept[m]) and float(local[f"{m}_half_width"]) == float(swept[f"{m}_half_width"])
+    assert summary.sizes[MEMBER_AXIS] == 3
+
+
+def test_the_start_deflection_turns_by_its_phase(paper_config):
+    """initial.lateral_phase turns the first mode's start deflection from its default direction (X; Y inclined)."""
+    from drillvib.model.assembly import assemble
+    from drillvib.model.initial import initial_state
+
+    d0 = paper_config.initial.lateral_displacement
+    for cfg, default, other, sign in (
+        (paper_config, "beta", "gamma", 1.0),  # X, turned toward +Y
+        (override(preset("land-12in"), {"hole.inclination": "30 deg"}), "gamma", "beta", -1.0),  # Y, toward -X
+    ):
+        m = assemble(cfg)
+        lay = m.layout
+        y0 = initial_state(m)
+        y = initial_state(assemble(override(cfg, {"initial.lateral_phase": math.pi / 2})))
+        i, j = getattr(lay, default).start, getattr(lay, other).start
+        # cos(pi/2) = 6.1e-17: the default direction keeps d0 cos(pi/2), rounding; the other gets d0 (exact)
+        assert abs(y[i] - (y0[i] - d0)) < 1e-18 and y[j] - y0[j] == pytest.approx(sign * d0, rel=1e-15)
+        others = np.ones(y.size, bool)
+        others[[i, j]] = False
+        assert np.array_equal(y[others], y0[others])
 
 
 def test_run_says_when_its_basis_is_unconverged(paper_config, tmp_path, capsys):

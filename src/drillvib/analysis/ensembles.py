@@ -24,10 +24,10 @@ interval (docs/convergence.md §3):
   is too narrow (longer windows).  Counts per window scale with L: the window
   length is part of the result.
 
-The members of an ensemble run here (:func:`run_ensemble`, phases included) or
-as a sweep axis over ``initial.lateral_displacement`` (:func:`ensemble_axis`;
-resumable, local processes or Dask; the phase needs a config field, which the
-config does not have: displacements only), reduced by
+The members of an ensemble run here (:func:`run_ensemble`) or as a sweep axis
+over ``initial.lateral_displacement`` (:func:`ensemble_axis`; resumable, local
+processes or Dask), each member's phase ``initial.lateral_phase`` set from its
+displacement (:func:`member_settings`, the sweep's ``derived``), reduced by
 :func:`ensemble_statistics` over that axis, also of a map (speed x member:
 an interval per speed).
 
@@ -37,6 +37,8 @@ name                     what
 MEMBER_AXIS              the config field of the members on a sweep
 member_displacements     the start deflections of n members
 member_phases            their phases in the X-Y plane
+member_config            the configuration of one member (its two initial fields)
+member_settings          the phase of each member on a sweep (``define(derived=...)``)
 perturbed_state          the start state of one member (``simulate(y0=...)``)
 ensemble_axis            ``{MEMBER_AXIS: displacements}`` for ``sweep.define``
 run_ensemble             run the members here; their metrics over ``member``
@@ -63,12 +65,15 @@ from drillvib.config.override import override
 from drillvib.config.schema import Config
 
 __all__ = [
-    "MEMBER_AXIS", "CONFIDENCE", "member_displacements", "member_phases", "perturbed_state", "ensemble_axis",
+    "MEMBER_AXIS", "PHASE_FIELD", "CONFIDENCE", "member_displacements", "member_phases", "member_config",
+    "member_settings", "perturbed_state", "ensemble_axis",
     "run_ensemble", "ensemble_statistics", "window_statistics", "format_statistics",
 ]  # fmt: skip
 
 #: the config field that carries an ensemble member on a sweep
 MEMBER_AXIS = "initial.lateral_displacement"
+#: the config field of a member's phase (set from its displacement, :func:`member_settings`)
+PHASE_FIELD = "initial.lateral_phase"
 #: default confidence level of the intervals
 CONFIDENCE = 0.95
 #: significant digits of a member's start deflection (readable case TOML, distinct values)
@@ -107,29 +112,46 @@ def member_phases(members: int, *, seed: int = 0) -> tuple[float, ...]:
     return (0.0, *(float(2 * np.pi * rng.random()) for _ in range(members - 1)))
 
 
-def perturbed_state(cfg: Config, displacement: float, phase: float = 0.0) -> np.ndarray:
-    """The start state of one member: the default state of ``cfg`` with the first lateral mode's
-    start deflection replaced by ``displacement`` [m] at ``phase`` [rad] from X toward Y.
+def member_config(cfg: Config, displacement: float, phase: float = 0.0) -> Config:
+    """``cfg`` with a member's start deflection ``displacement`` [m] at ``phase`` [rad].
 
-    The default state (:func:`drillvib.model.initial.initial_state`) adds
-    ``initial.lateral_displacement`` to the first X mode (on the whole BHA, to
-    its static state); that is removed and ``displacement (cos phase, sin phase)``
-    added to the first X and Y modes.  For ``simulate(cfg, y0=...)``.
+    The fields ``initial.lateral_displacement`` and ``initial.lateral_phase``
+    (:func:`drillvib.model.initial.initial_state`: the first lateral mode's
+    start deflection, turned by the phase from its default direction, X, or Y
+    for a whole BHA in an inclined hole, in the sense of rotation).
     """
+    return override(cfg, {MEMBER_AXIS: displacement, PHASE_FIELD: phase})
+
+
+def perturbed_state(cfg: Config, displacement: float, phase: float = 0.0) -> np.ndarray:
+    """The start state of one member (:func:`member_config`), for ``simulate(cfg, y0=...)``."""
     from drillvib.model.assembly import assemble
     from drillvib.model.initial import initial_state
 
-    model = assemble(cfg)
-    y = initial_state(model)
-    lay = model.layout
-    y[lay.beta.start] += displacement * math.cos(phase) - cfg.initial.lateral_displacement
-    y[lay.gamma.start] += displacement * math.sin(phase)
-    return y
+    return initial_state(assemble(member_config(cfg, displacement, phase)))
 
 
 def ensemble_axis(cfg: Config, members: int, *, spread: float = 0.5, seed: int = 0) -> dict[str, list[float]]:
     """The members as a sweep axis: ``{MEMBER_AXIS: displacements}`` for ``drillvib.sweep.define``."""
     return {MEMBER_AXIS: list(member_displacements(cfg, members, spread=spread, seed=seed))}
+
+
+def member_settings(cfg: Config, members: int, *, spread: float = 0.5, seed: int = 0, phases: bool = True):
+    """The ``derived`` of an ensemble sweep: each case's phase from its displacement (a member's two draws).
+
+    Returns a function of a case's config giving ``{PHASE_FIELD: phase}``:
+    the phase that :func:`member_phases` drew for the member whose
+    displacement the case has (0 without ``phases``, or for a displacement that
+    is no member's: a case of another axis keeps the base phase).
+    """
+    table = dict(zip(member_displacements(cfg, members, spread=spread, seed=seed),
+                     member_phases(members, seed=seed) if phases else (0.0,) * members))  # fmt: skip
+    base = float(cfg.initial.lateral_phase)
+
+    def derived(case: Config) -> dict[str, float]:
+        return {PHASE_FIELD: table.get(float(case.initial.lateral_displacement), base)}
+
+    return derived
 
 
 def _numeric(m: Mapping[str, Any]) -> dict[str, float]:
@@ -147,7 +169,7 @@ def run_ensemble(
 ) -> xr.Dataset:
     """Run ``members`` perturbed members of ``cfg`` here, one after another; their metrics over ``member``.
 
-    Each member starts from :func:`perturbed_state` with its displacement
+    Each member is :func:`member_config` with its displacement
     (:func:`member_displacements`) and, with ``phases``, its phase
     (:func:`member_phases`; else 0).  Variables: the numeric keys of
     :func:`~drillvib.analysis.metrics.case_metrics` over ``t >= discard`` [s]
@@ -163,8 +185,7 @@ def run_ensemble(
     rows = []
     for d, p in zip(disp, ph):
         try:
-            c = override(cfg, {MEMBER_AXIS: d})
-            rows.append(_numeric(case_metrics(simulate(c, y0=perturbed_state(c, d, p)), discard=discard)))
+            rows.append(_numeric(case_metrics(simulate(member_config(cfg, d, p)), discard=discard)))
         except Exception:  # noqa: BLE001 - a member without a result is NaN
             rows.append({"status": math.nan})
     keys = list(dict.fromkeys(k for r in rows for k in r))

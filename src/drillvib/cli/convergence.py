@@ -31,6 +31,7 @@ from drillvib.analysis.ensembles import (
     ensemble_axis,
     ensemble_statistics,
     format_statistics,
+    member_settings,
     run_ensemble,
     window_statistics,
 )
@@ -80,14 +81,17 @@ def sweep_ensemble(
     scheduler: Any = None,
     progress: bool = False,
     confidence: float = 0.95,
+    phases: bool = True,
 ) -> tuple[xr.Dataset, xr.Dataset]:
-    """The members as a sweep axis (:data:`~drillvib.analysis.ensembles.MEMBER_AXIS`) in ``folder``;
+    """The members as a sweep axis (:data:`~drillvib.analysis.ensembles.MEMBER_AXIS`) in ``folder``, each
+    with its phase (``initial.lateral_phase``, :func:`~drillvib.analysis.ensembles.member_settings`);
     returns (the sweep summary, its :func:`~drillvib.analysis.ensembles.ensemble_statistics`)."""
     import drillvib.sweep as sw
 
     if discard is None:
         discard = default_discard(cfg.solver.duration)
-    definition = sw.define(cfg, ensemble_axis(cfg, members, spread=spread, seed=seed))
+    definition = sw.define(cfg, ensemble_axis(cfg, members, spread=spread, seed=seed),
+                           derived=member_settings(cfg, members, spread=spread, seed=seed, phases=phases))  # fmt: skip
     summary = _run_sweep(definition, Path(folder), float(discard), workers, scheduler, progress)
     return summary, ensemble_statistics(summary, MEMBER_AXIS, confidence=confidence)
 
@@ -203,7 +207,7 @@ def converge(config, preset, sets, modes, stations, axial_modes, rtols, metric_n
               help="relative spread of the start deflection initial.lateral_displacement")
 @click.option("--seed", type=int, default=0, show_default=True, help="seed of the perturbations")
 @click.option("--phases/--no-phases", default=True,
-              help="also a random phase of the start deflection (runs here only: no config field carries it)")
+              help="also a random phase of the start deflection (initial.lateral_phase)")
 @click.option("--window", type=float, default=None,
               help="instead of an ensemble: batch means of one run over windows of this length [s]")
 @click.option("--confidence", type=float, default=0.95, show_default=True, help="confidence level of the intervals")
@@ -222,11 +226,8 @@ def ensemble(config, preset, sets, members, spread, seed, phases, window, confid
 
             stats = window_statistics(simulate(cfg), window, discard=d, confidence=confidence)
         elif output is not None:
-            if phases:
-                click.echo("drillvib: warning: --output runs the members as a sweep over "
-                           f"{MEMBER_AXIS}: without phases", err=True)
             _, stats = sweep_ensemble(cfg, members, output, spread=spread, seed=seed, discard=d,
-                                      workers=workers, scheduler=scheduler, confidence=confidence)
+                                      workers=workers, scheduler=scheduler, confidence=confidence, phases=phases)
         else:
             stats = ensemble_statistics(run_ensemble(cfg, members, spread=spread, seed=seed, phases=phases, discard=d),
                                         confidence=confidence)

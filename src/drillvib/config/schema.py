@@ -398,6 +398,17 @@ class InitialState(Group):
             ge=0.0,
         ),
     )
+    lateral_phase: float = field(
+        default=0.0,
+        metadata=param(
+            "rad",
+            "direction of that start deflection in the X-Y plane, from its default direction (X; Y for a whole "
+            "BHA in an inclined hole) in the sense of rotation: ensemble members differ by it",
+            "chosen: 0, docs/model.md §6",
+            ge=-2.0 * math.pi,
+            le=2.0 * math.pi,
+        ),
+    )
     steady_twist: bool = field(
         default=True,
         metadata=flag("start with the static pipe twist and drive wind-up of steady rotation", "docs/model.md §6"),

@@ -27,6 +27,7 @@ preset's stiffness).
 from __future__ import annotations
 
 import dataclasses
+import math
 import warnings
 
 import numpy as np
@@ -141,9 +142,16 @@ def initial_state(model: Model) -> np.ndarray:
         y[lay.alpha], y[lay.beta] = modal_static_state(model)
     else:
         y[lay.alpha] = statics.static_axial_state(model)
-    # the perturbation: in X, but in Y (across the low side's plane) when gravity loads the BHA laterally
+    # the perturbation: in X, but in Y (across the low side's plane) when gravity loads the BHA laterally,
+    # turned by initial.lateral_phase in the sense of rotation (X toward Y)
     inclined = model.whole_bha and bool(np.any(model.data.gX))
-    y[(lay.gamma if inclined else lay.beta).start] += model.initial_lateral_displacement
+    d0, phase = model.initial_lateral_displacement, float(model.config.initial.lateral_phase)
+    if phase == 0.0:
+        y[(lay.gamma if inclined else lay.beta).start] += d0
+    else:
+        c, s = d0 * math.cos(phase), d0 * math.sin(phase)
+        y[lay.beta.start] += -s if inclined else c  # the default direction Y turned by phase: (-sin, cos)
+        y[lay.gamma.start] += c if inclined else s
     if lay.coupled:
         om = p.rotary_speed
         if model.steady_twist:
