@@ -53,7 +53,7 @@ __all__ = [
 NO_CONTACT = "no contact"
 FORWARD = "forward whirl"
 ROLLING = "backward rolling"
-BACKWARD = "backward whirl, impacting"
+BACKWARD = "backward slipping"
 MIXED = "mixed"
 #: every label :func:`classify` gives, in report order.
 ATTRACTORS = (NO_CONTACT, FORWARD, ROLLING, BACKWARD, MIXED)
@@ -79,8 +79,9 @@ def classify(ds: xr.Dataset, *, radius: float, tail: float = TAIL) -> dict:
       tail, whirling backward as long, and the median whirl speed within
       :data:`~drillvib.analysis.mechanisms.ROLLING_TOLERANCE` of pure rolling
       -R theta'/D_c (the slip stays in the friction's regularisation band);
-    * ``backward whirl, impacting``: backward for :data:`SETTLED_SHARE` of the
-      tail, but not rolling (bouncing on the wall);
+    * ``backward slipping``: backward for :data:`SETTLED_SHARE` of the tail,
+      but not rolling: the contact point slips (a whirl slower or faster than
+      -R theta'/D_c, in permanent contact or bouncing on the wall);
     * ``forward whirl``: forward for :data:`SETTLED_SHARE` of the tail, with contact;
     * ``mixed``: anything else (switching, chaotic, or still in a transient).
 

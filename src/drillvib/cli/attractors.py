@@ -46,7 +46,7 @@ def _speeds(text: str) -> list[float]:
 @click.option("--quiet", "-q", is_flag=True, help="no progress messages")
 def attractors(config, preset, sets, reading, model, omega, members, duration, tail, from_run, from_model,
                spread, seed, workers, as_json, quiet):  # fmt: skip
-    """Which attractors exist at each speed (no contact, forward whirl, backward rolling...) and their basin shares.
+    """Which attractors exist at each speed (no contact, forward whirl, backward rolling, backward slipping) and their basin shares.
 
     Example: drillvib attractors --preset paper --reading literal --model both --omega 4.8,8 --members 16
     """

@@ -227,14 +227,14 @@ def _pct(x: float) -> str:
 
 def format_study(study: dict) -> str:
     """The study as text: one line per model and speed with the basin shares, then the answer."""
-    head = f"{'model':14s} {'Omega':>6s}  " + "  ".join(f"{a[:16]:>16s}" for a in ATTRACTORS) + "  member 0"
+    head = f"{'model':14s} {'Omega':>6s}  " + "  ".join(f"{a:>17s}" for a in ATTRACTORS) + "  member 0"
     L = [
         f"{study['members']} start(s) per model and speed, {study['duration_s']:g} s each, "
         f"classified over the last {study['tail_s']:g} s",
         head,
     ]
     for c in study["cases"]:
-        shares = "  ".join(f"{_pct(c['shares'][a]):>16s}" for a in ATTRACTORS)
+        shares = "  ".join(f"{_pct(c['shares'][a]):>17s}" for a in ATTRACTORS)
         L.append(f"{c['model']:14s} {c['speed_rad_s']:6.3g}  {shares}  {c['selected']}")
     L.append("")
     for a in study["answer"]:

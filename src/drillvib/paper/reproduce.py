@@ -246,6 +246,8 @@ def _reproduce(out: Path, runner: CaseRunner, say: Callable[[str], None], quick:
                 for k in MODELS
             }
             for c, changes in CONFIGS.items()
+            # the time-decay law makes the vector field non-autonomous: no flow map, no exponent (chaos: n/a)
+            if changes.get("bit.law") != "time-decay"
         }
         sstep = 0.1
         say(f"sensitivity study ({len(SENSITIVITY)} variants, sweep step {sstep:g} rad/s)")
