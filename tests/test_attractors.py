@@ -118,6 +118,16 @@ def test_transfer_coupled_to_coupled_keeps_twist_and_phase():
     assert abs(8.0 * 15.0 - (q[3] - y[3])) <= math.pi + 1e-9
 
 
+def test_transfer_axial_lateral_to_coupled_starts_steady():
+    """The coupled model gets the start angles given (the steady wind-up and twist of its default
+    start) and both speeds at Omega; the lateral state is turned by -(Omega t mod 2 pi)."""
+    src = np.array([0.0, 0.02, 0.0, 0.0, 0.0, 0.2])
+    y = transfer_state(src, ["alpha_1", "beta_1", "gamma_1"], _coupled_names(), time=0.25 * math.pi / 2, rotary_speed=2.0,
+                       start_angles=(10.0, 12.5))  # fmt: skip
+    assert list(y[3:5]) == [10.0, 12.5] and list(y[8:]) == [2.0, 2.0]
+    assert math.atan2(y[2], y[1]) == pytest.approx(-math.pi / 4)
+
+
 def test_perturbed_and_sampled_starts():
     """Member 0 is the state itself; perturbed members keep the radius within the spread and the
     axial and torsional coordinates; sampled starts lie inside the clearance, with whirl speeds

@@ -140,7 +140,7 @@ def transfer_state(
     *,
     time: float,
     rotary_speed: float,
-    steady_table: float | None = None,
+    start_angles: tuple[float, float] = (0.0, 0.0),
 ) -> np.ndarray:
     """A state of one model (dof names ``source``) as the start, at t = 0, of a model with dofs ``target``.
 
@@ -162,9 +162,9 @@ def transfer_state(
       position relative to the unbalance is kept.  The spin speed becomes
       Omega (the bit speed is dropped).
     * axial-lateral -> coupled: the lateral state is rotated by
-      -(Omega ``time`` mod 2 pi) the same way, table and BHA start at Omega with
-      lambda = 0 and phi_T = ``steady_table`` (default 0; the steady wind-up
-      when given) minus the pipe twist 0.
+      -(Omega ``time`` mod 2 pi) the same way; table and BHA start at Omega
+      with the angles ``start_angles`` = (phi_T, lambda) [rad] (default 0, 0;
+      the target's default start gives the steady wind-up and pipe twist).
     * axial-lateral -> axial-lateral: rotated by -(Omega ``time``), exact up to
       the phase of P(t) = P0 + Pf sin(n Omega t), restarted at 0.
     """
@@ -195,7 +195,7 @@ def transfer_state(
                 out[j] = q[src.index(name)] - turns
                 out[nt + j] = qd[src.index(name)]
             else:
-                out[j] = (steady_table or 0.0) if name == "phi_T" else 0.0
+                out[j] = start_angles[0] if name == "phi_T" else start_angles[1]
                 out[nt + j] = rotary_speed
         else:
             i = src.index(name)

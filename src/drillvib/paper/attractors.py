@@ -147,9 +147,9 @@ def attractor_study(
                 how = "default start and starts spread over the clearance"
             else:
                 om_src = float(src.attrs["rotary_speed"])
-                steady = float(y0[names.index("phi_T")]) if "phi_T" in names else None
+                angles = (float(y0[names.index("phi_T")]), float(y0[names.index("lambda")])) if "lambda" in names else (0.0, 0.0)
                 y = transfer_state(final_state(src), list(src["dof"].values), names, time=float(src["time"].values[-1]),
-                                   rotary_speed=om_src, steady_table=steady)  # fmt: skip
+                                   rotary_speed=om_src, start_angles=angles)  # fmt: skip
                 starts = perturbed_states(y, names, members, spread=spread, seed=seed)
                 how = f"final state of the {src.attrs.get('model_kind', '?')} run at {om_src:g} rad/s, perturbed"
             where.append((k, om, how, len(starts)))
