@@ -120,3 +120,30 @@ def test_vectorised_energy_matches_one_state_at_a_time(kind):
     Mm = energy.mass_matrix(m, t, Y)
     T2 = 0.5 * np.einsum("ni,nij,nj->n", Y[:, nq:], Mm, Y[:, nq:])
     np.testing.assert_allclose(T2, energy.kinetic_energy(m, t, Y), rtol=1e-12)
+
+
+@pytest.mark.slow
+def test_power_balance_of_a_bha_with_every_term_on():
+    """The whole BHA in a 30 degree hole: gravity (V_g), every station's own clearance and stiffness
+    (an undergauge contact stabilizer with its own blade stiffness), drag on its own quadrature,
+    friction, the drive, stick-slip-prone bit law, fluctuating WOB.
+
+    Bound 1e-6 of the energy exchanged: measured residual 4e-9; leaving out the smallest
+    power (mud drag) raises it to 2.4e-5 (damping 6.8e-5, WOB 5.5e-4, the others 1e-2 and
+    more), so the bound sits between, 200x above the measurement.
+    """
+    from drillvib.config.toml import override, preset
+
+    c = override(preset("land-12in"), {"model.kind": "coupled", "model.lateral_modes": 3, "hole.inclination": "30 deg",
+                                       "string.sections.3.support": "contact", "string.sections.3.blade_diameter": "12 in",
+                                       "string.sections.3.contact_stiffness": 2e10})  # fmt: skip
+    m = assemble(c)
+    assert np.any(m.data.gX) and np.unique(m.data.khz).size == 2
+    res = integrate(m, initial_state(m), 0.5, 20000.0, method="DOP853", rtol=1e-11, atol=1e-13)
+    assert res.status == 0 and res.n_entries >= 1
+    e = _energies(m, res, include_wob=False)
+    terms = energy.powers(m, res.t, res.y)
+    assert terms["drag"].any() and terms["friction"].any()
+    work = cumulative_simpson(sum(terms.values()), x=res.t, initial=0.0)
+    exchanged = cumulative_simpson(sum(np.abs(v) for v in terms.values()), x=res.t, initial=0.0)[-1]
+    assert np.max(np.abs((e - e[0]) - work)) < 1e-6 * exchanged
