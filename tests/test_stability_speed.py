@@ -179,3 +179,18 @@ def test_cli_chart_needs_plot_and_the_paper_span(capsys, tmp_path: Path):
         rc = main(["stability", *args])
         err = capsys.readouterr()[1]
         assert rc == 2 and needle in err and len(err.strip().splitlines()) == 1
+
+
+@pytest.mark.parametrize(
+    "args, words",
+    [
+        (["--range", "0.5", "inf"], "LOW < HIGH < inf"),  # was a LinAlgError: a state matrix of infinities
+        (["--set", "string.sections.0.density=1e-300"], "RK8 steps per forcing period"),  # was a Numba TypingError
+    ],
+)
+def test_stability_refuses_what_no_scan_can_resolve(args, words, capsys):
+    from drillvib.cli.main import main
+
+    assert main(["stability", "--preset", "paper", *args]) == 2
+    err = capsys.readouterr().err
+    assert words in err and len(err.strip().splitlines()) == 1 and "internal error" not in err

@@ -72,6 +72,9 @@ _RK_C = np.ascontiguousarray(DOP853.C, dtype=np.float64)
 
 #: default speed range of the interval search [rad/s]
 SPEED_RANGE = (0.5, 15.0)
+#: most fixed RK8 steps of one monodromy matrix (a paper span needs ~10^2..10^4; at ~1 us a step, 10^7 is seconds
+#: per speed and a scan of hundreds of speeds would take hours): beyond it the input is refused
+MAX_STEPS = 10_000_000
 
 
 @dataclass(frozen=True, eq=False)
@@ -304,7 +307,15 @@ def monodromy(
     if method == "compiled":
         if not _first_order_form(A0, As, Ac):
             raise ValueError("monodromy: the state matrix is not of the first-order form [[0, I], [X, Y]]")
-        nsteps = max(16, math.ceil(period * _spectral_radius(A0, As, Ac) / step_radians))
+        radius = _spectral_radius(A0, As, Ac)
+        steps = period * radius / step_radians if math.isfinite(radius) else math.inf
+        if not steps <= MAX_STEPS:
+            raise ValueError(
+                f"monodromy: the fastest mode ({radius:.3g} rad/s) needs {steps:.3g} RK8 steps per forcing period "
+                f"(at most {MAX_STEPS:.0e}): the stiffnesses and masses are far outside a drill string's "
+                "(check densities, moduli and lengths)"
+            )
+        nsteps = max(16, math.ceil(steps))
         return _monodromy_rk8(A0, As, Ac, nu, period, nsteps, _RK_A, _RK_B, _RK_C)
     if method == "scipy":
         n = A0.shape[0]

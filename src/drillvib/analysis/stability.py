@@ -18,6 +18,7 @@ apply to it: the summary says so.
 
 from __future__ import annotations
 
+import math
 import time
 
 import numpy as np
@@ -75,8 +76,8 @@ def stability_inputs(cfg: Config, bit_factor: int | None = None, speed_range=Non
     if speed_range is None:
         speed_range = default_speed_range(cfg)
     lo, hi = float(speed_range[0]), float(speed_range[1])
-    if not 0.0 < lo < hi:
-        raise ValueError(f"speed range {lo:g} {hi:g}: must satisfy 0 < LOW < HIGH [rad/s]")
+    if not (0.0 < lo < hi and math.isfinite(hi)):
+        raise ValueError(f"speed range {lo:g} {hi:g}: must satisfy 0 < LOW < HIGH < inf [rad/s]")
     return n, (lo, hi)
 
 

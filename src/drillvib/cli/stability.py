@@ -51,7 +51,10 @@ def _summary(cfg: Config, bit_factor, speed_range, axial_response: bool) -> dict
         n, rng = stability_inputs(cfg, bit_factor, speed_range)
     except ValueError as exc:
         raise BadInput(f"{exc} (--bit-factor N, --range LOW HIGH)") from None
-    return stability_summary(cfg, n, rng, axial_response=axial_response, progress=_progress())
+    try:
+        return stability_summary(cfg, n, rng, axial_response=axial_response, progress=_progress())
+    except ValueError as exc:  # e.g. a system no fixed-step monodromy can resolve
+        raise BadInput(str(exc)) from None
 
 
 @click.command("stability")
