@@ -69,8 +69,8 @@ SLOW = {
     "tests/test_sweep.py::test_local_processes_and_dask_localcluster_give_identical_results": 17.3,
     "tests/test_derivation.py": 16.7 + 12.0,  # the module fixture derives both models (SymPy), then its tests
     "tests/test_sweep.py::test_resume_after_sigkill_loses_duplicates_and_corrupts_nothing": 10.0,
-    "tests/test_reproduce.py::test_quick_reproduction_writes_everything": 7.6,
-    "tests/test_reproduce.py::test_cli_reproduce": 7.6,
+    "tests/test_reproduce.py::test_quick_reproduction_writes_everything": 21.0,  # three readings since issue 13
+    "tests/test_reproduce.py::test_cli_reproduce": 21.0,
     "tests/test_dopri5.py::test_chaotic_statistics_agree_with_reference": 6.1 + 5.6,
     "tests/test_closed_forms.py::test_simulated_torsional_free_vibration": 5.8,
     "tests/test_plots.py::test_campbell_and_stability_chart_plots": 5.7,

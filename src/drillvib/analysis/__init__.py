@@ -35,6 +35,10 @@ tool_logs        MWD-style window statistics: RMS, peaks, shocks by level,
                  stick-slip indices, whirl shares
 convergence      metrics against basis size and tolerance, the verdicts
 ensembles        ensembles and batch means: metrics with confidence intervals
+mechanisms       what drives a verdict: overspeed, time stuck, whirl shares
+                 against pure rolling, forcing at the lateral resonance
+attractors       the states a run ends in (no contact, forward whirl, rolling
+                 or slipping backward whirl) and families of perturbed starts
 ===============  ==============================================================
 
 Imports the layers below (config, physics, model, integrate, results, simulate).
