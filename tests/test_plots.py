@@ -235,3 +235,41 @@ def test_contact_map_is_the_modal_sum_at_each_station(real_run, tmp_path):
     assert plots.plot(real_run, "contact-map", ax=ax) is fig and plt.fignum_exists(fig.number)
     plt.close(fig)
 
+
+
+def test_sweep_figures_in_field_units_with_the_critical_bands():
+    """Maps and speed lines in rpm and klbf (WOB positive), the critical-speed bands hatched."""
+    import math
+
+    import xarray as xr
+
+    from drillvib.plotting.sweep import plot_heatmap, plot_vs_speed
+
+    speeds, wob = np.array([4.0, 5.0, 6.0, 7.0]), np.array([-1.2e5, -1e5])
+    rng = np.random.default_rng(0)
+    ds = xr.Dataset(
+        {m: (("model.kind", "operation.rotary_speed", "wob.static"), rng.random((1, 4, 2)))
+         for m in ("stick_slip_severity", "contact_time_fraction", "peak_contact_force_n")},
+        coords={"model.kind": ["coupled"], "operation.rotary_speed": speeds, "wob.static": wob},
+    )  # fmt: skip
+    band = [(4.5, 5.5)]  # [rad/s]
+    fig = plot_heatmap(ds, "stick_slip_severity", units="field", bands=band)
+    ax = fig.axes[0]
+    assert ax.get_xlabel() == "rotary speed [rpm]" and ax.get_ylabel() == "weight on bit [klbf]"
+    # the WOB axis is the positive weight in klbf (1 klbf = 4448.2216152605 N): cells centred on 22.48 and
+    # 26.98 klbf, so (shading "nearest") edges half a spacing beyond them
+    c1, c2 = 1e5 / 4448.2216152605, 1.2e5 / 4448.2216152605
+    assert ax.get_ylim() == pytest.approx((c1 - (c2 - c1) / 2, c2 + (c2 - c1) / 2), rel=1e-12)
+    hatched = [p for p in ax.patches if p.get_hatch()]
+    assert len(hatched) == 1
+    x0, x1 = hatched[0].get_x(), hatched[0].get_x() + hatched[0].get_width()
+    assert (x0, x1) == pytest.approx((4.5 * 30 / math.pi, 5.5 * 30 / math.pi), rel=1e-12)
+    one = ds.isel({"wob.static": 0})
+    fig = plot_vs_speed(one, units="field", bands=band)
+    axs = fig.axes
+    assert axs[-1].get_xlabel() == "rotary speed [rpm]"
+    assert any(a.get_ylabel() == "peak contact force [klbf]" for a in axs)
+    line = axs[0].lines[0]
+    np.testing.assert_allclose(line.get_xdata(), speeds * 30 / math.pi, rtol=1e-15)
+    si = plot_vs_speed(one)
+    assert si.axes[len(axs) - 1].get_xlabel() == "rotary speed [rad/s]" and any(a.get_ylabel() == "peak contact force [kN]" for a in si.axes)

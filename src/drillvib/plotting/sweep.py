@@ -1,7 +1,11 @@
 """Figures of a sweep's summary: metrics against rotary speed, heat maps over two axes.
 
 Every function draws into new axes or the caller's, writes the figure only when
-``path`` is given, and returns the Figure.  The summary is the Dataset of
+``path`` is given, and returns the Figure.  ``units="si"`` (rad/s with rpm on a
+second axis, kN, mm) or ``"field"`` (rpm, klbf, in; WOB positive) picks the units
+of the axes and colour bars; ``bands`` (``[(low, high)]`` [rad/s], e.g. the
+critical-speed bands to avoid of the sweep's base configuration) are shaded
+across the speed axis.  The summary is the Dataset of
 :func:`drillvib.sweep.summarize`; its bifurcation diagrams
 (:func:`drillvib.sweep.bifurcation`) are drawn by
 :func:`drillvib.plotting.sections.plot_bifurcation`.
@@ -22,22 +26,55 @@ from matplotlib.axes import Axes
 from matplotlib.figure import Figure
 
 from drillvib.plotting.panels import finish, given_axes
-from drillvib.plotting.style import C_ALT, C_MAIN, STYLE
+from drillvib.plotting.scales import scale
+from drillvib.plotting.style import C_ALT, C_GREY, C_MAIN, STYLE
+from drillvib.results.units import check_system, unit_in
 from drillvib.sweep import MODEL, SPEED, contact_windows
 from drillvib.sweep.summary import model_groups
 
-__all__ = ["SPEED_PANELS", "plot_vs_speed", "plot_heatmap", "plot_all"]
+__all__ = ["SPEED_PANELS", "MAP_METRICS", "plot_vs_speed", "plot_heatmap", "plot_all", "metric_scale"]
 
-#: (metric, label, scale) of the metric-against-speed figure
+#: (metric, label, quantity) of the metric-against-speed figure; quantity: a key of
+#: :data:`drillvib.plotting.scales.QUANTITIES`, or a scale factor for a dimensionless metric
 SPEED_PANELS = (
     ("impact_rate_per_s", "impact rate [1/s]", 1.0),
-    ("peak_contact_force_n", "peak contact force [kN]", 1e-3),
-    ("max_radial_deflection_m", "max radial deflection [mm]", 1e3),
+    ("peak_contact_force_n", "peak contact force", "force"),
+    ("max_radial_deflection_m", "max radial deflection", "deflection"),
+    ("contact_time_fraction", "contact-time fraction [-]", 1.0),
     ("backward_whirl_fraction", "backward whirl fraction [-]", 1.0),
     ("stick_slip_severity", "stick-slip severity [-]", 1.0),
 )
+#: the metrics of the heat maps of a two-axis sweep (RPM x WOB): (metric, label, quantity)
+MAP_METRICS = (
+    ("stick_slip_severity", "stick-slip severity (max - min) / mean [-]", 1.0),
+    ("contact_time_fraction", "contact-time fraction [-]", 1.0),
+    ("impact_rate_per_s", "impact rate [1/s]", 1.0),
+    ("max_radial_deflection_m", "max radial deflection", "deflection"),
+)
+#: the WOB axis of a map: the field is P0 (compression < 0); shown as the positive weight on bit
+_WOB = "wob.static"
 #: one line colour per model (or other group)
 COLOURS = (C_MAIN, C_ALT, "#2e8b57", "#8e44ad")
+
+
+def metric_scale(label: str, quantity: str | float, units: str) -> tuple[float, str]:
+    """(factor, axis label) of a panel: a quantity of :mod:`drillvib.plotting.scales` in ``units``, or a number."""
+    if isinstance(quantity, str):
+        k, u = scale(quantity, units)
+        return k, f"{label} [{u}]"
+    return float(quantity), label
+
+
+def _speed_axis(values: np.ndarray, units: str) -> tuple[np.ndarray, str]:
+    k, u = scale("speed", units)
+    return values * k, f"rotary speed [{u}]"
+
+
+def _shade_bands(ax: Axes, bands, units: str, label: bool) -> None:
+    k = scale("speed", units)[0]
+    for i, (a, b) in enumerate(bands or ()):
+        ax.axvspan(a * k, b * k, facecolor="none", edgecolor=C_GREY, hatch="///", lw=0,
+                   label="critical-speed band" if label and i == 0 else None)  # fmt: skip
 
 
 def plot_vs_speed(
@@ -46,10 +83,12 @@ def plot_vs_speed(
     *,
     speed: str = SPEED,
     by: str = MODEL,
-    panels: Sequence[tuple[str, str, float]] = SPEED_PANELS,
+    panels: Sequence[tuple[str, str, str | float]] = SPEED_PANELS,
     axes: Sequence[Axes] | None = None,
+    units: str = "si",
+    bands: Sequence[tuple[float, float]] | None = None,
 ) -> Figure:
-    """Metrics against rotary speed [rad/s], one line per model, contact windows shaded.
+    """Metrics against rotary speed [rad/s or rpm], one line per model, contact windows shaded.
 
     Parameters
     ----------
@@ -57,16 +96,22 @@ def plot_vs_speed(
         A sweep summary with ``speed`` as an axis (and ``by``, if given, as another).
     path : str or path-like, optional
         Write the figure there; nothing is written if None.
-    panels : sequence of (metric, label, scale)
-        One panel each, the metric times ``scale`` (e.g. 1e3 for [m] shown in [mm]);
-        metrics that no case has are left out.
+    panels : sequence of (metric, label, quantity)
+        One panel each: a quantity of :mod:`drillvib.plotting.scales` (the unit
+        is added to the label) or a number the metric is multiplied by; metrics
+        that no case has are left out.
     axes : sequence of Axes, optional
         One axes per panel that is drawn.
+    units : {"si", "field"}
+        Units of the axes (module docstring).
+    bands : sequence of (low, high), optional
+        Speed bands [rad/s] hatched on every panel (the critical-speed bands to avoid).
 
     Returns
     -------
     matplotlib.figure.Figure
     """
+    check_system(units)
     panels = [p for p in panels if p[0] in summary and np.isfinite(summary[p[0]].values).any()]
     if not panels:
         raise ValueError("plot_vs_speed: no finished case has any of the metrics to plot")
@@ -81,17 +126,23 @@ def plot_vs_speed(
         else:
             axs = given_axes(axes, len(panels), "plot_vs_speed")
             fig = axs[0].figure
+        kw = scale("speed", units)[0]
         for j, (g, sub) in enumerate(model_groups(summary, by)):
             c = COLOURS[j % len(COLOURS)]
-            for ax, (m, label, scale) in zip(axs, panels):
-                ax.plot(sub[speed].values, sub[m].values * scale, ".-", ms=3, lw=0.8, color=c, label=g)
-                ax.set_ylabel(label)
+            xs, xlabel = _speed_axis(sub[speed].values, units)
+            for ax, (m, label, quantity) in zip(axs, panels):
+                k, shown = metric_scale(label, quantity, units)
+                ax.plot(xs, sub[m].values * k, ".-", ms=3, lw=0.8, color=c, label=g)
+                ax.set_ylabel(shown)
                 for a, b in windows.get(g, []):
-                    ax.axvspan(a, b, color=c, alpha=0.08, lw=0)
+                    ax.axvspan(a * kw, b * kw, color=c, alpha=0.08, lw=0)
+        for i, ax in enumerate(axs):
+            _shade_bands(ax, bands, units, label=i == 0)
         axs[0].legend(loc="upper right", fontsize=8, title="model (shaded: contact)")
-        axs[-1].set_xlabel(f"rotary speed [{summary[speed].attrs.get('units', 'rad/s')}]")
-        sec = axs[0].secondary_xaxis("top", functions=(lambda w: w * 30 / np.pi, lambda n: n * np.pi / 30))
-        sec.set_xlabel("[rpm]")
+        axs[-1].set_xlabel(xlabel)
+        if units == "si":
+            sec = axs[0].secondary_xaxis("top", functions=(lambda w: w * 30 / np.pi, lambda n: n * np.pi / 30))
+            sec.set_xlabel("[rpm]")
         if owned:
             fig.suptitle("drillvib sweep: response against rotary speed")
         return finish(fig, path, owned=owned)
@@ -103,17 +154,27 @@ def plot_heatmap(
     path: str | os.PathLike | None = None,
     *,
     x: str = SPEED,
-    y: str = "wob.static",
+    y: str = _WOB,
     by: str = MODEL,
     axes: Sequence[Axes] | None = None,
+    units: str = "si",
+    bands: Sequence[tuple[float, float]] | None = None,
+    label: str | None = None,
 ) -> Figure:
     """A heat map of ``metric`` over two axes (e.g. RPM x WOB), one panel per model.
 
-    The rotary speed is shown in [rpm]; other axes in their units from the
-    summary.  ``axes``: one axes per model.
+    The rotary speed is shown in [rpm]; ``wob.static`` as the positive weight
+    on bit (kN, or klbf with ``units="field"``); other axes in their units from
+    the summary (field units where :mod:`drillvib.results.units` has them).
+    The colour bar is the metric (``label``; a length in mm or in).  ``bands``
+    [rad/s] are hatched across the speed axis.  ``axes``: one axes per model.
     """
+    check_system(units)
     groups = model_groups(summary, by)
-    lo, hi = float(np.nanmin(summary[metric].values)), float(np.nanmax(summary[metric].values))
+    k, shown = next(((*metric_scale(lab, q, units),) for m, lab, q in (*MAP_METRICS, *SPEED_PANELS) if m == metric),
+                    (1.0, metric))  # fmt: skip
+    shown = label or shown
+    lo, hi = float(np.nanmin(summary[metric].values)) * k, float(np.nanmax(summary[metric].values)) * k
     with plt.rc_context(STYLE):
         owned = axes is None
         if owned:
@@ -126,14 +187,28 @@ def plot_heatmap(
             fig = axs[0].figure
         for ax, (g, sub) in zip(axs, groups):
             da = sub[metric].transpose(y, x)
-            xv, yv = sub[x].values, sub[y].values
-            xs = xv * 30 / np.pi if x == SPEED else xv
-            im = ax.pcolormesh(xs, yv, da.values, shading="nearest", vmin=lo, vmax=hi, cmap="magma")
+            xs, xlabel = _axis(sub, x, units)
+            ys, ylabel = _axis(sub, y, units)
+            im = ax.pcolormesh(xs, ys, da.values * k, shading="nearest", vmin=lo, vmax=hi, cmap="magma")
+            if x == SPEED:
+                _shade_bands(ax, bands, "field", label=False)  # the speed axis of a map is in rpm
             ax.set_title(g)
-            ax.set_xlabel("rotary speed [rpm]" if x == SPEED else f"{x} [{sub[x].attrs.get('units', '')}]")
-            ax.set_ylabel(f"{y} [{sub[y].attrs.get('units', '')}]")
-        fig.colorbar(im, ax=axs, label=metric)
+            ax.set_xlabel(xlabel)
+            ax.set_ylabel(ylabel)
+        fig.colorbar(im, ax=axs, label=shown + (" (hatched: critical-speed bands)" if bands and x == SPEED else ""))
         return finish(fig, path, owned=owned)
+
+
+def _axis(summary: xr.Dataset, name: str, units: str) -> tuple[np.ndarray, str]:
+    """(values shown, label) of a map axis: speed in rpm, WOB positive, others in ``units`` where known."""
+    v = summary[name].values
+    if name == SPEED:
+        return _speed_axis(v, "field")
+    if name == _WOB:
+        k, u = scale("force", units)
+        return -v * k, f"weight on bit [{u}]"
+    u, k = unit_in(str(summary[name].attrs.get("units", "")), units, name)
+    return v * k, f"{name} [{u}]"
 
 
 def _slices(summary: xr.Dataset, keep: Sequence[str]) -> Iterator[tuple[str, xr.Dataset]]:
@@ -147,15 +222,22 @@ def _slices(summary: xr.Dataset, keep: Sequence[str]) -> Iterator[tuple[str, xr.
         yield re.sub(r"[^\w.=+-]", "_", suffix), summary.sel(sel)
 
 
-def plot_all(summary: xr.Dataset, folder: str | os.PathLike) -> list[Path]:
+def plot_all(
+    summary: xr.Dataset,
+    folder: str | os.PathLike,
+    *,
+    units: str = "si",
+    bands: Sequence[tuple[float, float]] | None = None,
+) -> list[Path]:
     """The figures that fit the sweep's axes, written as PNG into ``folder``.
 
     The rotary speed the only numeric axis: metrics against speed.  Two numeric
-    axes: heat maps of impact rate, stick-slip severity and maximum radial
-    deflection.  Both with one line or panel per model, and one figure per
-    value of any other (text) axis.  Bifurcation diagrams need the time series
-    of every case, not the summary: :func:`drillvib.sweep.bifurcation` (the CLI
-    draws them).
+    axes: heat maps of :data:`MAP_METRICS` (stick-slip severity, contact-time
+    fraction, impact rate, maximum radial deflection).  Both with one line or
+    panel per model, and one figure per value of any other (text) axis, in
+    ``units``, with ``bands`` [rad/s] hatched.  Bifurcation diagrams need the
+    time series of every case, not the summary: :func:`drillvib.sweep.bifurcation`
+    (the CLI draws them).
     """
     folder = Path(folder)
     folder.mkdir(parents=True, exist_ok=True)
@@ -165,14 +247,14 @@ def plot_all(summary: xr.Dataset, folder: str | os.PathLike) -> list[Path]:
         for suffix, sub in _slices(summary, (SPEED, MODEL)):
             if any(m in sub and np.isfinite(sub[m].values).any() for m, _, _ in SPEED_PANELS):
                 p = folder / f"metrics_vs_speed{suffix}.png"
-                plot_vs_speed(sub, p)
+                plot_vs_speed(sub, p, units=units, bands=bands)
                 out.append(p)
     elif len(numeric) == 2:
         x, y = (SPEED, next(d for d in numeric if d != SPEED)) if SPEED in numeric else tuple(numeric)
         for suffix, sub in _slices(summary, (x, y, MODEL)):
-            for m in ("impact_rate_per_s", "stick_slip_severity", "max_radial_deflection_m"):
+            for m, _, _ in MAP_METRICS:
                 if m in sub and np.isfinite(sub[m].values).any():
                     p = folder / f"heatmap_{m}{suffix}.png"
-                    plot_heatmap(sub, m, p, x=x, y=y)
+                    plot_heatmap(sub, m, p, x=x, y=y, units=units, bands=bands)
                     out.append(p)
     return out
