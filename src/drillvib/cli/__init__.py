@@ -11,6 +11,9 @@ post          ``metrics`` and ``plot`` of a result file
 stability     ``stability``
 sweep         ``sweep``
 reproduce     ``reproduce``
+attractors    ``attractors``: the states a run ends in, and their basins
+report        ``report``: the offline HTML page of a run or a sweep
+compare       ``compare``: the same sweep over two to four configurations
 ============  ===============================================================
 """
 

@@ -38,10 +38,10 @@ from drillvib.analysis.ensembles import (
 from drillvib.cli.common import NETCDF_SUFFIXES, BadInput, base_config, check_output, parse_value, source_options
 from drillvib.config.schema import Config
 
-__all__ = ["converge", "ensemble", "sweep_runner", "sweep_ensemble"]
+__all__ = ["converge", "ensemble", "sweep_runner", "sweep_ensemble", "run_sweep_summary"]
 
 
-def _run_sweep(definition, folder: Path, discard: float, workers, scheduler, progress: bool) -> xr.Dataset:
+def run_sweep_summary(definition, folder: Path, discard: float, workers, scheduler, progress: bool) -> xr.Dataset:
     """Run one sweep (metrics only without a transient to drop; with one, the case files are kept and
     the metrics recomputed over ``t >= discard``) and return its summary."""
     import drillvib.sweep as sw
@@ -64,7 +64,7 @@ def sweep_runner(folder: str | Path, *, workers: int | None = 0, scheduler: Any 
         import drillvib.sweep as sw
 
         definition = sw.define(base, {study.path: list(study.levels)}, derived=study.derived)
-        return _run_sweep(definition, root / study.name, discard, workers, scheduler, progress)
+        return run_sweep_summary(definition, root / study.name, discard, workers, scheduler, progress)
 
     return run
 
@@ -92,7 +92,7 @@ def sweep_ensemble(
         discard = default_discard(cfg.solver.duration)
     definition = sw.define(cfg, ensemble_axis(cfg, members, spread=spread, seed=seed),
                            derived=member_settings(cfg, members, spread=spread, seed=seed, phases=phases))  # fmt: skip
-    summary = _run_sweep(definition, Path(folder), float(discard), workers, scheduler, progress)
+    summary = run_sweep_summary(definition, Path(folder), float(discard), workers, scheduler, progress)
     return summary, ensemble_statistics(summary, MEMBER_AXIS, confidence=confidence)
 
 

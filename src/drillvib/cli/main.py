@@ -351,6 +351,7 @@ def _internal(exc: Exception) -> int:
 # commands defined in their own modules (they import drillvib.cli.common, never this module)
 from drillvib.cli.attractors import attractors  # noqa: E402
 from drillvib.cli.bha import modes, statics  # noqa: E402
+from drillvib.cli.compare import compare  # noqa: E402
 from drillvib.cli.convergence import converge, ensemble  # noqa: E402
 from drillvib.cli.export import export  # noqa: E402
 from drillvib.cli.post import metrics_command, plot_command  # noqa: E402
@@ -371,6 +372,7 @@ app.add_command(reproduce)
 app.add_command(sweep)
 app.add_command(report)
 app.add_command(attractors)
+app.add_command(compare)
 
 
 if __name__ == "__main__":

@@ -32,7 +32,7 @@ from drillvib.results.units import check_system, unit_in
 from drillvib.sweep import MODEL, SPEED, contact_windows
 from drillvib.sweep.summary import model_groups
 
-__all__ = ["SPEED_PANELS", "MAP_METRICS", "plot_vs_speed", "plot_heatmap", "plot_all", "metric_scale"]
+__all__ = ["SPEED_PANELS", "MAP_METRICS", "plot_vs_speed", "plot_heatmap", "plot_all", "plot_compare", "metric_scale"]
 
 #: (metric, label, quantity) of the metric-against-speed figure; quantity: a key of
 #: :data:`drillvib.plotting.scales.QUANTITIES`, or a scale factor for a dimensionless metric
@@ -70,10 +70,19 @@ def _speed_axis(values: np.ndarray, units: str) -> tuple[np.ndarray, str]:
     return values * k, f"rotary speed [{u}]"
 
 
-def _shade_bands(ax: Axes, bands, units: str, label: bool) -> None:
+def _clipped(bands, speeds: np.ndarray) -> list[tuple[float, float]]:
+    """The parts of ``bands`` [rad/s] inside the swept speeds' range (a band beyond it would widen the axis)."""
+    if not bands or not speeds.size:
+        return []
+    lo, hi = float(np.min(speeds)), float(np.max(speeds))
+    return [(max(a, lo), min(b, hi)) for a, b in bands if b >= lo and a <= hi]
+
+
+def _shade_bands(ax: Axes, bands, units: str, label: bool, speeds: np.ndarray, colour: str = C_GREY) -> None:
+    """Hatch ``bands`` [rad/s] within the swept ``speeds`` [rad/s] on a speed axis in ``units``."""
     k = scale("speed", units)[0]
-    for i, (a, b) in enumerate(bands or ()):
-        ax.axvspan(a * k, b * k, facecolor="none", edgecolor=C_GREY, hatch="///", lw=0,
+    for i, (a, b) in enumerate(_clipped(bands, np.asarray(speeds, dtype=float))):
+        ax.axvspan(a * k, b * k, facecolor="none", edgecolor=colour, hatch="///", lw=0,
                    label="critical-speed band" if label and i == 0 else None)  # fmt: skip
 
 
@@ -137,7 +146,7 @@ def plot_vs_speed(
                 for a, b in windows.get(g, []):
                     ax.axvspan(a * kw, b * kw, color=c, alpha=0.08, lw=0)
         for i, ax in enumerate(axs):
-            _shade_bands(ax, bands, units, label=i == 0)
+            _shade_bands(ax, bands, units, i == 0, summary[speed].values)
         axs[0].legend(loc="upper right", fontsize=8, title="model (shaded: contact)")
         axs[-1].set_xlabel(xlabel)
         if units == "si":
@@ -191,7 +200,7 @@ def plot_heatmap(
             ys, ylabel = _axis(sub, y, units)
             im = ax.pcolormesh(xs, ys, da.values * k, shading="nearest", vmin=lo, vmax=hi, cmap="magma")
             if x == SPEED:
-                _shade_bands(ax, bands, "field", label=False)  # the speed axis of a map is in rpm
+                _shade_bands(ax, bands, "field", False, sub[x].values)  # the speed axis of a map is in rpm
             ax.set_title(g)
             ax.set_xlabel(xlabel)
             ax.set_ylabel(ylabel)
@@ -258,3 +267,45 @@ def plot_all(
                     plot_heatmap(sub, m, p, x=x, y=y, units=units, bands=bands)
                     out.append(p)
     return out
+
+
+def plot_compare(
+    summaries: dict[str, xr.Dataset],
+    path: str | os.PathLike | None = None,
+    *,
+    speed: str = SPEED,
+    panels: Sequence[tuple[str, str, str | float]] = SPEED_PANELS,
+    units: str = "si",
+    bands: dict[str, Sequence[tuple[float, float]]] | None = None,
+) -> Figure:
+    """Several options' sweeps over the same speeds, overlaid: one colour per option, one line style per model.
+
+    ``summaries``: ``{option name: sweep summary}`` (each over ``speed``, and
+    ``model.kind`` if it has it); ``bands``: ``{option name: [(low, high)]}``
+    [rad/s], each option's critical-speed bands, hatched in its colour under
+    the first panel's lines.  Returns the Figure; writes it to ``path`` if given.
+    """
+    check_system(units)
+    panels = [p for p in panels if any(p[0] in s and np.isfinite(s[p[0]].values).any() for s in summaries.values())]
+    if not panels:
+        raise ValueError("plot_compare: no finished case has any of the metrics to plot")
+    styles = ("-", "--", ":", "-.")
+    with plt.rc_context(STYLE):
+        fig, axs = plt.subplots(len(panels), 1, figsize=(8.5, 1.9 * len(panels) + 0.9), sharex=True, layout="constrained")
+        axs = np.atleast_1d(axs)
+        for j, (name, summary) in enumerate(summaries.items()):
+            c = COLOURS[j % len(COLOURS)]
+            for i, (g, sub) in enumerate(model_groups(summary, MODEL)):
+                xs, xlabel = _speed_axis(sub[speed].values, units)
+                for ax, (m, label, quantity) in zip(axs, panels):
+                    if m not in sub:
+                        continue
+                    k, shown = metric_scale(label, quantity, units)
+                    ax.plot(xs, sub[m].values * k, ls=styles[i % len(styles)], marker=".", ms=3, lw=1.0, color=c,
+                            label=f"{name} ({g})" if g else name)  # fmt: skip
+                    ax.set_ylabel(shown)
+            _shade_bands(axs[0], (bands or {}).get(name), units, False, summary[speed].values, colour=c)
+        axs[0].legend(loc="upper right", fontsize=7, title="option (model); hatched: its critical-speed bands")
+        axs[-1].set_xlabel(xlabel)
+        fig.suptitle("drillvib compare: the same sweep over " + ", ".join(summaries))
+        return finish(fig, path, owned=True)
