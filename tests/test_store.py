@@ -96,6 +96,10 @@ def test_damaged_or_edited_cases_are_found_run_again_and_said(tmp_path):
     bad["x"][5] = 1.0
     store.CaseStore(folder, sw.size, writer=True).write_series(keys[2], bad)
     (folder / "index.jsonl").write_text("".join(json.dumps(r) + "\n" for r in lines))
+    with pytest.raises(S.SweepError, match="do not match their checksum"):  # reading them says so too
+        store.case_dataset(folder, keys[2])
+    summ = S.summarize(folder)  # a summary verifies the metrics (the series by their recorded digest)
+    assert summ["outcome"].values.ravel().tolist() == ["pending", "pending", "finished", "finished"]
 
     ran = []
     with pytest.warns(S.DamagedCasesWarning, match=r"3 case\(s\) whose stored content does not match"):

@@ -259,7 +259,7 @@ def _quiet_dask_client() -> Iterator[None]:
 
 @contextlib.contextmanager
 def executor(workers: int | None, scheduler: Any, write_on: str = "auto"):
-    """``(name, run(batches) -> iterator of Done, the number of workers)``.
+    """``(name, run(batches) -> iterator of Done, the number of workers)`` (0: this process).
 
     Whatever runs the cases, the results come back to this process, which
     alone writes the store (``write_on`` is accepted for compatibility; every
@@ -269,7 +269,7 @@ def executor(workers: int | None, scheduler: Any, write_on: str = "auto"):
     if scheduler is None or scheduler == "local":
         n = _cpu_count() if workers is None else workers
         if n == 0:
-            yield "in-process (serial)", _serial, 1
+            yield "in-process (serial)", _serial, 0
         else:
             yield f"local processes ({n})", lambda b: _processes(b, LocalPool(n), own=True), n
         return

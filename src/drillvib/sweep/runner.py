@@ -37,6 +37,9 @@ from drillvib.sweep.store import (
 )
 from drillvib.sweep.summary import summarize
 
+#: the longest the driver holds ended cases before storing them [s] (kill -9 loses at most these)
+FLUSH_S = 1.0
+
 #: what :func:`run` takes as ``keep``: one of :data:`~drillvib.sweep.case.KEEP` for every
 #: case, or a function of the case that returns one
 Keep = str | Callable[[Case], str]
@@ -208,10 +211,19 @@ def _run(sweep, folder, manifest, workers, scheduler, write_on, progress, retry_
         # batches of neighbours in the grid (one chunk of the store each), run in a mixed order: honest ETA
         order = sorted(batches(tasks, n_workers), key=lambda b: b[0][0].key)
         with progress_bar(progress, len(todo), len(done)) as bar:
-            for ended in execute(order):
+            held: list = []  # ended cases not stored yet: at most FLUSH_S of work
+            last = time.perf_counter()
+
+            def flush() -> None:
+                nonlocal n_run, n_bad, last
+                if not held:
+                    return
+                ended = list(held)
+                held.clear()
                 t = time.perf_counter()
                 recs = _store(store, index, ended, position, decimate)
-                timing["write_s"] += time.perf_counter() - t
+                last = time.perf_counter()
+                timing["write_s"] += last - t
                 for rec, (_, res) in zip(recs, ended):
                     n_run += 1
                     for k, v in (res.get("timing") or {}).items():
@@ -224,7 +236,18 @@ def _run(sweep, folder, manifest, workers, scheduler, write_on, progress, retry_
                     bar.update(n_bad)
                     if on_case is not None:
                         on_case(rec)
-                interrupt.check()  # a Ctrl-C whose exception a finalizer swallowed
+
+            # one store write for the batches that end within FLUSH_S (each write rewrites a chunk of
+            # every array); in this process every case is stored as it ends
+            every = 0.0 if n_workers == 0 else FLUSH_S
+            try:
+                for ended in execute(order):
+                    held.extend(ended)
+                    if time.perf_counter() - last >= every:
+                        flush()
+                    interrupt.check()  # a Ctrl-C whose exception a finalizer swallowed
+            finally:
+                flush()  # what ended is stored, also when the sweep stops (Ctrl-C, a lost scheduler)
         interrupt.check()
     summ = summarize(folder, records=done, manifest=load_manifest(folder))
     write_netcdf(summ, folder / SUMMARY)
@@ -285,6 +308,7 @@ def _store(
             "kept": kept,
             "decimate": decimate if kept == "series" else None,
             "checksum": sums.get(case.key),
+            "series_digest": res.get("series_digest") or None,
             "drillvib_version": res.get("drillvib_version", provenance.package_version()),
             "source": res.get("source"),
             "wall_time_s": res.get("wall_time_s"),

@@ -321,9 +321,15 @@ class CaseStore:
         with xr.open_zarr(str(self.path), group=f"series/{key}", consolidated=False, chunks=None) as ds:
             return ds.load()
 
-    def stored_checksum(self, i: int, key: str, a: Mapping[str, np.ndarray], with_series: bool) -> str:
-        """The checksum of what the store holds at position ``i`` now (``a``: :meth:`arrays`)."""
-        digest = ""
+    def stored_checksum(
+        self, i: int, key: str, a: Mapping[str, np.ndarray], with_series: bool, digest: str = ""
+    ) -> str:
+        """The checksum of what the store holds at position ``i`` now (``a``: :meth:`arrays`).
+
+        ``with_series``: read the case's series back and hash them (resume); else use
+        ``digest``, the series digest its journal line recorded (reading a summary: the
+        metrics are verified, the series are not read).
+        """
         if with_series:
             try:
                 digest = series_digest(self.series(key))
@@ -398,8 +404,9 @@ def reconcile(
 
 
 def records(folder: Path, man: Mapping[str, Any]) -> dict[str, dict[str, Any]]:
-    """The records of a folder's done cases by key, for reading (checksums verified; the first
-    layout: its index lines as they are)."""
+    """The records of a folder's done cases by key, for reading (checksums verified, the kept
+    series by the digest their line recorded, without reading them; the first layout: its index
+    lines as they are)."""
     if is_legacy(man):
         return Index(folder / INDEX).load()
     keys = man["cases"]
@@ -414,7 +421,7 @@ def records(folder: Path, man: Mapping[str, Any]) -> dict[str, dict[str, Any]]:
         line = lines.get(key)
         if line is None or line.get("outcome") not in (*DONE_WITH_RESULT, "error"):
             continue
-        if line.get("checksum") != store.stored_checksum(pos, key, a, line.get("kept") == "series"):
+        if line.get("checksum") != store.stored_checksum(pos, key, a, False, line.get("series_digest") or ""):
             continue
         case = Case(tuple(line.get("index", ())), line.get("coords", {}), "", key)
         out[key] = _record(case, pos, line, a, names)
@@ -431,7 +438,8 @@ has_dataset = has_series
 
 
 def case_dataset(folder: Path, key: str, man: Mapping[str, Any] | None = None):
-    """The kept time series of case ``key`` of a sweep folder (either layout)."""
+    """The kept time series of case ``key`` of a sweep folder (either layout), checked against the
+    digest its journal line recorded (:class:`SweepError` if damaged)."""
     man = load_manifest(folder) if man is None else man
     if is_legacy(man):
         from drillvib.results.dataset import read_netcdf
@@ -440,7 +448,12 @@ def case_dataset(folder: Path, key: str, man: Mapping[str, Any] | None = None):
     store = CaseStore(folder, len(man["cases"]))
     if not store.has_series(key):
         raise SweepError(f"{folder}: case {key} kept its metrics only (run it with keep='series')")
-    return store.series(key)
+    ds = store.series(key)
+    want = (Index(folder / INDEX).load().get(key) or {}).get("series_digest")
+    if want and series_digest(ds) != want:
+        raise SweepError(f"{folder}: the stored series of case {key} do not match their checksum (damaged); "
+                         "run the sweep again to recompute it")  # fmt: skip
+    return ds
 
 
 # --------------------------------------------------------------------------- manifest
