@@ -75,6 +75,34 @@ def _station(rc, theta, zc, b0, g0, nq, N):
 
 
 @numba.njit(cache=True, fastmath=False)
+def _modal(rc, theta, b0, g0, nq, N, u):
+    """The interpolated lateral coordinates into ``u`` (4N,): beta, gamma, their rates."""
+    for k in range(N):
+        u[k] = interp(rc, theta, b0 + k)
+        u[N + k] = interp(rc, theta, g0 + k)
+        u[2 * N + k] = interp(rc, theta, nq + b0 + k)
+        u[3 * N + k] = interp(rc, theta, nq + g0 + k)
+
+
+@numba.njit(cache=True, fastmath=False)
+def _gap_peak(u, zc, N, dc):
+    """(r - Dc, r dr/dt) at one station from the lateral coordinates ``u`` of :func:`_modal`.
+
+    The same sums, in the same order, as :func:`gfun` on the interpolant: equal to the bit.
+    """
+    v = 0.0
+    w = 0.0
+    vd = 0.0
+    wd = 0.0
+    for k in range(N):
+        v += zc[k] * u[k]
+        w += zc[k] * u[N + k]
+        vd += zc[k] * u[2 * N + k]
+        wd += zc[k] * u[3 * N + k]
+    return math.sqrt(v * v + w * w) - dc, v * vd + w * wd
+
+
+@numba.njit(cache=True, fastmath=False)
 def gfun(rc, theta, zc, b0, g0, nq, N, dc, which):
     """Event functions: GAP r - Dc, PEAK r dr/dt at a station; BAND |bit speed| - band (dc = band)."""
     if which == BAND:
@@ -128,7 +156,11 @@ def scan_contacts(rc, t, h, m, data, nq, cs, n_imp):
     ``q_last`` the check point where it was found (m if none), and the entering
     station's impact is opened.  Closed impacts are appended to ``cs.imp`` from
     row ``n_imp`` on; ``status`` is SCAN_FULL when it has no room left.
-    Each station has its own clearance, ``data.clr[j]``.
+    Each station has its own clearance, ``data.clr[j]``.  At each check point
+    the lateral coordinates are interpolated once (:func:`_modal`) and every
+    station's gap and approach rate taken from them (:func:`_gap_peak`), not
+    each station from the interpolant: the same numbers, at 1 / (2 n_stations)
+    of the interpolations.
     """
     M = data.Ka.shape[0]
     N = data.Kl.shape[0]
@@ -139,9 +171,11 @@ def scan_contacts(rc, t, h, m, data, nq, cs, n_imp):
     in_contact, open_imp, imp = cs.in_contact, cs.open_imp, cs.imp
     gprev, gcur, pprev, pcur = cs.gprev, cs.gcur, cs.pprev, cs.pcur
     theta_end = 1.0
+    u = np.empty(4 * N)
+    u_end = np.empty(4 * N)
+    _modal(rc, 0.0, b0, g0, nq, N, u)
     for j in range(nst):
-        gprev[j] = gfun(rc, 0.0, data.Zc[j], b0, g0, nq, N, data.clr[j], GAP)
-        pprev[j] = gfun(rc, 0.0, data.Zc[j], b0, g0, nq, N, data.clr[j], PEAK)
+        gprev[j], pprev[j] = _gap_peak(u, data.Zc[j], N, data.clr[j])
         pcur[j] = pprev[j]
     th_prev = 0.0
     for q in range(1, m + 1):
@@ -149,8 +183,9 @@ def scan_contacts(rc, t, h, m, data, nq, cs, n_imp):
         # earliest entry among stations out of contact in (th_prev, th]
         best = 2.0
         jbest = -1
+        _modal(rc, th, b0, g0, nq, N, u)
         for j in range(nst):
-            gcur[j] = gfun(rc, th, data.Zc[j], b0, g0, nq, N, data.clr[j], GAP)
+            gcur[j], pcur[j] = _gap_peak(u, data.Zc[j], N, data.clr[j])
             if in_contact[j] == 0.0 and gprev[j] <= 0.0 and gcur[j] > 0.0:
                 r = root(rc, th_prev, th, gprev[j], gcur[j], data.Zc[j], b0, g0, nq, N, data.clr[j], GAP)
                 if r < best:
@@ -158,11 +193,14 @@ def scan_contacts(rc, t, h, m, data, nq, cs, n_imp):
                     jbest = j
         if jbest >= 0:
             theta_end = best  # the step is cut here; exits/peaks of the others up to it
+            _modal(rc, theta_end, b0, g0, nq, N, u_end)
         for j in range(nst):
             if in_contact[j] == 1.0:
                 thj = theta_end if jbest >= 0 else th
-                gj = gcur[j] if jbest < 0 else gfun(rc, thj, data.Zc[j], b0, g0, nq, N, data.clr[j], GAP)
-                pj = gfun(rc, thj, data.Zc[j], b0, g0, nq, N, data.clr[j], PEAK)
+                if jbest < 0:
+                    gj, pj = gcur[j], pcur[j]
+                else:
+                    gj, pj = _gap_peak(u_end, data.Zc[j], N, data.clr[j])
                 # deepest penetration: r rdot crossing downwards
                 if pprev[j] > 0.0 and pj <= 0.0:
                     tp = root(rc, th_prev, thj, pprev[j], pj, data.Zc[j], b0, g0, nq, N, data.clr[j], PEAK)
