@@ -366,3 +366,29 @@ def test_a_stabilizer_touches_the_wall_with_its_own_stiffness():
                                   [k_blade * 1e-5**1.5, cfg.contact.hertz_stiffness * 1e-5**1.5])  # fmt: skip
     with pytest.raises(ValueError, match="give the impacts' stations"):
         impact_peak_force(m, pen)
+
+
+@pytest.mark.slow
+def test_contacts_at_a_stabilizer_are_located_not_stepped_over():
+    """An undergauge string stabilizer (12 in blades in the 12-1/4 in hole: 3.2 mm) as a contact station.
+
+    Its blade contacts last 7-8 ms; the default compiled run (RK45, rtol 1e-6) must
+    find every one that a reference finds (compiled DOP853 at rtol 1e-10: integration
+    error far below), with the same entry times and peak forces.  Bounds: entries
+    within 1 ms (measured 7e-5 s after 1.4 s of divergence), peak forces within 1 %
+    (measured 0.05 %); and the same count.
+    """
+    cfg = override(preset("land-12in"), {"string.sections.3.support": "contact", "string.sections.3.blade_diameter": "12 in",
+                                         "solver.duration": 1.5})  # fmt: skip
+    j = int(np.argmin(assemble(cfg).data.clr))  # the blade station: the smallest clearance
+    from drillvib.simulate import simulate
+
+    runs = [simulate(c) for c in (cfg, override(cfg, {"solver.method": "DOP853", "solver.rtol": 1e-10, "solver.atol": 1e-13}))]
+    rows = []
+    for ds in runs:
+        sel = ds["impact_station"].values == j
+        rows.append((ds["impact_start"].values[sel], ds["impact_peak_force"].values[sel]))
+    (s0, f0), (s1, f1) = rows
+    assert s0.size == s1.size >= 5
+    np.testing.assert_allclose(s0, s1, atol=1e-3)
+    np.testing.assert_allclose(f0, f1, rtol=1e-2)
