@@ -13,30 +13,17 @@ from __future__ import annotations
 import json
 import math
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import click
-import xarray as xr
 
-from drillvib.analysis.convergence import (
-    DEFAULT_METRICS,
-    Study,
-    convergence,
-    default_discard,
-    format_table,
-    verdicts,
-)
-from drillvib.analysis.ensembles import (
-    MEMBER_AXIS,
-    ensemble_axis,
-    ensemble_statistics,
-    format_statistics,
-    member_settings,
-    run_ensemble,
-    window_statistics,
-)
 from drillvib.cli.common import NETCDF_SUFFIXES, BadInput, base_config, check_output, parse_value, source_options
-from drillvib.config.schema import Config
+
+if TYPE_CHECKING:  # the analyses are imported by the commands that use them: the CLI starts without them
+    import xarray as xr
+
+    from drillvib.analysis.convergence import Study
+    from drillvib.config.schema import Config
 
 __all__ = ["converge", "ensemble", "sweep_runner", "sweep_ensemble", "run_sweep_summary"]
 
@@ -87,6 +74,8 @@ def sweep_ensemble(
     with its phase (``initial.lateral_phase``, :func:`~drillvib.analysis.ensembles.member_settings`);
     returns (the sweep summary, its :func:`~drillvib.analysis.ensembles.ensemble_statistics`)."""
     import drillvib.sweep as sw
+    from drillvib.analysis.convergence import default_discard
+    from drillvib.analysis.ensembles import MEMBER_AXIS, ensemble_axis, ensemble_statistics, member_settings
 
     if discard is None:
         discard = default_discard(cfg.solver.duration)
@@ -162,7 +151,10 @@ def _with_run_options(f):
 @click.option("--stations", default=None, help="contact stations to try (contact.stations), e.g. 5,9,17,33")
 @click.option("--axial-modes", default=None, help="axial modes to try (model.axial_modes), e.g. 1,2,4")
 @click.option("--rtol", "rtols", default=None, help="solver.rtol values to try (atol in proportion), e.g. 1e-5,1e-6,1e-7")
-@click.option("--metrics", "metric_names", default=None, help=f"metrics to tabulate (default: {','.join(DEFAULT_METRICS)})")
+@click.option("--metrics", "metric_names", default=None,
+              help="metrics to tabulate, comma-separated (default: analysis.convergence.DEFAULT_METRICS: max radial "
+                   "deflection, contact-time fraction, stick-slip severity, mean bit speed, backward whirl, impacts, "
+                   "whirl switches)")  # fmt: skip
 @click.option("--tol", type=float, default=0.05, show_default=True, help="relative tolerance of the verdict")
 @click.option("--save", type=click.Path(path_type=Path, dir_okay=False), default=None,
               help="write the convergence Dataset (netCDF) for the summaries of later runs")
@@ -173,6 +165,8 @@ def converge(config, preset, sets, modes, stations, axial_modes, rtols, metric_n
 
     Example: drillvib converge --preset land-12in --modes 1,2,3,5,8 --duration 20 --json
     """
+    from drillvib.analysis.convergence import DEFAULT_METRICS, convergence, format_table, verdicts
+
     cfg = _base(config, preset, sets, duration, sample_rate)
     if save is not None:  # checked before any run, like every output of the CLI
         save = check_output(save, "--save", NETCDF_SUFFIXES, ".nc")
@@ -218,6 +212,9 @@ def ensemble(config, preset, sets, members, spread, seed, phases, window, confid
 
     Example: drillvib ensemble --preset paper --set contact.clearance=0.035 --members 5 --duration 20
     """
+    from drillvib.analysis.convergence import default_discard
+    from drillvib.analysis.ensembles import ensemble_statistics, format_statistics, run_ensemble, window_statistics
+
     cfg = _base(config, preset, sets, duration, sample_rate)
     d = default_discard(cfg.solver.duration) if discard is None else discard
     try:
