@@ -583,3 +583,30 @@ def test_one_speed_figure_per_value_of_a_text_axis(tmp_path):
     ds["impact_rate_per_s"] = ds["impacts"] / 0.5
     figs = plot_all(ds, tmp_path)
     assert [p.name for p in figs] == ["metrics_vs_speed_method=RK45.png"]  # Radau: no result, no figure
+
+
+@pytest.mark.slow
+def test_a_sweep_with_a_transient_discard_stores_the_metrics_of_its_window(tmp_path):
+    """``--discard`` is ``solver.discard``: each case's stored metrics are those of t >= discard, the same
+    to the bit as the kept series' metrics recomputed over that window, and the discard is part of the key."""
+    import drillvib.sweep as sw
+    from drillvib.cli.main import main
+    from drillvib.config.toml import override, preset
+
+    base = override(preset("paper"), {"solver.duration": 3.0, "solver.discard": 1.0})
+    sweep = sw.define(base, {"operation.rotary_speed": [5.0, 8.0]})
+    sw.run(sweep, tmp_path / "metrics", workers=0, keep="metrics")
+    sw.run(sweep, tmp_path / "series", workers=0, keep="series")
+    stored = sw.summarize(tmp_path / "metrics")
+    again = sw.summarize(tmp_path / "series", recompute=True, discard=1.0)
+    for m in ("max_radial_deflection_m", "stick_slip_severity", "window_start_s", "impact_count"):
+        np.testing.assert_array_equal(stored[m].values, again[m].values)
+    assert np.all(stored["window_start_s"].values == 1.0)
+    whole = sw.define(override(base, {"solver.discard": 0.0}), {"operation.rotary_speed": [5.0, 8.0]})
+    assert {c.key for c in whole.cases}.isdisjoint(c.key for c in sweep.cases)
+    argv = ["sweep", "--preset", "paper", "--omega", "5,8", "-T", "3", "--discard", "1", "-o", str(tmp_path / "cli"),
+            "-j", "0", "-q", "--no-plots", "--units", "field"]  # fmt: skip
+    assert main(argv) == 0
+    cli = sw.summarize(tmp_path / "cli")
+    np.testing.assert_array_equal(cli["max_radial_deflection_m"].values, stored["max_radial_deflection_m"].values)
+    assert main(argv[:-4] + ["--discard", "3"]) == 2  # not shorter than the run

@@ -185,7 +185,9 @@ def _run(config, preset, sets, model, omega, duration, sample_rate, output, plot
         from drillvib.plotting import plot_run
 
         write_figure(lambda tmp: plot_run(ds, tmp, units=units), plot)
-    s = summary(ds)
+    s = summary(ds, discard=cfg.solver.discard)
+    if cfg.solver.discard > 0.0:
+        s["metrics_from_s"] = cfg.solver.discard
     if table is not None:
         from drillvib.analysis.convergence import unconverged_warning
 
@@ -244,7 +246,8 @@ def _print_summary(s: dict, output: Path | None, plot: Path | None, units: str =
     tab = Table(title=f"drillvib {__version__}: {s['model']} model at {speeds('rotary_speed_rad_s')}", show_header=False)
     rows = [
         ("status", s["message"]),
-        ("simulated", f"{s['duration_s']:.4g} s in {s['wall_time_s']:.3g} s wall time"),
+        ("simulated", f"{s['duration_s']:.4g} s in {s['wall_time_s']:.3g} s wall time"
+                      + (f"; metrics from t = {s['metrics_from_s']:.4g} s" if "metrics_from_s" in s else "")),
         ("max radial deflection", f"{length('max_radial_deflection_m')} (clearance {length('clearance_m')})"),
         ("impacts", f"{s['impacts']} ({s['impact_rate_per_s']:.3g} per s)"),
         *([("impacts at", _where(s["impacts_by_station"], units))] if s.get("impacts_by_station") else []),

@@ -12,7 +12,17 @@ from pathlib import Path
 
 import click
 
-from drillvib.cli.common import BadInput, base_config, parse_value, source_options
+from drillvib.cli.common import BadInput, base_config, parse_value, source_options, units_option
+
+
+def _bands(cfg) -> list[tuple[float, float]]:
+    """The critical-speed bands to avoid of the base configuration [rad/s], hatched on the figures."""
+    from drillvib.report.critical import critical_speed_summary
+
+    try:
+        return [(a, b) for a, b, _, _ in critical_speed_summary(cfg)["bands"]]
+    except ValueError:  # e.g. a base that buckles under its WOB has no critical-speed table
+        return []
 
 
 def _axis_option(item: str) -> tuple[str, str]:
@@ -92,10 +102,13 @@ def _axis_option(item: str) -> tuple[str, str]:
     default=None,
     help="the largest grid to run (default 100000): a larger one is refused before anything is built",
 )
+@click.option("--discard", default=None,
+              help="transient left out of every case's metrics [s] (solver.discard; part of each case's key)")
 @click.option("--retry-errors/--no-retry-errors", default=True, show_default=True, help="rerun cases that raised")
 @click.option("--plots/--no-plots", default=True, show_default=True, help="write the figures into OUTPUT/plots")
 @click.option("--json", "as_json", is_flag=True, help="print the outcome as JSON")
 @click.option("--quiet", "-q", is_flag=True, help="no progress bar")
+@units_option
 def sweep(
     config,
     preset,
@@ -113,10 +126,12 @@ def sweep(
     keep,
     decimate,
     max_cases,
+    discard,
     retry_errors,
     plots,
     as_json,
     quiet,
+    units,
 ):
     """Run a sweep over rotary speed and any other field; resumable, one store per sweep (metrics, series if asked).
 
@@ -133,6 +148,7 @@ def sweep(
             "model.kind": None if both else model,
             "solver.duration": parse_value(duration) if duration else None,
             "solver.sample_rate": parse_value(sample_rate) if sample_rate else None,
+            "solver.discard": parse_value(discard) if discard else None,
         },
     )
     grid: dict[str, str] = {}
@@ -173,7 +189,7 @@ def sweep(
     if plots and has_metrics:
         from drillvib.plotting.sweep import plot_all  # cli.main has chosen the backend (MPLBACKEND wins)
 
-        figures = plot_all(result.summary, result.folder / "plots")
+        figures = plot_all(result.summary, result.folder / "plots", units=units, bands=_bands(base))
     if plots and has_metrics and speed_only and keep != "metrics":  # the diagrams read the kept series
         from drillvib.plotting import plot_bifurcation
 
@@ -191,7 +207,7 @@ def sweep(
     else:
         from rich.console import Console
 
-        tab = sw.summary_table(result)
+        tab = sw.summary_table(result, units)
         for p in figures:
             tab.add_row("figure", str(p))
         Console(file=sys.stdout).print(tab)

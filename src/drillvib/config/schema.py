@@ -447,6 +447,16 @@ class SolverOptions(Group):
             gt=0.0,
         ),
     )
+    discard: float = field(
+        default=0.0,
+        metadata=param(
+            "s",
+            "start of the window of the run's summary metrics (the start-up transient left out): the headline of "
+            "drillvib run and the metrics a sweep stores per case; the result keeps every sample",
+            "chosen: 0 (the whole run), docs/metrics.md",
+            ge=0.0,
+        ),
+    )
     _path = "solver"
 
 
@@ -572,6 +582,11 @@ class Config:
     def _check_limits(self) -> None:
         """Values each field accepts that together cannot run (docs/solver.md, Faults)."""
         s = self.solver
+        if not s.discard < s.duration:
+            raise ConfigError(
+                f"solver.discard = {s.discard:g} s: must be shorter than solver.duration = {s.duration:g} s "
+                "(the metrics' window would be empty)"
+            )
         if s.duration * s.sample_rate < 1.0 - 1e-9:
             raise ConfigError(
                 f"solver.duration = {s.duration:g} s at solver.sample_rate = {s.sample_rate:g} Hz gives one sample "

@@ -82,7 +82,7 @@ def _shade_bands(ax: Axes, bands, units: str, label: bool, speeds: np.ndarray, c
     """Hatch ``bands`` [rad/s] within the swept ``speeds`` [rad/s] on a speed axis in ``units``."""
     k = scale("speed", units)[0]
     for i, (a, b) in enumerate(_clipped(bands, np.asarray(speeds, dtype=float))):
-        ax.axvspan(a * k, b * k, facecolor="none", edgecolor=colour, hatch="///", lw=0,
+        ax.axvspan(a * k, b * k, facecolor="none", edgecolor=colour, hatch="///", lw=0, alpha=0.35,
                    label="critical-speed band" if label and i == 0 else None)  # fmt: skip
 
 

@@ -108,7 +108,7 @@ def run_case(toml: str, key: str, keep: str = "metrics", decimate: int = 1) -> d
             "outcome": outcome_of(status),
             "status": status,
             "message": str(ds.attrs.get("message", "")),
-            "metrics": metrics(ds),
+            "metrics": metrics(ds, discard=cfg.solver.discard),
             "drillvib_version": str(ds.attrs.get("drillvib_version", "")),
             "source": provenance.source_fingerprint(),
             "series": None,

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import math
+
 from drillvib._version import __version__
 from drillvib.sweep.axes import MODEL, SPEED
 from drillvib.sweep.runner import SweepResult
@@ -9,8 +11,9 @@ from drillvib.sweep.store import SUMMARY
 from drillvib.sweep.windows import contact_windows, format_windows
 
 
-def summary_table(result: SweepResult):
-    """A rich Table of a run: counts, timing, the contact windows and the first failures."""
+def summary_table(result: SweepResult, units: str = "si"):
+    """A rich Table of a run: counts, timing, the contact windows (rad/s, or rpm with ``units="field"``)
+    and the first failures."""
     from rich.table import Table
 
     tab = Table(title=f"drillvib {__version__} sweep: {result.folder}", show_header=False)
@@ -24,7 +27,11 @@ def summary_table(result: SweepResult):
     tab.add_row("wall time", f"{result.wall_time_s:.3g} s{rate}")
     s = result.summary
     if SPEED in s.dims and "impacts" in s and all(d in (SPEED, MODEL) for d in s.dims):
-        tab.add_row("contact windows", format_windows(contact_windows(s)))
+        windows = contact_windows(s)
+        if units == "field":
+            per_rpm = 60.0 / (2.0 * math.pi)
+            windows = {g: [(round(a * per_rpm, 1), round(b * per_rpm, 1)) for a, b in ws] for g, ws in windows.items()}
+        tab.add_row("contact windows", format_windows(windows, "rpm" if units == "field" else "rad/s"))
     for f in result.failures[:5]:
         where = ", ".join(f"{k}={v:g}" if isinstance(v, float) else f"{k}={v}" for k, v in f["coords"].items())
         tab.add_row(f"{f['outcome']}", f"{where}: {f['message']}")
