@@ -85,18 +85,17 @@ def compare(configs, omega, model, duration, sets, discard, output, workers, sch
     figure = check_output(Path(output) / "compare.png", "--output", figure_suffixes(), ".png")
     summaries, bands, folders = {}, {}, {}
     named = {"solver.duration": parse_value(duration) if duration else None,
+             "solver.discard": discard or None,  # each case stores the metrics of t >= discard
              _MODEL: model if model not in (None, "both") else None}  # fmt: skip
     axes = {_MODEL: "both", _SPEED: omega} if model == "both" else {_SPEED: omega}
     for name, path, preset in options:
         cfg = base_config(path, preset, sets, **named)
-        if discard >= cfg.solver.duration:
-            raise BadInput(f"--discard {discard:g} s: must be shorter than the run ({cfg.solver.duration:g} s)")
         try:
             definition = sw.define(cfg, axes)
         except (ConfigError, ValueError) as exc:
             raise BadInput(f"{name}: {exc}") from None
         folders[name] = Path(output) / name
-        summaries[name] = run_sweep_summary(definition, folders[name], discard, workers, scheduler, not quiet)
+        summaries[name] = run_sweep_summary(definition, folders[name], 0.0, workers, scheduler, not quiet)
         bands[name] = _bands(cfg)
     kinds = [str(k) for k in next(iter(summaries.values()))[_MODEL].values] if model == "both" else [None]
     result: dict = {"options": {n: str(folders[n]) for n in summaries}, "discard_s": discard, "best": {}}
