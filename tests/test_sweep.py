@@ -610,3 +610,17 @@ def test_a_sweep_with_a_transient_discard_stores_the_metrics_of_its_window(tmp_p
     cli = sw.summarize(tmp_path / "cli")
     np.testing.assert_array_equal(cli["max_radial_deflection_m"].values, stored["max_radial_deflection_m"].values)
     assert main(argv[:-4] + ["--discard", "3"]) == 2  # not shorter than the run
+
+
+def test_the_weight_on_bit_axis_in_klbf_positive():
+    """``wob.weight_on_bit`` (compression positive, "20,30 klbf") sweeps wob.static with the sign turned."""
+    import drillvib.sweep as sw
+    from drillvib.config.toml import loads, preset
+
+    sweep = sw.define(preset("paper"), {"wob.weight_on_bit": "20,30 klbf"})
+    assert sweep.dims == ("wob.weight_on_bit",)
+    klbf = 4448.2216152605  # [N], exact by definition
+    assert sweep.axes[0].coords == pytest.approx((20 * klbf, 30 * klbf), rel=1e-12)
+    assert [loads(c.toml).wob.static for c in sweep.cases] == pytest.approx([-20 * klbf, -30 * klbf], rel=1e-12)
+    with pytest.raises(sw.SweepError, match="an axis already"):
+        sw.define(preset("paper"), {"wob.static": "-1e5,-2e5", "wob.weight_on_bit": "20 klbf"})

@@ -213,9 +213,9 @@ def _axis(summary: xr.Dataset, name: str, units: str) -> tuple[np.ndarray, str]:
     v = summary[name].values
     if name == SPEED:
         return _speed_axis(v, "field")
-    if name == _WOB:
+    if name in (_WOB, "wob.weight_on_bit"):  # the field (compression < 0) or its positive alias
         k, u = scale("force", units)
-        return -v * k, f"weight on bit [{u}]"
+        return (-v if name == _WOB else v) * k, f"weight on bit [{u}]"
     u, k = unit_in(str(summary[name].attrs.get("units", "")), units, name)
     return v * k, f"{name} [{u}]"
 

@@ -214,6 +214,11 @@ class Sweep:
         }
 
 
+#: axis names that stand for another field: (the field, the sign of the axis' values to the field's);
+#: the weight on bit positive in compression, as engineers give it ("10:30:5 klbf")
+ALIASES = {"wob.weight_on_bit": ("wob.static", -1.0), "wob.weight_fluctuation": ("wob.fluctuation", -1.0)}
+
+
 def _canonical(path: str) -> str:
     return re.sub(r"\[(\d+)\]", r".\1", path.strip())
 
@@ -298,13 +303,16 @@ def define(
     parsed: list[tuple[str, str, list[Any]]] = []
     for raw_path, spec in (axes or {}).items():
         path = _canonical(str(raw_path))
-        if path not in params:
+        target = ALIASES.get(path, (path, 1.0))[0]
+        if target not in params:
             close = difflib.get_close_matches(path, list(params), n=1)
             hint = f"; did you mean {close[0]!r}?" if close else " (see `drillvib config show`)"
             raise SweepError(f"axis {raw_path}: not a parameter{hint}")
         if path in (a for _, a, _ in parsed):
             raise SweepError(f"axis {path}: given twice")
-        parsed.append((str(raw_path), path, _typed(path, params[path].value, _axis_values(path, spec))))
+        if any(ALIASES.get(a, (a,))[0] == target for _, a, _ in parsed):
+            raise SweepError(f"axis {path}: {target} is an axis already (give one of its two names)")
+        parsed.append((str(raw_path), path, _typed(path, params[target].value, _axis_values(path, spec))))
     size = math.prod(len(v) for _, _, v in parsed)
     if max_cases is not None and size > max_cases:
         shape = " x ".join(str(len(v)) for _, _, v in parsed)
@@ -321,18 +329,21 @@ def define(
         )
     built: list[Axis] = []
     for _, path, values in parsed:
+        target, sign = ALIASES.get(path, (path, 1.0))
         coords = []
         for v in values:  # validate each value on its own; read back the SI value
             try:
                 one = override(base, {path: v})
             except ConfigError as exc:
                 raise SweepError(f"axis {path} = {v!r}: {exc}") from None
-            coords.append(next(p.value for p in describe(one) if p.path == path))
+            c = next(p.value for p in describe(one) if p.path == target)
+            coords.append(sign * c if sign != 1.0 else c)
         if len(set(coords)) != len(coords):
             dup = next(c for c in coords if coords.count(c) > 1)
             raise SweepError(f"axis {path}: the value {dup!r} appears twice")
-        p = params[path]
-        built.append(Axis(path, tuple(values), tuple(coords), p.unit, p.doc))
+        p = params[target]
+        doc = p.doc if target == path else f"{p.doc}, as {path} = -{target} (compression positive)"
+        built.append(Axis(path, tuple(values), tuple(coords), p.unit, doc))
     cases = []
     for index in itertools.product(*(range(len(a.values)) for a in built)):
         changes = {a.path: a.values[i] for a, i in zip(built, index)}
