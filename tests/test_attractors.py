@@ -118,14 +118,40 @@ def test_transfer_coupled_to_coupled_keeps_twist_and_phase():
     assert abs(8.0 * 15.0 - (q[3] - y[3])) <= math.pi + 1e-9
 
 
+def _wrap(a):
+    """An angle in (-pi, pi] [rad]."""
+    return math.atan2(math.sin(a), math.cos(a))
+
+
 def test_transfer_axial_lateral_to_coupled_starts_steady():
     """The coupled model gets the start angles given (the steady wind-up and twist of its default
-    start) and both speeds at Omega; the lateral state is turned by -(Omega t mod 2 pi)."""
+    start) and both speeds at Omega, and the span keeps its angle to the unbalance.
+
+    Derivation (docs/model.md §1: the unbalance points along theta, theta = Omega t in the a-l
+    model, theta = lambda in the coupled one).  The source span lies along X (angle 0) and moves
+    along +Y, at t = pi/8 s and Omega = 2 rad/s: the unbalance is at theta = pi/4, so the span sits
+    -pi/4 from it.  The coupled target starts with the unbalance at lambda0 = 12.5 rad, so the span
+    must start at 12.5 - pi/4 (mod 2 pi) = -0.8518 rad, its velocity turned with it (a quarter
+    turn ahead of the position: the whirl direction kept), radius and speed unchanged."""
     src = np.array([0.0, 0.02, 0.0, 0.0, 0.0, 0.2])
     y = transfer_state(src, ["alpha_1", "beta_1", "gamma_1"], _coupled_names(), time=0.25 * math.pi / 2, rotary_speed=2.0,
                        start_angles=(10.0, 12.5))  # fmt: skip
     assert list(y[3:5]) == [10.0, 12.5] and list(y[8:]) == [2.0, 2.0]
-    assert math.atan2(y[2], y[1]) == pytest.approx(-math.pi / 4)
+    # 1e-12 rad: a few rounding errors of the rotation and of fmod(pi/4, 2 pi)
+    assert _wrap(math.atan2(y[2], y[1]) - (12.5 - math.pi / 4)) == pytest.approx(0.0, abs=1e-12)
+    assert _wrap(math.atan2(y[2], y[1]) - y[4]) == pytest.approx(-math.pi / 4, abs=1e-12)  # the same, as phase to lambda0
+    assert _wrap(math.atan2(y[7], y[6]) - math.atan2(y[2], y[1])) == pytest.approx(math.pi / 2, abs=1e-12)
+    assert math.hypot(y[1], y[2]) == pytest.approx(0.02, rel=1e-15) and math.hypot(y[6], y[7]) == pytest.approx(0.2, rel=1e-15)
+
+
+def test_transfer_axial_lateral_to_axial_lateral_restarts_the_unbalance_at_zero():
+    """Into the a-l model theta restarts at 0: the span at angle 0.3 rad at Omega time = 7.5 rad
+    (0.3 - 7.5 from the unbalance) starts at 0.3 - 7.5 (mod 2 pi)."""
+    names = ["alpha_1", "beta_1", "gamma_1"]
+    src = np.array([0.0, 0.02 * math.cos(0.3), 0.02 * math.sin(0.3), 0.0, 0.0, 0.0])
+    y = transfer_state(src, names, names, time=2.5, rotary_speed=3.0)
+    # 1e-12 rad: rounding of the rotation and of fmod(7.5, 2 pi)
+    assert _wrap(math.atan2(y[2], y[1]) - (0.3 - 7.5)) == pytest.approx(0.0, abs=1e-12)
 
 
 def test_perturbed_and_sampled_starts():

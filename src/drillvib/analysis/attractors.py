@@ -161,10 +161,12 @@ def transfer_state(
       state (both positions and velocities) is rotated by -lambda: the span's
       position relative to the unbalance is kept.  The spin speed becomes
       Omega (the bit speed is dropped).
-    * axial-lateral -> coupled: the lateral state is rotated by
-      -(Omega ``time`` mod 2 pi) the same way; table and BHA start at Omega
-      with the angles ``start_angles`` = (phi_T, lambda) [rad] (default 0, 0;
-      the target's default start gives the steady wind-up and pipe twist).
+    * axial-lateral -> coupled: table and BHA start at Omega with the angles
+      ``start_angles`` = (phi_T, lambda0) [rad] (default 0, 0; the target's
+      default start gives the steady wind-up and pipe twist, lambda0 far from
+      0).  The unbalance was at theta = Omega ``time`` and is at lambda0 in the
+      target, so the lateral state is rotated by lambda0 - (Omega ``time``
+      mod 2 pi): the span's angle relative to the unbalance is kept.
     * axial-lateral -> axial-lateral: rotated by -(Omega ``time``), exact up to
       the phase of P(t) = P0 + Pf sin(n Omega t), restarted at 0.
     """
@@ -183,8 +185,10 @@ def transfer_state(
         turns = 2.0 * math.pi * round(rotary_speed * time / (2.0 * math.pi))
         angle = -(lam - turns) if "lambda" not in tgt else 0.0
     else:
-        lam, turns = rotary_speed * time, 0.0
-        angle = -math.fmod(rotary_speed * time, 2.0 * math.pi)
+        turns = 0.0
+        # the unbalance moves from theta = Omega time (source) to theta = lambda0 (a coupled
+        # target) or 0 (an axial-lateral one): turn the span with it (docs/model.md §1)
+        angle = (float(start_angles[1]) if "lambda" in tgt else 0.0) - math.fmod(rotary_speed * time, 2.0 * math.pi)
     q, qd = q.copy(), qd.copy()
     q[beta], q[gamma] = _rotate(q[beta], q[gamma], angle)
     qd[beta], qd[gamma] = _rotate(qd[beta], qd[gamma], angle)
