@@ -38,6 +38,12 @@ def main() -> int:
             signal.signal(getattr(signal, name), _during_start_up)
     from drillvib.cli.main import main as cli_main
 
+    # started: Python's own handlers again, which the command replaces with its own and restores at its
+    # end (a signal after that, at shutdown, is not one "during start-up", and must not drop buffered output)
+    signal.signal(signal.SIGINT, signal.default_int_handler)
+    for name in _STOP[1:]:
+        if hasattr(signal, name):
+            signal.signal(getattr(signal, name), signal.SIG_DFL)
     return cli_main()
 
 

@@ -253,12 +253,14 @@ def test_drag_on_the_element_midpoints_is_the_three_point_rule_to_its_error():
     cfg = _land(6, "30 deg")
     m = assemble(cfg)
     d, lay = m.data, m.layout
-    basis = fe_basis(bha_beam_model(cfg), 6)
+    fem = bha_beam_model(cfg)
+    basis = fe_basis(fem, 6)
     s, w = basis.quadrature(0)
     assert d.Zq.shape[0] * GAUSS_PER_ELEMENT == s.size  # one drag point per element, three strain points
-    rho_cd = cfg.mud.density * cfg.mud.drag_coefficient
-    radius = d.wdrag / (w.reshape(-1, GAUSS_PER_ELEMENT).sum(axis=1) * rho_cd)  # the element's OD / 2
-    Z, w_full = basis.values(s), w * rho_cd * np.repeat(radius, GAUSS_PER_ELEMENT)
+    # the reference's own radius: OD / 2 of the FE segment each point lies in (not read back from the kernel data)
+    tops = np.array([seg.top for seg in fem.segments])
+    radius = np.array([0.5 * seg.outer_diameter for seg in fem.segments])[np.minimum(np.searchsorted(tops, s), tops.size - 1)]
+    Z, w_full = basis.values(s), w * cfg.mud.density * cfg.mud.drag_coefficient * radius
     res = ivp.integrate(m, initial_state(m), 2.0, 100.0, rtol=1e-6, atol=1e-9)
     vel_b, vel_g = slice(lay.nq + lay.beta.start, lay.nq + lay.beta.stop), slice(lay.nq + lay.gamma.start, lay.nq + lay.gamma.stop)
 

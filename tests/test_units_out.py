@@ -158,11 +158,21 @@ def test_figures_label_their_axes_in_field_units(run_file):
 
 @pytest.mark.slow
 def test_every_plot_kind_takes_units(run_file, tmp_path):
+    from drillvib.plotting import KINDS, plot
+
     folder, path, _ = run_file
-    for kind in ("overview", "orbit", "whirl", "contact", "spectrum", "poincare", "deflection"):
+    for kind in (k for k in KINDS if k != "bifurcation"):  # every kind of a run, through the command
         out = tmp_path / f"{kind}.png"
         r = _cli("plot", path, "--kind", kind, "--units", "field", "-o", out)
         assert r.exit_code == 0 and out.stat().st_size > 0, (kind, r.output)
+    # a bifurcation diagram is a Dataset over rotary_speed (drillvib.sweep.bifurcation_diagram)
+    bd = xr.Dataset({"radial_deflection": (("rotary_speed", "point"), np.full((2, 3), 0.0254))},
+                    coords={"rotary_speed": [2 * math.pi, 4 * math.pi]})  # fmt: skip
+    fig = plot(bd, "bifurcation", units="field")
+    ax = fig.axes[0]
+    assert ax.get_xlabel() == "rotary speed Omega [rpm]" and ax.get_ylabel() == "radial deflection [in]"
+    np.testing.assert_allclose(ax.lines[0].get_xdata()[[0, -1]], [60.0, 120.0], rtol=1e-15)  # 2 pi rad/s = 60 rpm
+    np.testing.assert_allclose(ax.lines[0].get_ydata(), 1.0, rtol=1e-15)  # 0.0254 m = 1 in
 
 
 @pytest.mark.slow

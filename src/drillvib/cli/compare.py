@@ -1,4 +1,4 @@
-"""``drillvib compare``: the same sweep over two or three configurations, overlaid, and which is better where.
+"""``drillvib compare``: the same sweep over two to four configurations, overlaid, and which is better where.
 
 Each option (a TOML file, or ``preset:NAME``) is swept over the same rotary
 speeds (and models) in its own resumable sweep folder ``OUTPUT/<option>/``
