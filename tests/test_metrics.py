@@ -339,3 +339,14 @@ def test_impacts_by_station_counts_the_window_entries_per_station():
     assert got[0]["position_m"] == 1.0 and got[0]["component"] == ""  # no configuration in a synthetic result
     assert [e["impacts"] for e in impacts_by_station(ds, discard=5.0)] == [1, 1]
     assert impacts_by_station(synthetic_run(t)) == []
+
+
+def test_the_three_stick_slip_conventions_by_hand():
+    """A bit speed of 0 and 10 rad/s in turn (mean and std about 5): range ~2, half range ~1, std / mean ~1."""
+    t = np.linspace(0.0, 10.0, 1001)
+    speed = np.where(np.arange(t.size) % 2 == 0, 0.0, 10.0)[: t.size]
+    m = M.response_metrics(synthetic_run(t, bit_speed=speed))
+    mean = speed.mean()  # 1001 samples: 501 zeros, 500 tens
+    assert m["stick_slip_severity"] == pytest.approx(10.0 / mean, rel=1e-15)
+    assert m["stick_slip_index_half_range"] == pytest.approx(5.0 / mean, rel=1e-15)
+    assert m["stick_slip_index_std"] == pytest.approx(float(np.std(speed)) / mean, rel=1e-15)

@@ -59,6 +59,7 @@ from drillvib.analysis.series import (
     union_length,
     whirl_direction,
 )
+from drillvib.analysis.tool_logs import stick_slip_index
 
 __all__ = [
     "STICK_THRESHOLD", "MIN_DWELL", "FORCE_BINS", "TAIL_FRACTION", "METRICS", "RUN_INFO", "SUMMARY",
@@ -118,6 +119,8 @@ METRICS: dict[str, tuple[str, str]] = {
     "bit_speed_min_rad_s": ("rad/s", "smallest bit speed"),
     "bit_speed_max_rad_s": ("rad/s", "largest bit speed"),
     "stick_slip_severity": ("1", "(max - min) / mean of the bit speed (NaN: mean not positive)"),
+    "stick_slip_index_half_range": ("1", "(max - min) / (2 mean) of the bit speed: the peak-to-peak / 2 mean convention"),
+    "stick_slip_index_std": ("1", "standard deviation / mean of the bit speed: the std / mean convention"),
     "stick_time_fraction": ("1", "share of time with |bit speed| < stick_threshold"),
     "stick_phase_count": ("1", "located entries into the stick band in the window (NaN: sticks not located)"),
     "located_stick_time_fraction": (
@@ -365,6 +368,8 @@ def response_metrics(
         "bit_speed_min_rad_s": float(np.min(spin)),
         "bit_speed_max_rad_s": float(np.max(spin)),
         "stick_slip_severity": stick_slip_severity(spin),
+        "stick_slip_index_half_range": stick_slip_index(spin, "half_range"),
+        "stick_slip_index_std": stick_slip_index(spin, "std"),
         "stick_time_fraction": time_fraction(np.abs(spin) < stick_threshold, w),
         **_located_sticks(ds, t_a, t_b),
         "wob_loss_fraction": time_fraction(wob <= 0.0, w),

@@ -54,7 +54,7 @@ from collections.abc import Mapping, Sequence
 import numpy as np
 import xarray as xr
 
-from drillvib.analysis.series import whirl_direction
+from drillvib.analysis.series import stick_slip_severity, whirl_direction
 from drillvib.results.dataset import config_of
 
 __all__ = [
@@ -84,6 +84,8 @@ def stick_slip_index(speed: np.ndarray, convention: str) -> float:
     s = np.asarray(speed, dtype=float)
     if convention not in SSI_CONVENTIONS:
         raise ValueError(f"stick-slip convention {convention!r}: expected one of {', '.join(SSI_CONVENTIONS)}")
+    if convention == "range":  # the metric set's stick_slip_severity: one definition
+        return stick_slip_severity(s)
     if s.size == 0:
         return math.nan
     m = float(np.mean(s))
@@ -91,8 +93,6 @@ def stick_slip_index(speed: np.ndarray, convention: str) -> float:
         return math.nan
     if convention == "half_range":
         return float((s.max() - s.min()) / (2.0 * m))
-    if convention == "range":
-        return float((s.max() - s.min()) / m)
     return float(np.std(s) / m)
 
 
