@@ -172,6 +172,33 @@ def test_sigint_in_the_library_keeps_the_chunk_in_progress(tmp_path):
     assert result == "interrupted" and int(n) > 1
 
 
+def test_sigint_in_the_library_keeps_the_scipy_paths_step_in_progress(tmp_path):
+    """The scipy path (solve_ivp in 1 s chunks): a SIGINT in the middle of a chunk ends the solve after the
+    step in progress (a terminal event on the deferred signal) and keeps that chunk's samples up to it.
+    Deterministic: the right-hand side sends the signal itself once t passes 2.5 s (in the third chunk);
+    before, the KeyboardInterrupt inside solve_ivp lost the chunk (the result ended at t = 2 s)."""
+    code = (
+        "import os, signal, drillvib\n"
+        "import drillvib.integrate.reference as ref\n"
+        "from drillvib.model.assembly import assemble\n"
+        "from drillvib.model.initial import initial_state\n"
+        "twin, sent = ref.rhs_python, []\n"
+        "def rhs(t, y, d):\n"
+        "    if t > 2.5 and not sent:\n"
+        "        sent.append(t); os.kill(os.getpid(), signal.SIGINT)\n"
+        "    return twin(t, y, d)\n"
+        "ref.rhs_python = rhs\n"
+        "m = assemble(drillvib.override(drillvib.preset('paper'), {'solver.duration': 5.0}))\n"
+        "res = ref.integrate(m, initial_state(m), 5.0, 200.0, compiled=False)\n"
+        "print(res.result.name, res.t[-1], res.t.size)\n"
+    )
+    p = subprocess.run([PY, "-c", code], capture_output=True, text=True, timeout=120, cwd=tmp_path)
+    assert p.returncode == 0, p.stderr
+    result, t_end, n = p.stdout.split()
+    # kept up to the step in progress: past 2.5 s (in the interrupted chunk), well before its end at 3 s
+    assert result == "INTERRUPTED" and 2.5 <= float(t_end) < 2.9 and int(n) == round(float(t_end) * 200) + 1
+
+
 # --------------------------------------------------------------------------- full disk
 
 

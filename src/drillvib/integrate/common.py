@@ -19,6 +19,8 @@
 from __future__ import annotations
 
 import math
+import signal
+import threading
 
 import numpy as np
 
@@ -26,6 +28,7 @@ from drillvib.integrate.result import Integration
 from drillvib.model.assembly import Model
 
 __all__ = [
+    "DeferredInterrupt",
     "APPROACH_SPEED_BOUND",
     "MIN_STEP_BUDGET",
     "Integration",
@@ -145,3 +148,34 @@ def pair_sticks(stuck_at_start: bool, entries, exits) -> np.ndarray:
     if start is not None:
         rows.append((start, math.nan))
     return np.array(rows, dtype=float).reshape(-1, 2)
+
+
+class DeferredInterrupt:
+    """SIGINT deferred to the integrator's next check (main thread, Python's default handler only).
+
+    Used as a context manager: inside it, a SIGINT sets :attr:`hit` instead of
+    raising; each path then stops at its next chance with everything it
+    accepted (the compiled path at the end of the chunk in progress, the scipy
+    path after its current step, through a terminal event) and returns
+    :attr:`Status.INTERRUPTED`.  A handler of the caller's (the CLI's) is left
+    in place: the caller stops the run through its progress callback.
+    """
+
+    def __init__(self):
+        self.hit = False
+        self._old = None
+
+    def __enter__(self):
+        if threading.current_thread() is threading.main_thread() and (
+            signal.getsignal(signal.SIGINT) is signal.default_int_handler
+        ):
+            self._old = signal.signal(signal.SIGINT, self._note)
+        return self
+
+    def _note(self, signum, frame):
+        self.hit = True
+
+    def __exit__(self, *exc):
+        if self._old is not None:
+            signal.signal(signal.SIGINT, self._old)
+        return False

@@ -36,14 +36,12 @@ of the bit with the Karnopp model of the coupled equations.
 from __future__ import annotations
 
 import math
-import signal
-import threading
 import time
 
 import numpy as np
 
 import drillvib.integrate.dopri5 as dopri5
-from drillvib.integrate.common import auto_max_step, step_bound, step_budget
+from drillvib.integrate.common import DeferredInterrupt, auto_max_step, step_bound, step_budget
 from drillvib.integrate.initial_step import initial_step
 from drillvib.integrate.result import Integration
 from drillvib.integrate.status import Status
@@ -85,29 +83,6 @@ def next_chunk(length: float, work: float, longest: float) -> float:
     if work <= 0.0:
         return min(longest, 4.0 * length)
     return min(longest, 4.0 * length, max(length / 8.0, length * CHUNK_WORK / work))
-
-
-class _DeferredInterrupt:
-    """SIGINT deferred to the end of a chunk (main thread, Python's default handler only)."""
-
-    def __init__(self):
-        self.hit = False
-        self._old = None
-
-    def __enter__(self):
-        if threading.current_thread() is threading.main_thread() and (
-            signal.getsignal(signal.SIGINT) is signal.default_int_handler
-        ):
-            self._old = signal.signal(signal.SIGINT, self._note)
-        return self
-
-    def _note(self, signum, frame):
-        self.hit = True
-
-    def __exit__(self, *exc):
-        if self._old is not None:
-            signal.signal(signal.SIGINT, self._old)
-        return False
 
 
 def check_interval(model: Model) -> float:
@@ -209,7 +184,7 @@ def integrate(
     length = min(chunk, CHUNK_WORK * check_dt) if check_dt > 0.0 else chunk
     start = time.perf_counter()
     checks = 0.0  # interpolant checks so far (chunk_work)
-    deferred = _DeferredInterrupt().__enter__()
+    deferred = DeferredInterrupt().__enter__()
     try:
         if progress is not None:
             progress(0.0)

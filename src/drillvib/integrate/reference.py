@@ -34,7 +34,14 @@ import numpy as np
 import scipy.integrate
 from scipy.integrate import DOP853, RK23, RK45, OdeSolver, solve_ivp
 
-from drillvib.integrate.common import auto_max_step, pair_events, pair_sticks, step_bound, step_budget
+from drillvib.integrate.common import (
+    DeferredInterrupt,
+    auto_max_step,
+    pair_events,
+    pair_sticks,
+    step_bound,
+    step_budget,
+)
 from drillvib.integrate.result import Integration
 from drillvib.integrate.status import Status
 from drillvib.model.assembly import Model
@@ -187,7 +194,22 @@ def integrate(
     n_samples = int(math.floor(duration * sample_rate + 1e-9)) + 1
     t_all = np.arange(n_samples) / sample_rate
     sticky = locates_sticks(model)
-    events = _events(model, sticky)
+    deferred = DeferredInterrupt().__enter__()
+    noticed = [math.nan]  # the step end at which the stop event first saw the SIGINT
+
+    def stop(t, yy):
+        """Terminal event of a deferred SIGINT: -1 before it; after it, t - t_noticed + 4 ulp, so that
+        the root lies just before the step end where it was noticed (the step is kept), and brentq
+        sees a sign change on the step (-1 at its start would not be evaluated again)."""
+        if not deferred.hit:
+            return -1.0
+        if math.isnan(noticed[0]):
+            noticed[0] = t
+        return t - noticed[0] + 4.0 * np.spacing(max(abs(noticed[0]), 1.0))
+
+    stop.terminal = True
+    stop.direction = 1.0
+    events = [*_events(model, sticky), stop]  # the stop event last: the others keep their indices
 
     ts, ys = [], []
     ent = [[] for _ in range(nst)]
@@ -251,6 +273,10 @@ def integrate(
                 band_in.append(sol.t_events[3 * nst])
                 band_out.append(sol.t_events[3 * nst + 1])
             finite = bool(np.all(np.isfinite(sol.y))) if n_ok else True
+            if deferred.hit and finite and sol.status >= 0:  # SIGINT: everything accepted is kept
+                if n_ok:
+                    t0, y = float(sol.t[-1]), sol.y[:, -1].copy()
+                raise KeyboardInterrupt
             if sol.status < 0 or not finite or n_ok < sel.size:
                 good = np.flatnonzero(np.all(np.isfinite(sol.y), axis=0)) if n_ok else np.zeros(0, int)
                 if good.size:
@@ -270,6 +296,8 @@ def integrate(
                 progress(t0)
     except KeyboardInterrupt:
         result, message = Status.INTERRUPTED, f"interrupted at t = {t0:.6g} s; the finished part is kept"
+    finally:
+        deferred.__exit__(None, None, None)
     wall = time.perf_counter() - start
     n_state = len(y0)
     t_out = np.concatenate(ts) if ts else np.zeros(0)
