@@ -32,7 +32,10 @@ from drillvib.results.units import check_system, unit_in
 from drillvib.sweep import MODEL, SPEED, contact_windows
 from drillvib.sweep.summary import model_groups
 
-__all__ = ["SPEED_PANELS", "MAP_METRICS", "plot_vs_speed", "plot_heatmap", "plot_all", "plot_compare", "metric_scale"]
+__all__ = [
+    "SPEED_PANELS", "MAP_METRICS", "MAP_SPEED_UNITS", "plot_vs_speed", "plot_heatmap", "plot_all", "plot_compare",
+    "metric_scale", "metric_label", "drawn_panels", "figure_axes", "speed_axis", "axis_values", "clipped_bands",
+]  # fmt: skip
 
 #: (metric, label, quantity) of the metric-against-speed figure; quantity: a key of
 #: :data:`drillvib.plotting.scales.QUANTITIES`, or a scale factor for a dimensionless metric
@@ -53,6 +56,10 @@ MAP_METRICS = (
 )
 #: the WOB axis of a map: the field is P0 (compression < 0); shown as the positive weight on bit
 _WOB = "wob.static"
+#: the sweep axes shown as the positive weight on bit: the field P0 (sign turned) and its positive alias
+_WOB_AXES = {_WOB: -1.0, "wob.weight_on_bit": 1.0}
+#: the unit system of the speed axis of a heat map: rpm in both systems
+MAP_SPEED_UNITS = "field"
 #: one line colour per model (or other group)
 COLOURS = (C_MAIN, C_ALT, "#2e8b57", "#8e44ad")
 
@@ -65,23 +72,76 @@ def metric_scale(label: str, quantity: str | float, units: str) -> tuple[float, 
     return float(quantity), label
 
 
-def _speed_axis(values: np.ndarray, units: str) -> tuple[np.ndarray, str]:
+def metric_label(metric: str, units: str) -> tuple[float, str]:
+    """(factor, label) of a sweep metric in ``units``: its entry of :data:`MAP_METRICS` or :data:`SPEED_PANELS`.
+
+    A metric in neither is shown as it is, labelled by its name: ``(1.0, metric)``.
+    """
+    return next(((*metric_scale(lab, q, units),) for m, lab, q in (*MAP_METRICS, *SPEED_PANELS) if m == metric),
+                (1.0, metric))  # fmt: skip
+
+
+def drawn_panels(summary: xr.Dataset, panels: Sequence[tuple[str, str, str | float]]) -> list[tuple[str, str, str | float]]:
+    """The ``panels`` (metric, label, quantity) whose metric ``summary`` has, with at least one finite value."""
+    return [p for p in panels if p[0] in summary and np.isfinite(summary[p[0]].values).any()]
+
+
+def figure_axes(summary: xr.Dataset) -> tuple[str, ...]:
+    """The numeric axes a sweep's figures are drawn over (:func:`plot_all`).
+
+    ``(SPEED,)``: the rotary speed the only numeric axis (metrics against
+    speed); ``(x, y)``: two numeric axes (heat maps; ``x`` the speed if it is
+    one of them); ``()``: no figure fits.  ``model.kind`` and the other text
+    axes are not counted (one figure per value).
+    """
+    numeric = [d for d in summary.dims if d != MODEL and summary[d].dtype.kind in "fi"]
+    if numeric == [SPEED]:
+        return (SPEED,)
+    if len(numeric) == 2:
+        return (SPEED, next(d for d in numeric if d != SPEED)) if SPEED in numeric else tuple(numeric)
+    return ()
+
+
+def speed_axis(values: np.ndarray, units: str) -> tuple[np.ndarray, str]:
+    """(values shown, label) of rotary speeds [rad/s] on an axis in ``units`` (rad/s or rpm)."""
     k, u = scale("speed", units)
-    return values * k, f"rotary speed [{u}]"
+    return np.asarray(values) * k, f"rotary speed [{u}]"
 
 
-def _clipped(bands, speeds: np.ndarray) -> list[tuple[float, float]]:
-    """The parts of ``bands`` [rad/s] inside the swept speeds' range (a band beyond it would widen the axis)."""
+def axis_values(summary: xr.Dataset, name: str, units: str, *, speed_units: str | None = None) -> tuple[np.ndarray, str, str]:
+    """(values shown, what they are, unit) of the sweep axis ``name`` in ``units``.
+
+    The rotary speed in rad/s or rpm (in ``speed_units`` if given: the maps'
+    :data:`MAP_SPEED_UNITS`); ``wob.static`` (compression < 0) and
+    ``wob.weight_on_bit`` as the positive weight on bit (kN or klbf); any
+    other axis in its unit from the summary, in field units where
+    :mod:`drillvib.results.units` has them (by the axis's dotted name: a
+    length along the string in ft).
+    """
+    v = summary[name].values
+    if name == SPEED:
+        k, u = scale("speed", speed_units or units)
+        return v * k, "rotary speed", u
+    if name in _WOB_AXES:
+        k, u = scale("force", units)
+        return _WOB_AXES[name] * v * k, "weight on bit", u
+    u, k = unit_in(str(summary[name].attrs.get("units", "")), units, name)
+    return v * k, name, u
+
+
+def clipped_bands(bands, speeds: np.ndarray) -> list[tuple[float, float]]:
+    """The parts of ``bands`` ``(low, high, ...)`` [rad/s] inside the swept ``speeds`` [rad/s] (a band beyond them would widen the axis)."""
+    speeds = np.asarray(speeds, dtype=float)
     if not bands or not speeds.size:
         return []
     lo, hi = float(np.min(speeds)), float(np.max(speeds))
-    return [(max(a, lo), min(b, hi)) for a, b in bands if b >= lo and a <= hi]
+    return [(max(a, lo), min(b, hi)) for a, b, *_ in bands if b >= lo and a <= hi]
 
 
 def _shade_bands(ax: Axes, bands, units: str, label: bool, speeds: np.ndarray, colour: str = C_GREY) -> None:
     """Hatch ``bands`` [rad/s] within the swept ``speeds`` [rad/s] on a speed axis in ``units``."""
     k = scale("speed", units)[0]
-    for i, (a, b) in enumerate(_clipped(bands, np.asarray(speeds, dtype=float))):
+    for i, (a, b) in enumerate(clipped_bands(bands, speeds)):
         ax.axvspan(a * k, b * k, facecolor="none", edgecolor=colour, hatch="///", lw=0, alpha=0.35,
                    label="critical-speed band" if label and i == 0 else None)  # fmt: skip
 
@@ -121,7 +181,7 @@ def plot_vs_speed(
     matplotlib.figure.Figure
     """
     check_system(units)
-    panels = [p for p in panels if p[0] in summary and np.isfinite(summary[p[0]].values).any()]
+    panels = drawn_panels(summary, panels)
     if not panels:
         raise ValueError("plot_vs_speed: no finished case has any of the metrics to plot")
     windows = contact_windows(summary, speed=speed, by=by) if "impacts" in summary else {}
@@ -138,7 +198,7 @@ def plot_vs_speed(
         kw = scale("speed", units)[0]
         for j, (g, sub) in enumerate(model_groups(summary, by)):
             c = COLOURS[j % len(COLOURS)]
-            xs, xlabel = _speed_axis(sub[speed].values, units)
+            xs, xlabel = speed_axis(sub[speed].values, units)
             for ax, (m, label, quantity) in zip(axs, panels):
                 k, shown = metric_scale(label, quantity, units)
                 ax.plot(xs, sub[m].values * k, ".-", ms=3, lw=0.8, color=c, label=g)
@@ -180,8 +240,7 @@ def plot_heatmap(
     """
     check_system(units)
     groups = model_groups(summary, by)
-    k, shown = next(((*metric_scale(lab, q, units),) for m, lab, q in (*MAP_METRICS, *SPEED_PANELS) if m == metric),
-                    (1.0, metric))  # fmt: skip
+    k, shown = metric_label(metric, units)
     shown = label or shown
     lo, hi = float(np.nanmin(summary[metric].values)) * k, float(np.nanmax(summary[metric].values)) * k
     with plt.rc_context(STYLE):
@@ -200,7 +259,7 @@ def plot_heatmap(
             ys, ylabel = _axis(sub, y, units)
             im = ax.pcolormesh(xs, ys, da.values * k, shading="nearest", vmin=lo, vmax=hi, cmap="magma")
             if x == SPEED:
-                _shade_bands(ax, bands, "field", False, sub[x].values)  # the speed axis of a map is in rpm
+                _shade_bands(ax, bands, MAP_SPEED_UNITS, False, sub[x].values)  # the speed axis of a map is in rpm
             ax.set_title(g)
             ax.set_xlabel(xlabel)
             ax.set_ylabel(ylabel)
@@ -209,15 +268,9 @@ def plot_heatmap(
 
 
 def _axis(summary: xr.Dataset, name: str, units: str) -> tuple[np.ndarray, str]:
-    """(values shown, label) of a map axis: speed in rpm, WOB positive, others in ``units`` where known."""
-    v = summary[name].values
-    if name == SPEED:
-        return _speed_axis(v, "field")
-    if name in (_WOB, "wob.weight_on_bit"):  # the field (compression < 0) or its positive alias
-        k, u = scale("force", units)
-        return (-v if name == _WOB else v) * k, f"weight on bit [{u}]"
-    u, k = unit_in(str(summary[name].attrs.get("units", "")), units, name)
-    return v * k, f"{name} [{u}]"
+    """(values shown, label) of a map axis (:func:`axis_values`, the speed in :data:`MAP_SPEED_UNITS`)."""
+    v, what, u = axis_values(summary, name, units, speed_units=MAP_SPEED_UNITS)
+    return v, f"{what} [{u}]"
 
 
 def _slices(summary: xr.Dataset, keep: Sequence[str]) -> Iterator[tuple[str, xr.Dataset]]:
@@ -250,16 +303,16 @@ def plot_all(
     """
     folder = Path(folder)
     folder.mkdir(parents=True, exist_ok=True)
-    numeric = [d for d in summary.dims if d != MODEL and summary[d].dtype.kind in "fi"]
+    axes = figure_axes(summary)
     out: list[Path] = []
-    if numeric == [SPEED]:
+    if axes == (SPEED,):
         for suffix, sub in _slices(summary, (SPEED, MODEL)):
             if any(m in sub and np.isfinite(sub[m].values).any() for m, _, _ in SPEED_PANELS):
                 p = folder / f"metrics_vs_speed{suffix}.png"
                 plot_vs_speed(sub, p, units=units, bands=bands)
                 out.append(p)
-    elif len(numeric) == 2:
-        x, y = (SPEED, next(d for d in numeric if d != SPEED)) if SPEED in numeric else tuple(numeric)
+    elif len(axes) == 2:
+        x, y = axes
         for suffix, sub in _slices(summary, (x, y, MODEL)):
             for m, _, _ in MAP_METRICS:
                 if m in sub and np.isfinite(sub[m].values).any():
@@ -296,7 +349,7 @@ def plot_compare(
         for j, (name, summary) in enumerate(summaries.items()):
             c = COLOURS[j % len(COLOURS)]
             for i, (g, sub) in enumerate(model_groups(summary, MODEL)):
-                xs, xlabel = _speed_axis(sub[speed].values, units)
+                xs, xlabel = speed_axis(sub[speed].values, units)
                 for ax, (m, label, quantity) in zip(axs, panels):
                     if m not in sub:
                         continue

@@ -19,20 +19,26 @@ import plotly.graph_objects as go
 import xarray as xr
 from plotly.subplots import make_subplots
 
-from drillvib.analysis.metrics import METRICS, SUMMARY
-from drillvib.results.units import convert_dataset, unit_in
+from drillvib.plotting.sweep import (
+    MAP_METRICS,
+    MAP_SPEED_UNITS,
+    SPEED_PANELS,
+    axis_values,
+    clipped_bands,
+    drawn_panels,
+    figure_axes,
+    metric_label,
+    metric_scale,
+    speed_axis,
+)
+from drillvib.results.units import convert_dataset
 from drillvib.sweep import MODEL, SPEED
 from drillvib.sweep.summary import model_groups
 
-__all__ = ["MAX_POINTS", "MAP_METRICS", "envelope", "run_tracks", "sweep_maps", "metric_unit"]
+__all__ = ["MAX_POINTS", "envelope", "run_tracks", "sweep_maps"]
 
 #: the most points a trace of the tracks holds (min and max of MAX_POINTS / 2 buckets)
 MAX_POINTS = 4000
-#: sweep metrics drawn on the maps, in this order (those the sweep has)
-MAP_METRICS = ("impact_rate_per_s", "peak_contact_force_n", "max_radial_deflection_m", "backward_whirl_fraction",
-               "stick_slip_severity")  # fmt: skip
-#: more metrics drawn when a sweep records them (tool-log statistics per case)
-_EXTRA = ("lateral_", "shock", "ssi_")
 _COLOURS = ("#1f4e79", "#c0392b", "#2e8b57", "#8e44ad", "#d68910", "#17a589")
 _BAND = "rgba(192, 57, 43, 0.13)"
 
@@ -115,27 +121,8 @@ def run_tracks(ds: xr.Dataset, units: str = "si") -> go.Figure:
     return fig
 
 
-def metric_unit(name: str) -> str:
-    """The SI unit of a sweep metric (:data:`drillvib.analysis.metrics.METRICS`; "1" if it has none)."""
-    key = name if name in METRICS else SUMMARY.get(name, name)
-    return METRICS.get(key, ("1", ""))[0]
-
-
-def _metrics(summary: xr.Dataset) -> list[str]:
-    names = [m for m in MAP_METRICS if m in summary]
-    names += [m for m in summary.data_vars if m not in names and any(e in str(m) for e in _EXTRA)
-              and summary[m].dtype.kind == "f"]  # fmt: skip
-    return [m for m in names if np.isfinite(summary[m].values).any()]
-
-
-def _axis(summary: xr.Dataset, dim: str, units: str) -> tuple[np.ndarray, str]:
-    unit = str(summary[dim].attrs.get("units", ""))
-    shown, k = unit_in(unit, units, dim.split(".")[-1])
-    return summary[dim].values * k, f"{dim} [{shown}]" if shown else dim
-
-
-def _shade(fig: go.Figure, bands: Sequence[tuple], factor: float, rows: Sequence[tuple[int, int]]) -> None:
-    for lo, hi, *_ in bands:
+def _shade(fig: go.Figure, bands: Sequence[tuple[float, float]], factor: float, rows: Sequence[tuple[int, int]]) -> None:
+    for lo, hi in bands:
         for row, col in rows:
             fig.add_vrect(x0=lo * factor, x1=hi * factor, fillcolor=_BAND, line_width=0, layer="below", row=row, col=col)
     if bands:
@@ -143,32 +130,48 @@ def _shade(fig: go.Figure, bands: Sequence[tuple], factor: float, rows: Sequence
                                  name="RPM bands to avoid"), row=rows[0][0], col=rows[0][1])  # fmt: skip
 
 
-def sweep_maps(summary: xr.Dataset, bands: Sequence[tuple] = (), units: str = "si") -> list[tuple[str, go.Figure]]:
-    """The maps of a sweep: metrics against speed (one line per model), or heat maps over two axes.
-
-    ``bands``: the RPM bands to avoid, ``(low, high [rad/s], sources, ...)``,
-    shaded on the rotary-speed axis.  A sweep whose numeric axes are neither
-    one nor two gets no map (an empty list).  Other text axes than the model
-    give one figure per value.
-    """
+def _axes(summary: xr.Dataset) -> tuple[str, ...]:
+    """The axes of the maps: those of the sweep's figures; a single numeric axis other than the speed too (lines)."""
+    axes = figure_axes(summary)
     numeric = [d for d in summary.dims if d != MODEL and summary[d].dtype.kind in "fi"]
-    metrics = _metrics(summary)
-    if not metrics or len(numeric) not in (1, 2):
+    return axes or (tuple(numeric) if len(numeric) == 1 else ())
+
+
+def sweep_maps(summary: xr.Dataset, bands: Sequence[tuple] = (), units: str = "si") -> list[tuple[str, go.Figure]]:
+    """The maps of a sweep: the figures of ``drillvib sweep`` (:mod:`drillvib.plotting.sweep`), interactive.
+
+    One numeric axis: the metrics of :data:`~drillvib.plotting.sweep.SPEED_PANELS`
+    against it, one line per model; two: one heat map per metric of
+    :data:`~drillvib.plotting.sweep.MAP_METRICS`, one panel per model.  The
+    metrics, their labels and units, and the axes' values (the WOB positive,
+    the speed of a heat map in rpm) are those of the figures
+    (:func:`~drillvib.plotting.sweep.axis_values`,
+    :func:`~drillvib.plotting.sweep.metric_scale`), so the page and the
+    figures show the same numbers.  ``bands``: the RPM bands to avoid,
+    ``(low, high [rad/s], ...)``, clipped to the swept speeds
+    (:func:`~drillvib.plotting.sweep.clipped_bands`) and shaded on the
+    rotary-speed axis.  A sweep with no metric to draw, or whose numeric axes
+    are neither one nor two, gets no map (an empty list).  Other text axes
+    than the model give one figure per value.
+    """
+    axes = _axes(summary)
+    if not axes:
         return []
-    x = SPEED if SPEED in numeric else numeric[0]
-    speed_k = unit_in("rad/s", units)[1]
-    shade = bands if x == SPEED else ()
-    others = [d for d in summary.dims if d not in numeric and d != MODEL]
+    x = axes[0]
+    others = [d for d in summary.dims if d not in axes and d != MODEL]
     out = []
     for sel in _selections(summary, others):
         sub = summary.sel(sel) if sel else summary
         tag = ", ".join(f"{k} = {v}" for k, v in sel.items())
-        if len(numeric) == 1:
-            out.append((f"metrics against {x}" + (f" ({tag})" if tag else ""), _lines(sub, x, metrics, shade, speed_k, units)))
+        shade = clipped_bands(bands, sub[x].values) if x == SPEED else []
+        if len(axes) == 1:
+            panels = drawn_panels(sub, SPEED_PANELS)
+            if panels:
+                out.append((f"metrics against {x}" + (f" ({tag})" if tag else ""), _lines(sub, x, panels, shade, units)))
         else:
-            y = next(d for d in numeric if d != x)
-            for m in metrics:
-                out.append((f"{m} over {x} and {y}" + (f" ({tag})" if tag else ""), _heatmap(sub, m, x, y, shade, speed_k, units)))
+            y = axes[1]
+            for m, _, _ in drawn_panels(sub, MAP_METRICS):
+                out.append((f"{m} over {x} and {y}" + (f" ({tag})" if tag else ""), _heatmap(sub, m, x, y, shade, units)))
     return out
 
 
@@ -179,20 +182,20 @@ def _selections(summary: xr.Dataset, dims: list[str]) -> list[dict]:
     return [dict(zip(dims, c)) for c in combos]
 
 
-def _lines(summary: xr.Dataset, x: str, metrics: list[str], bands, speed_k: float, units: str) -> go.Figure:
-    xv, xlabel = _axis(summary, x, units)
-    fig = make_subplots(rows=len(metrics), cols=1, shared_xaxes=True, vertical_spacing=0.03)
+def _lines(summary: xr.Dataset, x: str, panels, bands: Sequence[tuple[float, float]], units: str) -> go.Figure:
+    xv, what, unit = axis_values(summary, x, units)
+    fig = make_subplots(rows=len(panels), cols=1, shared_xaxes=True, vertical_spacing=0.03)
     for j, (g, sub) in enumerate(model_groups(summary, MODEL)):
-        for row, m in enumerate(metrics, start=1):
-            shown, k = unit_in(metric_unit(m), units, m)
+        for row, (m, label, quantity) in enumerate(panels, start=1):
+            k, shown = metric_scale(label, quantity, units)
             fig.add_trace(go.Scatter(x=xv, y=sub[m].values * k, mode="lines+markers", name=g, legendgroup=g,
                                      showlegend=row == 1, line={"color": _COLOURS[j % len(_COLOURS)], "width": 1.2},
                                      marker={"size": 4}), row=row, col=1)  # fmt: skip
-            fig.update_yaxes(title_text=f"{m} [{shown}]", title_font={"size": 10}, row=row, col=1)
-    _shade(fig, bands, speed_k, [(r, 1) for r in range(1, len(metrics) + 1)])
-    fig.update_xaxes(range=_range(xv))  # the swept speeds, not the bands beyond them
-    fig.update_xaxes(title_text=xlabel, row=len(metrics), col=1)
-    fig.update_layout(height=170 * len(metrics) + 90, template="plotly_white", margin={"l": 80, "r": 20, "t": 30, "b": 50},
+            fig.update_yaxes(title_text=shown, title_font={"size": 10}, row=row, col=1)
+    _shade(fig, bands, float(speed_axis(1.0, units)[0]), [(r, 1) for r in range(1, len(panels) + 1)])
+    fig.update_xaxes(range=_range(xv))  # the swept values, not the bands beyond them
+    fig.update_xaxes(title_text=f"{what} [{unit}]" if unit else what, row=len(panels), col=1)
+    fig.update_layout(height=170 * len(panels) + 90, template="plotly_white", margin={"l": 80, "r": 20, "t": 30, "b": 50},
                       hovermode="x unified", legend={"orientation": "h", "y": 1.02, "yanchor": "bottom"})  # fmt: skip
     return fig
 
@@ -204,28 +207,28 @@ def _range(x: np.ndarray) -> list[float]:
     return [float(x[0]) - pad, float(x[-1]) + pad]
 
 
-def _heatmap(summary: xr.Dataset, metric: str, x: str, y: str, bands, speed_k: float, units: str) -> go.Figure:
+def _heatmap(summary: xr.Dataset, metric: str, x: str, y: str, bands: Sequence[tuple[float, float]], units: str) -> go.Figure:
     groups = model_groups(summary, MODEL)
     fig = make_subplots(rows=1, cols=len(groups), shared_yaxes=True, subplot_titles=[g for g, _ in groups], horizontal_spacing=0.06)
-    shown, k = unit_in(metric_unit(metric), units, metric)
+    k, label = metric_label(metric, units)
+    unit = label[label.rfind("["):] if label.endswith("]") else ""
     vals = summary[metric].values * k
     lo, hi = (float(np.nanmin(vals)), float(np.nanmax(vals))) if np.isfinite(vals).any() else (0.0, 1.0)
     for col, (_, sub) in enumerate(groups, start=1):
-        xv, xlabel = _axis(sub, x, units)
-        yv, ylabel = _axis(sub, y, units)
+        xv, xwhat, xunit = axis_values(sub, x, units, speed_units=MAP_SPEED_UNITS)
+        yv, ywhat, yunit = axis_values(sub, y, units, speed_units=MAP_SPEED_UNITS)
         z = sub[metric].transpose(y, x).values * k
         fig.add_trace(go.Heatmap(x=xv, y=yv, z=np.where(np.isfinite(z), z, None), zmin=lo, zmax=hi if hi > lo else lo + 1,
-                                 colorscale="Magma", colorbar={"title": {"text": f"[{shown}]"}}, showscale=col == len(groups),
+                                 colorscale="Magma", colorbar={"title": {"text": unit}}, showscale=col == len(groups),
                                  name=metric), row=1, col=col)  # fmt: skip
-        fig.update_xaxes(title_text=xlabel, range=_range(xv), row=1, col=col)
+        fig.update_xaxes(title_text=f"{xwhat} [{xunit}]" if xunit else xwhat, range=_range(xv), row=1, col=col)
         if col == 1:
-            fig.update_yaxes(title_text=ylabel, row=1, col=col)
-    if bands:
-        for lo_b, hi_b, _, _ in bands:
-            for col in range(1, len(groups) + 1):
-                fig.add_vrect(x0=lo_b * speed_k, x1=hi_b * speed_k, line={"color": "#c0392b", "width": 1, "dash": "dot"},
-                              fillcolor="rgba(255,255,255,0.12)", layer="above", row=1, col=col)  # fmt: skip
+            fig.update_yaxes(title_text=f"{ywhat} [{yunit}]" if yunit else ywhat, row=1, col=col)
+    factor = float(speed_axis(1.0, MAP_SPEED_UNITS)[0])  # the speed axis of a map is in rpm, as the figures'
+    for lo_b, hi_b in bands:
+        for col in range(1, len(groups) + 1):
+            fig.add_vrect(x0=lo_b * factor, x1=hi_b * factor, line={"color": "#c0392b", "width": 1, "dash": "dot"},
+                          fillcolor="rgba(255,255,255,0.12)", layer="above", row=1, col=col)  # fmt: skip
     fig.update_layout(height=420, template="plotly_white", margin={"l": 80, "r": 20, "t": 40, "b": 50},
-                      title={"text": f"{metric} [{shown}]" + ("  (dotted boxes: RPM bands to avoid)" if bands else ""), "font": {"size": 13}})  # fmt: skip
+                      title={"text": label + ("  (dotted boxes: RPM bands to avoid)" if bands else ""), "font": {"size": 13}})  # fmt: skip
     return fig
-
