@@ -16,6 +16,7 @@ import xarray as xr
 
 from drillvib.analysis.attractors import (
     BACKWARD,
+    FAILED,
     FORWARD,
     MIXED,
     NO_CONTACT,
@@ -27,7 +28,7 @@ from drillvib.analysis.attractors import (
     sampled_starts,
     transfer_state,
 )
-from drillvib.paper.attractors import answer
+from drillvib.paper.attractors import answer, attractor_study, format_study
 
 pytestmark = pytest.mark.analytic
 
@@ -186,6 +187,61 @@ def test_basin_shares_and_answer():
     assert shared[0]["verdict"] == "shared attractors; the start selects"
     apart = answer({"cases": [case("axial-lateral", [NO_CONTACT, NO_CONTACT]), case("coupled", [BACKWARD, NO_CONTACT])]})
     assert apart[0]["verdict"] == "different attractors" and apart[0]["missing"] == {"axial-lateral": [BACKWARD]}
+
+
+def test_a_run_that_did_not_finish_is_failed():
+    """A run whose solver stopped (status -1) is failed whatever its last samples look like (here a
+    clean no-contact series): it never counts in a basin share, and a member 0 that failed
+    selects nothing."""
+    ds = _series(8.0, 8.0, 0.0)
+    ds.attrs["status"] = -1
+    assert classify(ds, radius=R)["label"] == FAILED and classify(ds, radius=R)["status"] == -1
+    sh = basin_shares([FAILED, ROLLING, NO_CONTACT, FAILED])
+    assert sh[ROLLING] == 0.5 and sh[NO_CONTACT] == 0.5 and FAILED not in sh
+    assert all(math.isnan(v) for v in basin_shares([FAILED]).values())
+
+    def case(model, labels):
+        return {"model": model, "speed_rad_s": 8.0, "members": [{"label": x} for x in labels], "selected": labels[0]}
+
+    a = answer({"cases": [case("axial-lateral", [FAILED, ROLLING]), case("coupled", [ROLLING, FAILED])]})[0]
+    assert a["verdict"] == "member 0 failed" and a["attractors"] == {"axial-lateral": [ROLLING], "coupled": [ROLLING]}
+    assert a["missing"] == {}
+    none_ran = answer({"cases": [case("axial-lateral", [NO_CONTACT]), case("coupled", [FAILED, FAILED])]})[0]
+    assert none_ran["verdict"] == "member 0 failed" and none_ran["missing"] == {}  # no finished run misses a state
+
+
+# the paper preset's coupled model at 8 rad/s needs more than 1000 steps in its first 11 s, so
+# solver.max_steps_per_second = 1 (a budget of max(1000, 1 x duration) steps) stops a 12 s run early
+_STARVED = {"solver.max_steps_per_second": 1.0}
+
+
+def test_failed_members_are_counted_and_left_out_of_the_shares():
+    """Two starts of the coupled model whose integration runs out of steps: both failed, the
+    shares undefined (no start finished), the count reported in the text."""
+    from drillvib.config.toml import override, preset
+
+    study = attractor_study(override(preset("paper"), _STARVED), ["coupled"], [8.0], 2, 12.0, tail=2.0, workers=0)
+    c = study["cases"][0]
+    assert [m["status"] for m in c["members"]] == [-1, -1] and [m["label"] for m in c["members"]] == [FAILED] * 2
+    assert c["failed"] == 2 and all(math.isnan(v) for v in c["shares"].values())
+    assert "2 of 2 start(s) failed" in format_study(study)
+
+
+def test_a_source_run_that_did_not_finish_is_refused(capsys):
+    """--from-model: the source run stopped early, so there is no final state to start from: an
+    error (ValueError in the library, one line and exit 2 in the CLI), before any member runs."""
+    from drillvib.cli.main import main
+    from drillvib.config.toml import override, preset
+
+    with pytest.raises(ValueError, match="did not finish"):
+        attractor_study(override(preset("paper"), _STARVED), ["coupled"], [8.0], 1, 12.0, tail=2.0,
+                        source_model="coupled", workers=0)  # fmt: skip
+    args = ["attractors", "--preset", "paper", "--set", "solver.max_steps_per_second=1", "--model", "coupled",
+            "--omega", "8", "--members", "1", "--duration", "12", "--tail", "2", "--from-model", "coupled",
+            "--workers", "0", "--quiet"]  # fmt: skip
+    assert main(args) == 2
+    err = capsys.readouterr().err
+    assert "did not finish" in err and "Traceback" not in err and len(err.strip().splitlines()) == 1
 
 
 def test_final_state_is_the_last_sample():

@@ -8,14 +8,15 @@ apart; the runner is :func:`drillvib.paper.attractors.attractor_study`.
 =====================  ========================================================
 name                   what
 =====================  ========================================================
-ATTRACTORS             the labels, in report order
+ATTRACTORS             the labels of a finished run, in report order
+FAILED                 the label of a run whose integration did not finish
 classify               the attractor of a run from the last part of it
 final_state            the last sample's state [q, qdot] of a run
 transfer_state         a state of one model as a start of another (or the
                        same) model, angles re-referenced to t = 0
 perturbed_states       a family of starts around a state
 sampled_starts         a family of starts spread over the lateral plane
-basin_shares           the share of starts that end in each attractor
+basin_shares           the share of finished starts that end in each attractor
 =====================  ========================================================
 
 Sign conventions of docs/model.md §1 (forward whirl turns with the spin).
@@ -40,6 +41,7 @@ __all__ = [
     "ROLLING",
     "BACKWARD",
     "MIXED",
+    "FAILED",
     "SETTLED_SHARE",
     "TAIL",
     "classify",
@@ -55,8 +57,11 @@ FORWARD = "forward whirl"
 ROLLING = "backward rolling"
 BACKWARD = "backward slipping"
 MIXED = "mixed"
-#: every label :func:`classify` gives, in report order.
+#: every label :func:`classify` gives a finished run, in report order.
 ATTRACTORS = (NO_CONTACT, FORWARD, ROLLING, BACKWARD, MIXED)
+#: the label of a run whose integration stopped early (status != 0): its tail is not the
+#: end of the run asked for, so it names no attractor and counts in no basin.
+FAILED = "failed"
 
 #: share of the tail a state must fill to name it [1].  A settled state fills the whole
 #: tail; 5 % leaves room for the instants where the whirl direction is undefined (the
@@ -85,7 +90,12 @@ def classify(ds: xr.Dataset, *, radius: float, tail: float = TAIL) -> dict:
     * ``forward whirl``: forward for :data:`SETTLED_SHARE` of the tail, with contact;
     * ``mixed``: anything else (switching, chaotic, or still in a transient).
 
-    ``radius`` is the collar radius R [m].  Returns ``label`` and the evidence
+    A run whose integration did not finish (``ds.attrs["status"]`` != 0: a
+    solver failure or an interrupt) is :data:`FAILED` whatever its last samples
+    show; its evidence is that of the part it reached.
+
+    ``radius`` is the collar radius R [m].  Returns ``label``, ``status`` (0
+    where the Dataset has none) and the evidence
     ``contact_time_fraction``, ``impacts``, ``forward_whirl_fraction``,
     ``backward_whirl_fraction``, ``rolling_ratio_median`` (NaN without contact),
     ``bit_speed_mean_rad_s``, ``max_radial_deflection_m``, ``tail_s``.
@@ -100,7 +110,10 @@ def classify(ds: xr.Dataset, *, radius: float, tail: float = TAIL) -> dict:
     med = float(np.nanmedian(ratio[touch])) if touch.any() else math.nan
     c, imp = m["contact_time_fraction"], m["impact_count"]
     fw, bw = m["forward_whirl_fraction"], m["backward_whirl_fraction"]
-    if c == 0.0 and not imp > 0 and not touch.any():
+    status = int(ds.attrs.get("status", 0))
+    if status != 0:
+        label = FAILED
+    elif c == 0.0 and not imp > 0 and not touch.any():
         label = NO_CONTACT
     elif bw >= SETTLED_SHARE and c >= SETTLED_SHARE and abs(med - 1.0) < ROLLING_TOLERANCE:
         label = ROLLING
@@ -112,6 +125,7 @@ def classify(ds: xr.Dataset, *, radius: float, tail: float = TAIL) -> dict:
         label = MIXED
     return {
         "label": label,
+        "status": status,
         "contact_time_fraction": float(c),
         "impacts": float(imp),
         "forward_whirl_fraction": float(fw),
@@ -283,8 +297,13 @@ def sampled_starts(
 
 
 def basin_shares(labels: Iterable[str]) -> dict[str, float]:
-    """The share of starts that end in each attractor [1], every label of :data:`ATTRACTORS` present."""
-    labels = list(labels)
+    """The share of the finished starts that end in each attractor [1], every label of
+    :data:`ATTRACTORS` present (NaN where no start finished).
+
+    :data:`FAILED` starts are left out of the count: a basin share is a share of the
+    runs that reached their end; the caller reports how many failed.
+    """
+    labels = [x for x in labels if x != FAILED]
     count = Counter(labels)
     n = len(labels)
     return {a: (count.get(a, 0) / n if n else math.nan) for a in ATTRACTORS}

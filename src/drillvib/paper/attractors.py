@@ -18,7 +18,9 @@ The members run on local processes (:class:`concurrent.futures.ProcessPoolExecut
 spawned): the sweep machinery of :mod:`drillvib.sweep` runs cases defined by
 their configuration, and a start state is not a field of the configuration, so
 these runs cannot be sweep cases.  Nothing is written to disk; a member's
-result is its classification only.
+result is its classification only.  A member whose integration does not finish
+is ``failed``: it is counted, and left out of the basin shares; a source run
+that does not finish is an error (its final state is not where the run settles).
 
 :func:`answer` reads the study: per speed, the attractors each model has, the
 one its default start (or the source's transfer) selects, and whether the
@@ -38,6 +40,7 @@ import xarray as xr
 
 from drillvib.analysis.attractors import (
     ATTRACTORS,
+    FAILED,
     MIXED,
     TAIL,
     basin_shares,
@@ -62,14 +65,21 @@ def _source_text(source: xr.Dataset | None, source_model: str | None) -> str | N
 
 
 def _member(args: tuple) -> dict:
-    """One member: simulate from its start, classify the tail (a top-level function: it runs in a worker)."""
+    """One member: simulate from its start, classify the tail (a top-level function: it runs in a worker).
+
+    The classification carries the run's ``status``; a run that did not finish is ``failed``."""
     from drillvib.simulate import simulate
 
     cfg, y0, radius, tail = args
-    ds = simulate(cfg, y0=y0)
-    out = classify(ds, radius=radius, tail=tail)
-    out["status"] = int(ds.attrs["status"])
-    return out
+    return classify(simulate(cfg, y0=y0), radius=radius, tail=tail)
+
+
+def _check_source(ds: xr.Dataset, what: str) -> None:
+    """Refuse a source run that did not finish: its last state is where the solver stopped."""
+    status = int(ds.attrs.get("status", 0))
+    if status != 0:
+        msg = str(ds.attrs.get("message", "")).split(". ")[0] or f"status {status}"
+        raise ValueError(f"{what} did not finish ({msg}): it has no final state to start from")
 
 
 def _layout(cfg: Config) -> tuple[list[str], np.ndarray, float, float]:
@@ -114,18 +124,28 @@ def attractor_study(
     workers : processes (default: up to 2 cores; 0 or 1: this process).
     progress : called with a short message per model and speed.
 
+    Raises
+    ------
+    ValueError
+        For inconsistent arguments, or a source run (``source``, or the run of
+        ``source_model``) whose integration did not finish (status != 0).
+
     Returns
     -------
     dict
         ``cases``: one record per model and speed (``model``, ``speed_rad_s``,
-        ``start``, ``members`` (each :func:`classify`'s dict and ``status``),
-        ``shares`` (:func:`basin_shares`), ``selected``: member 0's label);
+        ``start``, ``members`` (each :func:`classify`'s dict, with ``status``),
+        ``shares`` (:func:`basin_shares`, over the finished members), ``failed``:
+        the number of members whose integration did not finish, ``selected``:
+        member 0's label);
         ``answer``: :func:`answer`; the study's parameters.
     """
     if source is not None and source_model is not None:
         raise ValueError("attractor_study: give source or source_model, not both")
     if members < 1 or duration <= tail:
         raise ValueError(f"members = {members}, duration = {duration:g} s: need members >= 1 and duration > tail {tail:g} s")
+    if source is not None:
+        _check_source(source, "the source run")
     say = progress or (lambda msg: None)
     workers = min(2, os.cpu_count() or 1) if workers is None else int(workers)
     jobs, where = [], []
@@ -139,6 +159,7 @@ def attractor_study(
             say(f"{source_model} at {om:g} rad/s from its default start ({duration:g} s): the source state")
             src = sources[om] = simulate(override(base, {"model.kind": source_model, "operation.rotary_speed": om,
                                                          "solver.duration": float(duration)}))  # fmt: skip
+            _check_source(src, f"the source run of the {source_model} model at {om:g} rad/s")
         for k in models:
             cfg = override(base, {"model.kind": k, "operation.rotary_speed": om, "solver.duration": float(duration)})
             names, y0, radius, dc = _layout(cfg)
@@ -172,6 +193,7 @@ def attractor_study(
                 "start": how,
                 "members": mem,
                 "shares": basin_shares(m["label"] for m in mem),
+                "failed": sum(m["label"] == FAILED for m in mem),
                 "selected": mem[0]["label"],
             }
         )
@@ -189,25 +211,31 @@ def attractor_study(
 
 
 def answer(study: dict) -> list[dict]:
-    """Per speed: each model's attractors (the labels some member ends in, ``mixed`` left
-    out), the label its member 0 (the default start, or the source's unperturbed
-    transfer) ends in, and the verdict:
+    """Per speed: each model's attractors (the labels some member ends in, ``mixed`` and
+    ``failed`` left out), the label its member 0 (the default start, or the source's
+    unperturbed transfer) ends in, and the verdict:
 
+    * ``member 0 failed`` -- a model's member 0 did not finish: nothing is selected;
     * ``same selection`` -- member 0 of both models ends in the same state;
     * ``shared attractors; the start selects`` -- member 0 ends in different
       states, but each model also reaches the state the other's member 0 ends
       in: the models differ only in which attractor the start selects;
     * ``different attractors`` -- the state one model's member 0 ends in is
       never reached by the other model's members (``missing`` names it; with
-      N members a basin smaller than about 1/N may be missed).
+      N members a basin smaller than about 1/N may be missed; a model none of
+      whose members finished misses nothing).
     """
     out = []
     for om in sorted({c["speed_rad_s"] for c in study["cases"]}):
         at = {c["model"]: c for c in study["cases"] if c["speed_rad_s"] == om}
-        found = {k: sorted({m["label"] for m in c["members"]} - {MIXED}, key=ATTRACTORS.index) for k, c in at.items()}
+        found = {k: sorted({m["label"] for m in c["members"]} - {MIXED, FAILED}, key=ATTRACTORS.index)
+                 for k, c in at.items()}  # fmt: skip
         sel = {k: c["selected"] for k, c in at.items()}
-        missing = {k: [s for j, s in sel.items() if j != k and s != MIXED and s not in found[k]] for k in at}
-        if len(at) < 2:
+        ran = {k for k, c in at.items() if any(m["label"] != FAILED for m in c["members"])}  # what never failed can miss
+        missing = {k: [s for j, s in sel.items() if j != k and s not in (MIXED, FAILED) and s not in found[k]] for k in ran}
+        if FAILED in sel.values():
+            verdict = "member 0 failed"
+        elif len(at) < 2:
             verdict = "one model only"
         elif len(set(sel.values())) == 1:
             verdict = "same selection"
@@ -226,16 +254,22 @@ def _pct(x: float) -> str:
 
 
 def format_study(study: dict) -> str:
-    """The study as text: one line per model and speed with the basin shares, then the answer."""
-    head = f"{'model':14s} {'Omega':>6s}  " + "  ".join(f"{a:>17s}" for a in ATTRACTORS) + "  member 0"
+    """The study as text: one line per model and speed with the basin shares of the finished
+    starts and the number that failed, then the answer."""
+    head = f"{'model':14s} {'Omega':>6s}  " + "  ".join(f"{a:>17s}" for a in ATTRACTORS) + f"  {FAILED:>6s}  member 0"
     L = [
         f"{study['members']} start(s) per model and speed, {study['duration_s']:g} s each, "
-        f"classified over the last {study['tail_s']:g} s",
+        f"classified over the last {study['tail_s']:g} s; shares of the starts that finished",
         head,
     ]
     for c in study["cases"]:
         shares = "  ".join(f"{_pct(c['shares'][a]):>17s}" for a in ATTRACTORS)
-        L.append(f"{c['model']:14s} {c['speed_rad_s']:6.3g}  {shares}  {c['selected']}")
+        n_failed = c.get("failed", 0)
+        L.append(f"{c['model']:14s} {c['speed_rad_s']:6.3g}  {shares}  {n_failed or '-':>6}  {c['selected']}")
+    failed = sum(c.get("failed", 0) for c in study["cases"])
+    if failed:
+        total = sum(len(c["members"]) for c in study["cases"])
+        L.append(f"{failed} of {total} start(s) failed (the integration did not finish): left out of the shares")
     L.append("")
     for a in study["answer"]:
         found = "; ".join(f"{k}: {', '.join(v) or 'none'}" for k, v in a["attractors"].items())
