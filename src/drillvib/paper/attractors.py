@@ -149,7 +149,6 @@ def attractor_study(
     say = progress or (lambda msg: None)
     workers = min(2, os.cpu_count() or 1) if workers is None else int(workers)
     jobs, where = [], []
-    sources: dict[float, xr.Dataset] = {}
     for om in speeds:
         om = float(om)
         src = source
@@ -157,8 +156,8 @@ def attractor_study(
             from drillvib.simulate import simulate
 
             say(f"{source_model} at {om:g} rad/s from its default start ({duration:g} s): the source state")
-            src = sources[om] = simulate(override(base, {"model.kind": source_model, "operation.rotary_speed": om,
-                                                         "solver.duration": float(duration)}))  # fmt: skip
+            src = simulate(override(base, {"model.kind": source_model, "operation.rotary_speed": om,
+                                           "solver.duration": float(duration)}))  # fmt: skip
             _check_source(src, f"the source run of the {source_model} model at {om:g} rad/s")
         for k in models:
             cfg = override(base, {"model.kind": k, "operation.rotary_speed": om, "solver.duration": float(duration)})
@@ -231,8 +230,10 @@ def answer(study: dict) -> list[dict]:
         found = {k: sorted({m["label"] for m in c["members"]} - {MIXED, FAILED}, key=ATTRACTORS.index)
                  for k, c in at.items()}  # fmt: skip
         sel = {k: c["selected"] for k, c in at.items()}
-        ran = {k for k, c in at.items() if any(m["label"] != FAILED for m in c["members"])}  # what never failed can miss
-        missing = {k: [s for j, s in sel.items() if j != k and s not in (MIXED, FAILED) and s not in found[k]] for k in ran}
+        # only a model with a finished member can miss a state
+        ran = [k for k, c in at.items() if any(m["label"] != FAILED for m in c["members"])]
+        named = {k: [s for j, s in sel.items() if j != k and s not in (MIXED, FAILED)] for k in ran}
+        missing = {k: [s for s in v if s not in found[k]] for k, v in named.items()}
         if FAILED in sel.values():
             verdict = "member 0 failed"
         elif len(at) < 2:
