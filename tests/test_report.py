@@ -164,6 +164,85 @@ def test_sweep_lines_shade_the_bands_in_the_units_shown():
     assert sweep_maps(s.isel({"operation.rotary_speed": slice(0, 0)}), bands) == []  # nothing to draw: no map
 
 
+#: [N] one pound-force, exact by definition (0.45359237 kg x 9.80665 m/s^2); [m] one foot and one inch, exact
+LBF, FT, INCH = 4.4482216152605, 0.3048, 0.0254
+
+
+def _grid(wob_axis: str, wob_values) -> xr.Dataset:
+    """A speed x WOB summary of two models: stick-slip severity and a deflection [m] on every cell."""
+    speeds, wob = np.array([3.0, 5.0, 7.0]), np.asarray(wob_values, dtype=float)
+    shape = (2, speeds.size, wob.size)
+    return xr.Dataset(
+        {"stick_slip_severity": (("model.kind", "operation.rotary_speed", wob_axis), np.linspace(0.1, 1.2, 12).reshape(shape)),
+         "max_radial_deflection_m": (("model.kind", "operation.rotary_speed", wob_axis), np.full(shape, 0.0254)),
+         "peak_contact_force_n": (("model.kind", "operation.rotary_speed", wob_axis), np.full(shape, 1e4)),
+         "outcome": (("model.kind", "operation.rotary_speed", wob_axis), np.full(shape, "finished", dtype=object))},
+        coords={"model.kind": ["coupled", "axial-lateral"],
+                "operation.rotary_speed": ("operation.rotary_speed", speeds, {"units": "rad/s"}),
+                wob_axis: (wob_axis, wob, {"units": "N"})},
+    )  # fmt: skip
+
+
+@pytest.mark.parametrize("axis, values", [("wob.static", [-1.5e5, -1e5]), ("wob.weight_on_bit", [1e5, 1.5e5])])
+def test_map_and_axis_table_show_the_weight_on_bit_positive(axis, values):
+    from drillvib.plotting.sweep import MAP_METRICS
+    from drillvib.report.sections import sweep_tables
+
+    s = _grid(axis, values)
+    maps = sweep_maps(s, [(4.0, 5.0, ["lateral 1 1x"], True)], "field")
+    # the heat maps of the sweep's figures: MAP_METRICS that the summary has (not the peak contact force)
+    assert [t.split(" over ")[0] for t, _ in maps] == [m for m, _, _ in MAP_METRICS if m in s]
+    klbf = sorted(abs(v) / (1e3 * LBF) for v in values)  # 22.48 and 33.72 klbf
+    for _, fig in maps:
+        for hm in (d for d in fig.data if d.type == "heatmap"):
+            # klbf = N / (1000 x LBF): the definition of the unit, to the last bits of the quotient
+            np.testing.assert_allclose(sorted(np.asarray(hm.y, dtype=float)), klbf, rtol=1e-15)
+            # the speed axis of a heat map in rpm, as the figures' (rad/s x 60 / (2 pi), to the last bits)
+            np.testing.assert_allclose(np.asarray(hm.x, dtype=float), np.array([3.0, 5.0, 7.0]) * 30 / np.pi, rtol=1e-15)
+        assert fig.layout.yaxis.title.text == "weight on bit [klbf]"
+    deflection = next(f for t, f in maps if t.startswith("max_radial_deflection_m"))
+    assert deflection.layout.title.text.startswith("max radial deflection [in]")  # the figures' label and unit
+    html = sweep_tables(s, "field")
+    row = re.search(rf"<td>{re.escape(axis)}</td><td>([^<]*)</td>", html).group(1)
+    assert f"{klbf[0]:.4g} .. {klbf[1]:.4g} klbf" in row and "-" not in row, row
+
+
+def test_map_bands_are_clipped_to_the_swept_speeds():
+    s = _summary([3.0, 5.0, 7.0], [0.1, 0.5, 0.2])
+    bands = [(2.0, 4.0, ["a"], False), (6.5, 9.0, ["b"], False), (9.5, 12.0, ["beyond"], False)]
+    (_, fig), = sweep_maps(s, bands, "si")
+    rects = sorted((sh.x0, sh.x1) for sh in fig.layout.shapes if sh.type == "rect")
+    assert rects == [(3.0, 4.0), (6.5, 7.0)]  # the parts inside 3 .. 7 rad/s; the band beyond is left out
+    (_, fig), = sweep_maps(_grid("wob.static", [-1.5e5, -1e5]), bands, "si")[:1]
+    rects = sorted((sh.x0, sh.x1) for sh in fig.layout.shapes if sh.type == "rect")
+    rpm = 30 / np.pi  # a heat map's speed axis is in rpm in SI too; the factor's last bits
+    np.testing.assert_allclose(np.ravel(rects), np.array([3.0, 4.0] * 2 + [6.5, 7.0] * 2) * rpm, rtol=1e-15)  # two panels
+
+
+def test_lengths_along_the_hole_are_in_feet_in_the_configuration():
+    from drillvib.report.sections import config_tables
+
+    cfg = dv.override(dv.preset("land-12in"), {"bha.top": 30.48, "bha.element_length": 0.6096})
+    html = config_tables(cfg, {}, "field")
+
+    def value(name):
+        return re.search(rf"<td>{re.escape(name)}</td><td>([^<]*)</td>", html).group(1)
+
+    # 30.48 m = 100 ft and 0.6096 m = 2 ft exactly; 4 significant digits shown
+    assert value("bha.top") == "100 ft" and value("bha.element_length") == "2 ft"
+    assert value("span.stabilizer_position").endswith(" ft") and value("hole.diameter").endswith(" in")
+    assert value("contact.clearance").endswith(" in")
+    string = html.split("String, from the bit up")[1].split("</table>")[0]
+    head = re.findall(r"<th>([^<]*)</th>", string)
+    assert head == ["component", "kind", "from", "to", "length", "OD", "ID"]
+    first = re.findall(r"<td>([^<]*)</td>", string.split("<tbody>")[1].split("</tr>")[0])
+    sec = cfg.string.sections[0]
+    assert first[4] == f"{sec.length / FT:.4g} ft" and first[5] == f"{sec.outer_diameter / INCH:.4g} in"
+    assert first[6] == f"{sec.inner_diameter / INCH:.4g} in"
+    si = config_tables(cfg, {}, "si")
+    assert re.search(r"<td>bha.top</td><td>([^<]*)</td>", si).group(1) == "30.48 m"
+
+
 # ------------------------------------------------------------------ bad input: one line, exit 2
 
 

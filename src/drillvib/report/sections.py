@@ -19,6 +19,7 @@ from drillvib._version import __version__
 from drillvib.analysis.tool_logs import SSI_CONVENTIONS
 from drillvib.config.schema import Config
 from drillvib.config.units import RPM
+from drillvib.plotting.sweep import axis_values
 from drillvib.report.markup import details, esc, key_values, note, table
 from drillvib.results.units import quantity, unit_in
 
@@ -75,7 +76,8 @@ def _group_rows(cfg: Config, units: str) -> list[tuple[str, str, str]]:
             v = getattr(group, g.name)
             if isinstance(v, (list, tuple)):
                 v = ", ".join(str(x) for x in v) if v else "(none)"
-            rows.append((f"{f.name}.{g.name}", _value(v, g.metadata.get("unit", ""), units, g.name), g.metadata.get("doc", "")))
+            name = f"{f.name}.{g.name}"  # the dotted name: bha.top is a length along the hole (ft), hole.diameter not (in)
+            rows.append((name, _value(v, g.metadata.get("unit", ""), units, name), g.metadata.get("doc", "")))
     return rows
 
 
@@ -83,7 +85,8 @@ def _string_rows(cfg: Config, units: str) -> list[tuple]:
     out = []
     for bottom, top, s in cfg.string.bounds():
         out.append((s.name, s.kind, quantity(bottom, "m", units, "distance"), quantity(top, "m", units, "distance"),
-                    quantity(s.outer_diameter, "m", units, "diameter"), quantity(s.inner_diameter, "m", units, "diameter")))  # fmt: skip
+                    quantity(s.length, "m", units, "length"), quantity(s.outer_diameter, "m", units, "diameter"),
+                    quantity(s.inner_diameter, "m", units, "diameter")))  # fmt: skip
     return out
 
 
@@ -100,7 +103,7 @@ def config_tables(cfg: Config, attrs: dict, units: str, *, toml_text: str | None
     by_name = {r[0]: r for r in params}
     parts.insert(0, "<h3>Operating point</h3>" + table(("parameter", "value", "meaning"), [by_name[k] for k in OPERATING if k in by_name], css="params"))
     parts.append("<h3>String, from the bit up</h3>")
-    parts.append(table(("component", "kind", "from", "to", "OD", "ID"), _string_rows(cfg, units)))
+    parts.append(table(("component", "kind", "from", "to", "length", "OD", "ID"), _string_rows(cfg, units)))
     parts.append(details(f"every parameter ({len(params)}, with its meaning)", table(("parameter", "value", "meaning"), params, css="params")))
     if toml_text:
         parts.append(details("configuration file (TOML, SI)", f"<pre>{esc(toml_text)}</pre>"))
@@ -215,14 +218,19 @@ def _speed_short(w: float, units: str) -> str:
 
 
 def sweep_tables(summary: xr.Dataset, units: str) -> str:
-    """A sweep's axes and its cases' outcomes."""
+    """A sweep's axes and its cases' outcomes.
+
+    A numeric axis is shown as the sweep's figures show it
+    (:func:`drillvib.plotting.sweep.axis_values`): the WOB as the positive
+    weight on bit, a length along the hole in ft in field units.
+    """
     rows = []
     for d in summary.dims:
         vals = summary[d].values
-        unit = str(summary[d].attrs.get("units", ""))
         if vals.dtype.kind in "fi":
-            shown, k = unit_in(unit, units, d.split(".")[-1])
-            text = f"{vals.size} values, {vals.min() * k:.4g} .. {vals.max() * k:.4g} {shown}"
+            shown, what, unit = axis_values(summary, str(d), units)
+            text = f"{vals.size} values, {np.min(shown):.4g} .. {np.max(shown):.4g} {unit}".rstrip()
+            text += f" ({what})" if what.replace(" ", "_") != str(d).split(".")[-1] and what != d else ""  # wob.static: the WOB
         else:
             text = ", ".join(str(v) for v in vals)
         rows.append((d, text))

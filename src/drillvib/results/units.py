@@ -20,10 +20,14 @@ rad              deg              180 / pi
 N/m              lbf/in           0.0254 / 4.4482216152605
 ===============  ===============  ============================================
 
-A length is "along hole" (ft) when it is a position along the string: the
-variable is named ``station``, ``distance``, ``depth``, ``position``, ``z`` or
-ends in ``_distance``, ``_position`` or ``_depth`` (:data:`ALONG_NAMES`);
-every other length (deflection, clearance, penetration, radius) is in inches.
+A length is "along hole" (ft) when it is a position or a length along the
+string: the variable is named ``station``, ``distance``, ``depth``,
+``position``, ``z``, ``top`` (the top of the lateral model), ``length`` (a
+component's) or ``element_length``, or ends in ``_distance``, ``_position`` or
+``_depth`` (:data:`ALONG_NAMES`); a dotted parameter name
+(``bha.top``, ``string.sections[2].length``, a sweep axis) is judged by its
+last part.  Every other length (deflection, clearance, diameter, penetration,
+radius, a stabilizer's blade length) is in inches.
 Units the table does not know (``s``, ``1``, ``g``, the mixed ``SI (m or rad)``
 of the modal states) are left as they are, in both systems.
 
@@ -86,9 +90,11 @@ FIELD: dict[str, tuple[str, float]] = {
 }
 #: (unit, factor) of a length along the hole in field units
 _ALONG = ("ft", 1.0 / FT)
-#: names of the variables whose length is a position along the string (shown in ft)
-ALONG_NAMES = frozenset({"station", "distance", "depth", "position", "z", "x_along"})
+#: names of the variables and parameters whose length is a position or a length along the string (shown in ft)
+ALONG_NAMES = frozenset({"station", "distance", "depth", "position", "z", "x_along", "top", "length", "element_length"})
 _ALONG_SUFFIXES = ("_distance", "_position", "_depth")
+#: a trailing list index of a dotted parameter name: ``sections[2]``
+_INDEX = re.compile(r"\[\d+\]$")
 
 # spellings of the same SI unit in attributes: "N*m", "N·m", "N.m", "m s-2", "m/s2", "rad s-1"
 _SPELLINGS = {
@@ -117,14 +123,19 @@ def canonical_unit(unit: str) -> str | None:
 
 
 def _is_along(name: str | None) -> bool:
-    return name is not None and (name in ALONG_NAMES or name.endswith(_ALONG_SUFFIXES))
+    """Whether ``name`` (a variable's, or a dotted parameter's: its last part) is a length along the string."""
+    if name is None:
+        return False
+    last = _INDEX.sub("", str(name).rsplit(".", 1)[-1])
+    return last in ALONG_NAMES or last.endswith(_ALONG_SUFFIXES)
 
 
 def unit_in(unit: str, system: str, name: str | None = None) -> tuple[str, float]:
     """``(unit shown, factor)`` of a quantity in SI ``unit`` in ``system``: shown value = factor x SI value.
 
-    ``name`` is the variable's name: a length named as a position along the
-    string (:data:`ALONG_NAMES`) is in ft in field units, any other in inches.
+    ``name`` is the variable's name or a dotted parameter name (judged by its
+    last part): a length named as a position or length along the string
+    (:data:`ALONG_NAMES`) is in ft in field units, any other in inches.
     A unit outside :data:`FIELD`, or the SI system, gives ``(unit, 1.0)``.
     """
     check_system(system)
