@@ -11,6 +11,8 @@
 
 from __future__ import annotations
 
+import dataclasses
+
 import numpy as np
 import pytest
 
@@ -23,6 +25,7 @@ from drillvib.analysis.mechanisms import (
     rolling_ratio,
     spectral_amplitude,
 )
+from drillvib.config.schema import BitTorque, Config, Drive, Torsion
 from drillvib.config.toml import override, preset
 from drillvib.model.assembly import assemble
 from drillvib.model.initial import initial_state
@@ -201,20 +204,59 @@ def test_backward_rolling_whirls_at_minus_R_omega_over_Dc():
 # ---------------------------------------------------------------- axial-lateral: no torsion
 
 
-TORSIONAL_OPTIONS = {
-    "bit.law": "time-decay",
-    "bit.weight": "static",
-    "bit.f0": 0.0,
-    "bit.ft": 0.2,
-    "bit.decay": 0.5,
-    "bit.stick_model": "regularised",
-    "drive.stiffness": 300.0,
-    "drive.damping": 500.0,
-    "drive.table_inertia": 2000.0,
-    "torsion.pipe_damping": 50.0,
-    "torsion.bha_extra_inertia": 100.0,
-    "initial.steady_twist": False,
-}
+#: the groups whose every field only the torsional DOFs read (drillvib.config.schema: the bit
+#: torque of eq. 20, the surface drive of eq. 18, the pipe torsion of eqs. 18-19)
+TORSIONAL_GROUPS = (BitTorque, Drive, Torsion)
+#: fields of those groups that the axial-lateral model legitimately reads: none (it
+#: prescribes theta = Omega t; only the bit_torque diagnostic uses the bit group)
+READ_BY_AXIAL_LATERAL: frozenset[str] = frozenset()
+
+
+def _perturbed(value, meta):
+    """A value of the field's type other than ``value``: the next choice, the other truth value,
+    twice the number (1 where it is 0), inside the field's range."""
+    if meta.get("choices"):
+        return next(c for c in meta["choices"] if c != value)
+    if isinstance(value, bool):
+        return not value
+    if isinstance(value, int):
+        return value + 1
+    if isinstance(value, float):
+        x = 2.0 * value if value else 1.0
+        top = meta.get("lt") if meta.get("lt") is not None else meta.get("le")
+        return x if top is None or x < top else 0.5 * (value + top)
+    raise TypeError(f"no perturbation for a {type(value).__name__} field")
+
+
+def _torsional_options() -> dict:
+    """Every field of the torsional groups, plus the start's pipe twist, each with a value perturbed
+    from the paper preset's: a field added to a group is covered without editing this test."""
+    cfg = preset("paper")
+    out = {}
+    for top in dataclasses.fields(Config):
+        if top.default_factory not in TORSIONAL_GROUPS:
+            continue
+        group = getattr(cfg, top.name)
+        for f in dataclasses.fields(group):
+            path = f"{top.name}.{f.name}"
+            if path not in READ_BY_AXIAL_LATERAL:
+                out[path] = _perturbed(getattr(group, f.name), f.metadata)
+    out["initial.steady_twist"] = not cfg.initial.steady_twist
+    return out
+
+
+TORSIONAL_OPTIONS = _torsional_options()
+
+
+def test_torsional_options_cover_every_field():
+    """The list holds the fields the reviewer found missing, and each value differs from the default."""
+    assert {"bit.time_decay", "bit.regularisation_speed", "bit.stick_band", "initial.steady_twist"} <= set(TORSIONAL_OPTIONS)
+    assert {p.split(".")[0] for p in TORSIONAL_OPTIONS} == {"bit", "drive", "torsion", "initial"}
+    cfg = preset("paper")
+    for path, value in TORSIONAL_OPTIONS.items():
+        group, name = path.split(".")
+        assert getattr(getattr(cfg, group), name) != value, path
+        override(cfg, {path: value})  # inside the field's range
 
 
 @pytest.mark.parametrize("path", list(TORSIONAL_OPTIONS))
