@@ -279,8 +279,11 @@ def bit_overspeed(t, *, gamma: float, weight: float, ft: float, kup: float, cup:
     The pipe carries the bit torque as a twist lambda - phi_T with
     J_C tw'' + c_dp tw' + K_dp tw = -W (f0 + f_t e^{-gamma t}) (relative to the
     table's motion, the table's acceleration neglected: second order in
-    gamma); its forced part shrinks as the torque decays, so the bit turns
-    faster than the table by -tw_p'.  The rest as :func:`drive_overspeed`.
+    gamma).  Its forced part is tw_p = -W f_t e^{-gamma t} / (K_dp - gamma c_dp
+    + gamma^2 J_C) (negative: the pipe is wound against the bit torque) and
+    shrinks in size as the torque decays, so the bit turns faster than the
+    table by +tw_p' = gamma W f_t e^{-gamma t} / (K_dp - gamma c_dp + gamma^2 J_C)
+    > 0, the second term above.  The rest as :func:`drive_overspeed`.
     """
     table = drive_overspeed(t, gamma=gamma, weight=weight, ft=ft, kup=kup, cup=cup, inertia=inertia)
     den = pipe_stiffness - gamma * pipe_damping + gamma * gamma * bha_inertia
