@@ -8,7 +8,9 @@ speed against the set-point, stick share, whirl shares, the whirl speed against
 pure rolling -R theta'/D_c, the forcing at the span's resonances.  For the
 contact-window findings the sweep's own metrics give the mean bit speed and
 the backward-whirl share at each window's edges.  :func:`mechanism_text` turns
-them into the one line shown beside a verdict.
+them into the one line shown beside a verdict.  :data:`SHORT`, :func:`percent`
+and :func:`number` are the text formats of every reproduction table
+(:mod:`drillvib.paper.report` too).
 """
 
 from __future__ import annotations
@@ -20,12 +22,13 @@ import xarray as xr
 from drillvib.analysis.mechanisms import mechanisms
 from drillvib.paper.cases import DURATION, MODELS
 
-__all__ = ["DISCARD", "run_mechanisms", "mechanism_text", "window_mechanism_text"]
+__all__ = ["DISCARD", "SHORT", "percent", "number", "run_mechanisms", "mechanism_text", "window_mechanism_text"]
 
 #: start of the window the diagnostics are taken over [s]: the second half of the run.
 DISCARD = DURATION / 2
 
-_SHORT = {"axial-lateral": "a-l", "coupled": "c"}
+#: the models' short names in the reproduction's text.
+SHORT = {"axial-lateral": "a-l", "coupled": "c"}
 
 
 def run_mechanisms(ds: xr.Dataset, linear: dict, *, radius: float, eccentricity: float) -> dict:
@@ -44,36 +47,38 @@ def run_mechanisms(ds: xr.Dataset, linear: dict, *, radius: float, eccentricity:
     )
 
 
-def _pc(x: float) -> str:
-    return "NaN" if x is None or not math.isfinite(x) else f"{100 * x:.0f} %"
+def percent(x: float | None, spec: str = ".0f") -> str:
+    """A share [1] as a percentage in the format ``spec`` ("12 %"); "-" where there is none (None, NaN, inf)."""
+    return "-" if x is None or not math.isfinite(x) else f"{100 * x:{spec}} %"
 
 
-def _g(x: float, nd: int = 3) -> str:
-    return "NaN" if x is None or not math.isfinite(x) else f"{x:.{nd}g}"
+def number(x: float | None, nd: int = 3) -> str:
+    """A number to ``nd`` significant figures; "-" where there is none (None or NaN)."""
+    return "-" if x is None or (isinstance(x, float) and math.isnan(x)) else f"{x:.{nd}g}"
 
 
 def _one(m: dict, model: str) -> str:
     parts = [
-        f"bit {_g(m['bit_speed_mean_rad_s'])}"
-        + (f", table {_g(m['table_speed_mean_rad_s'])}" if model == "coupled" else "")
-        + f" vs {_g(m['set_point_rad_s'])} rad/s"
+        f"bit {number(m['bit_speed_mean_rad_s'])}"
+        + (f", table {number(m['table_speed_mean_rad_s'])}" if model == "coupled" else "")
+        + f" vs {number(m['set_point_rad_s'])} rad/s"
     ]
     if model == "coupled":
-        parts.append(f"stuck {_pc(m['stick_time_fraction'])}")
-    parts.append(f"whirl fwd {_pc(m['forward_whirl_fraction'])} / bwd {_pc(m['backward_whirl_fraction'])}")
+        parts.append(f"stuck {percent(m['stick_time_fraction'])}")
+    parts.append(f"whirl fwd {percent(m['forward_whirl_fraction'])} / bwd {percent(m['backward_whirl_fraction'])}")
     if m["contact_time_fraction"] and m["contact_time_fraction"] > 0:
         parts.append(
-            f"in contact {_pc(m['contact_time_fraction'])}, whirl/rolling {_g(m['rolling_ratio_median'], 2)} "
-            f"(-R theta'/D_c = {_g(m['pure_rolling_whirl_speed_rad_s'])} rad/s), rolling {_pc(m['rolling_time_fraction'])}"
+            f"in contact {percent(m['contact_time_fraction'])}, whirl/rolling {number(m['rolling_ratio_median'], 2)} "
+            f"(-R theta'/D_c = {number(m['pure_rolling_whirl_speed_rad_s'])} rad/s), rolling {percent(m['rolling_time_fraction'])}"
         )
     else:
         parts.append("no contact")
     u = m.get("unbalance_at_critical_ratio")
     if u is not None and math.isfinite(u):
-        parts.append(f"unbalance forcing at omega_c {_pc(u)} of e0 Omega^2")
+        parts.append(f"unbalance forcing at omega_c {percent(u)} of e0 Omega^2")
     else:
-        parts.append(f"W at 2 omega {_g(m['wob_at_twice_lateral_n'] / 1e3)} kN")
-    return f"{_SHORT[model]}: " + ", ".join(parts)
+        parts.append(f"W at 2 omega {number(m['wob_at_twice_lateral_n'] / 1e3)} kN")
+    return f"{SHORT[model]}: " + ", ".join(parts)
 
 
 def mechanism_text(R: dict, config: str, case: str) -> str | None:
@@ -94,15 +99,15 @@ def window_mechanism_text(R: dict, config: str) -> str | None:
         line = sw[k]
         w = line["window"]
         if not w["intervals"] or "bit_speed_mean_rad_s" not in line:
-            out.append(f"{_SHORT[k]}: no contact")
+            out.append(f"{SHORT[k]}: no contact")
             continue
         sp = line["speeds_rad_s"]
         edge = []
         for name, om in (("lowest", w["low"]), ("highest", w["high"])):
             i = min(range(len(sp)), key=lambda j: abs(sp[j] - om))
             edge.append(
-                f"{name} {om:g} rad/s: bit {_g(line['bit_speed_mean_rad_s'][i])} rad/s, "
-                f"bwd {_pc(line['backward_whirl_fraction'][i])}"
+                f"{name} {om:g} rad/s: bit {number(line['bit_speed_mean_rad_s'][i])} rad/s, "
+                f"bwd {percent(line['backward_whirl_fraction'][i])}"
             )
-        out.append(f"{_SHORT[k]}: " + "; ".join(edge))
+        out.append(f"{SHORT[k]}: " + "; ".join(edge))
     return " | ".join(out)
