@@ -310,6 +310,7 @@ def test_field_units_and_sensors_asked_for(pages):
     for unit in ("[rpm]", "[kft lbf]", "[klbf]", "[g]", " in<", " ft<"):
         assert unit in field, unit
     assert "rad/s" not in field.split("<h2>Critical speeds")[1].split("<h2>")[0]  # rpm only
+    assert re.search(r"<td>bha.top</td><td>[^<]* ft</td>", field) and re.search(r"<td>bha.element_length</td><td>[^<]* ft</td>", field)
     two = pages["paper-two-sensors"].read_text(encoding="utf-8")
     assert "asked for (--sensor)" in two and "lateral g, low" in two and "lateral g, high" in two
     land = pages["land"].read_text(encoding="utf-8")
@@ -331,7 +332,10 @@ def test_sweep_pages_hold_the_maps_with_the_bands(pages):
         assert len(divs) in n_maps, name
         body = html.split("<body>", 1)[1]  # after Plotly's JavaScript
         assert "RPM bands to avoid" in body and '"type":"rect"' in body.replace(" ", ""), name
-    assert "stick_slip_severity over operation.rotary_speed and wob.static" in pages["grid-sweep"].read_text(encoding="utf-8")
+    grid = pages["grid-sweep"].read_text(encoding="utf-8")
+    assert "stick_slip_severity over operation.rotary_speed and wob.static" in grid
+    # field units: the WOB axis positive, on the maps and in the axis table (-1.5e5 and -1e5 N: 33.72 and 22.48 klbf)
+    assert "weight on bit [klbf]" in grid and "<td>wob.static</td><td>2 values, 22.48 .. 33.72 klbf (weight on bit)</td>" in grid
 
 
 @pytest.mark.slow
