@@ -17,7 +17,9 @@ from drillvib.integrate.solvers import COMPILED_METHODS, Compiled, Scipy, solver
 from drillvib.integrate.status import SimulationError
 from drillvib.model.assembly import assemble
 from drillvib.model.initial import initial_state
+from drillvib.model.sensors import configured_sensors
 from drillvib.results.dataset import build_dataset
+from drillvib.results.sensors import add_sensors
 
 __all__ = ["simulate", "PATHS", "COMPILED_METHODS", "result_size", "available_memory", "check_memory"]
 
@@ -103,6 +105,17 @@ def _duration(t_span) -> float:
     return t1
 
 
+def with_configured_sensors(ds: xr.Dataset, model) -> xr.Dataset:
+    """``ds`` with the logs of the configuration's sensors (``sensors.positions``), if it has any.
+
+    :func:`drillvib.results.sensors.add_sensors` on the run's own states; a
+    sensor beyond the lateral model is an error of the configuration (ValueError,
+    one line).
+    """
+    sensors = configured_sensors(model.config)
+    return add_sensors(ds, sensors, model) if sensors else ds
+
+
 def simulate(
     config: Config,
     *,
@@ -186,7 +199,7 @@ def simulate(
         model, y0, s.duration, s.sample_rate, method=s.method, rtol=s.rtol, atol=s.atol, max_step=s.max_step,
         max_steps=budget, progress=progress,
     )  # fmt: skip
-    ds = build_dataset(model, integ, y0)
+    ds = with_configured_sensors(build_dataset(model, integ, y0), model)
     if throw and not integ.success:
         raise SimulationError(ds, integ.result, integ.message)
     return ds

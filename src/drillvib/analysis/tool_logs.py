@@ -59,7 +59,7 @@ from drillvib.results.dataset import config_of
 
 __all__ = [
     "DEFAULT_WINDOWS", "SHOCK_LEVELS_G", "SSI_CONVENTIONS", "AXES", "stick_slip_index", "shock_peaks",
-    "severity_level", "window_index", "tool_log", "tool_logs",
+    "severity_level", "window_index", "tool_log", "tool_logs", "tool_metrics",
 ]  # fmt: skip
 
 #: window lengths [s] of the default logs (the usual MWD rates)
@@ -291,3 +291,32 @@ def _label(out: xr.Dataset, window: float, thr: tuple[float, ...]) -> None:
 def tool_logs(ds: xr.Dataset, windows: Sequence[float] = DEFAULT_WINDOWS, **kwargs) -> Mapping[float, xr.Dataset]:
     """:func:`tool_log` for each window length [s]: ``{window: Dataset}``."""
     return {float(w): tool_log(ds, float(w), **kwargs) for w in windows}
+
+
+def tool_metrics(ds: xr.Dataset, *, discard: float = 0.0, thresholds: Sequence[float] = SHOCK_LEVELS_G) -> dict[str, float]:
+    """What a tool at each of the run's sensors saw over ``t >= discard`` [s], as scalars (a sweep's per-case record).
+
+    Per sensor ``<name>``: ``sensor_<name>_lateral_peak_g`` and ``_lateral_rms_g``
+    (the lateral specific force ``sensor_acc_lateral_g``), ``_shocks_level_<k>``
+    (shocks, :func:`shock_peaks`, whose peak reaches level k or above of
+    ``thresholds``, k = 1..3) and ``_severity_level`` (the highest level reached,
+    0..3), and ``_rotation_speed_min_rad_s`` / ``_max_rad_s``.  Empty without sensors.
+    """
+    if "sensor_acc_lateral_g" not in ds:
+        return {}
+    t = ds["time"].values
+    keep = t >= discard
+    out: dict[str, float] = {}
+    for name in (str(n) for n in ds["sensor"].values):
+        a = ds["sensor_acc_lateral_g"].sel(sensor=name).values[keep]
+        w = ds["sensor_rotation_speed"].sel(sensor=name).values[keep]
+        _, peaks = shock_peaks(a, float(thresholds[0]))
+        levels = severity_level(peaks, thresholds) if peaks.size else np.zeros(0, dtype=int)
+        out[f"sensor_{name}_lateral_peak_g"] = float(np.max(np.abs(a))) if a.size else math.nan
+        out[f"sensor_{name}_lateral_rms_g"] = float(np.sqrt(np.mean(a * a))) if a.size else math.nan
+        for k in range(1, len(thresholds) + 1):
+            out[f"sensor_{name}_shocks_level_{k}"] = float(np.sum(levels >= k))
+        out[f"sensor_{name}_severity_level"] = float(int(severity_level(np.max(np.abs(a)), thresholds))) if a.size else math.nan
+        out[f"sensor_{name}_rotation_speed_min_rad_s"] = float(np.min(w)) if w.size else math.nan
+        out[f"sensor_{name}_rotation_speed_max_rad_s"] = float(np.max(w)) if w.size else math.nan
+    return out

@@ -92,6 +92,10 @@ def check_field(path: str, value: Any, meta: dict[str, Any]) -> None:
         if not isinstance(value, bool):
             raise ConfigError(f"{path} = {value!r}: must be true or false")
         return
+    if meta.get("kind") == "text":  # free text, empty allowed (its group checks its content)
+        if not isinstance(value, str):
+            raise ConfigError(f"{path} = {value!r}: must be a string")
+        return
     if meta.get("kind") == "str":
         if not isinstance(value, str) or not value.strip():
             raise ConfigError(f"{path} = {value!r}: must be a non-empty string")

@@ -22,6 +22,7 @@ from dataclasses import dataclass, field
 from drillvib.config.choices import BitLaw, BitWeight, ModelKind, StickModel
 from drillvib.config.fields import ConfigError, ConfigWarning, Group, flag, param
 from drillvib.config.geometry import Hole, Section, Span, StringGeometry
+from drillvib.config.sensors import sensor_specs
 
 __all__ = [
     "ConfigError",
@@ -385,6 +386,27 @@ class ModelOptions(Group):
 
 
 @dataclass(frozen=True)
+class Sensors(Group):
+    """Virtual downhole sensors recorded by every run of this configuration (docs/exports.md)."""
+
+    positions: str = field(
+        default="",
+        metadata={
+            "unit": "",
+            "doc": "sensors as 'DISTANCE,RADIUS[,ANGLE[,NAME]]' separated by ';', e.g. '45 ft,2 in,0,mwd; 200 ft,2 in': "
+            "a sweep stores each case's shock counts, peak and RMS lateral g per sensor (empty: none)",
+            "source": "chosen: none, docs/exports.md",
+            "kind": "text",
+        },
+    )
+    _path = "sensors"
+
+    def __post_init__(self) -> None:
+        super().__post_init__()
+        sensor_specs(self.positions)  # one line for a bad specification
+
+
+@dataclass(frozen=True)
 class InitialState(Group):
     """Initial state: steady rotation at the operating point plus a lateral perturbation."""
 
@@ -569,6 +591,7 @@ class Config:
     bha: BhaOptions = field(default_factory=BhaOptions)
     initial: InitialState = field(default_factory=InitialState)
     solver: SolverOptions = field(default_factory=SolverOptions)
+    sensors: Sensors = field(default_factory=Sensors)
 
     def __post_init__(self) -> None:
         self._check_hole()

@@ -36,21 +36,19 @@ A sensor must lie on the lateral model, ``0 <= s <= Model.span_length``
 from __future__ import annotations
 
 import math
-import re
 from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numba
 import numpy as np
 
-from drillvib.config.fields import ConfigError
-from drillvib.config.units import convert
+from drillvib.config.sensors import sensor_spec, sensor_specs
 from drillvib.model import derived
 from drillvib.model.assembly import Model
 from drillvib.model.kernels import rhs_numba
 from drillvib.physics import accelerometer, shapes
 
-__all__ = ["Sensor", "parse_sensor", "accelerations", "sensor_series", "PER_SENSOR", "DOWNHOLE"]
+__all__ = ["Sensor", "parse_sensor", "configured_sensors", "accelerations", "sensor_series", "PER_SENSOR", "DOWNHOLE"]
 
 #: records with one value per sample and sensor: name -> (units, long name)
 PER_SENSOR = {
@@ -111,35 +109,19 @@ class Sensor:
             raise ValueError(f"Sensor: distance_from_bit = {self.distance_from_bit:g} m and radius = {self.radius:g} m must be >= 0")
 
 
-_SPLIT = re.compile(r"\s*,\s*")
-
-
 def parse_sensor(text: str, index: int = 0) -> Sensor:
     """A :class:`Sensor` from ``"DISTANCE,RADIUS[,ANGLE[,NAME]]"``, e.g. ``"45 ft,2 in"`` or ``"13.7,0.05,90 deg,mwd"``.
 
-    Each quantity is a number in SI (m, m, rad) or a number with a unit
-    (the configuration's units, :func:`drillvib.config.units.convert`).
-    ``index`` names an unnamed sensor ``s<index + 1>``.  Raises
-    :class:`~drillvib.config.ConfigError` in one line for a bad item.
+    The specification's one parser, :func:`drillvib.config.sensors.sensor_spec`
+    (each quantity SI or with a unit); ``index`` names an unnamed sensor
+    ``s<index + 1>``.  Raises :class:`~drillvib.config.ConfigError` in one line for a bad item.
     """
-    parts = _SPLIT.split(str(text).strip())
-    if not 2 <= len(parts) <= 4 or not all(parts[:3]):
-        raise ConfigError(f"--sensor {text!r}: expected DISTANCE,RADIUS[,ANGLE[,NAME]] (e.g. '45 ft,2 in')")
+    return Sensor(*sensor_spec(text, index))
 
-    def value(item: str, what: str, unit: str) -> float:
-        try:
-            return float(item)
-        except ValueError:
-            return convert(f"--sensor {what}", item, unit)
 
-    dist = value(parts[0], "distance", "m")
-    rad = value(parts[1], "radius", "m")
-    ang = value(parts[2], "angle", "rad") if len(parts) > 2 else 0.0
-    name = parts[3] if len(parts) > 3 else f"s{index + 1}"
-    try:
-        return Sensor(dist, rad, ang, name)
-    except ValueError as exc:
-        raise ConfigError(f"--sensor {text!r}: {exc}") from None
+def configured_sensors(cfg) -> list[Sensor]:
+    """The sensors of ``cfg.sensors.positions`` (none if it is empty)."""
+    return [Sensor(*spec) for spec in sensor_specs(cfg.sensors.positions)]
 
 
 @numba.njit(cache=True, fastmath=False)

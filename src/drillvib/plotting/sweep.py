@@ -33,7 +33,7 @@ from drillvib.sweep import MODEL, SPEED, contact_windows
 from drillvib.sweep.summary import model_groups
 
 __all__ = [
-    "SPEED_PANELS", "MAP_METRICS", "MAP_SPEED_UNITS", "plot_vs_speed", "plot_heatmap", "plot_all", "plot_compare",
+    "SPEED_PANELS", "MAP_METRICS", "MAP_SPEED_UNITS", "plot_vs_speed", "plot_heatmap", "plot_all", "plot_compare", "sensor_map_metrics",
     "metric_scale", "metric_label", "drawn_panels", "figure_axes", "speed_axis", "axis_values", "clipped_bands",
 ]  # fmt: skip
 
@@ -260,10 +260,10 @@ def plot_heatmap(
             im = ax.pcolormesh(xs, ys, da.values * k, shading="nearest", vmin=lo, vmax=hi, cmap="magma")
             if x == SPEED:
                 _shade_bands(ax, bands, MAP_SPEED_UNITS, False, sub[x].values)  # the speed axis of a map is in rpm
-            ax.set_title(g)
+            ax.set_title(g + (" (hatched: critical-speed bands)" if bands and x == SPEED else ""), fontsize=9)
             ax.set_xlabel(xlabel)
             ax.set_ylabel(ylabel)
-        fig.colorbar(im, ax=axs, label=shown + (" (hatched: critical-speed bands)" if bands and x == SPEED else ""))
+        fig.colorbar(im, ax=axs, label=shown)
         return finish(fig, path, owned=owned)
 
 
@@ -314,11 +314,25 @@ def plot_all(
     elif len(axes) == 2:
         x, y = axes
         for suffix, sub in _slices(summary, (x, y, MODEL)):
-            for m, _, _ in MAP_METRICS:
+            for m, label, _ in (*MAP_METRICS, *sensor_map_metrics(sub)):
                 if m in sub and np.isfinite(sub[m].values).any():
                     p = folder / f"heatmap_{m}{suffix}.png"
-                    plot_heatmap(sub, m, p, x=x, y=y, units=units, bands=bands)
+                    plot_heatmap(sub, m, p, x=x, y=y, units=units, bands=bands, label=label)
                     out.append(p)
+    return out
+
+
+def sensor_map_metrics(summary: xr.Dataset) -> list[tuple[str, str, float]]:
+    """(metric, label, 1) of the lateral shock level and peak of each sensor a sweep recorded
+    (``sensors.positions``: :func:`drillvib.analysis.tool_logs.tool_metrics`)."""
+    out = []
+    for m in summary.data_vars:
+        if m.startswith("sensor_") and m.endswith("_severity_level"):
+            name = m[len("sensor_") : -len("_severity_level")]
+            out.append((m, f"lateral shock level at sensor {name} [0-3]", 1.0))
+            peak = f"sensor_{name}_lateral_peak_g"
+            if peak in summary:
+                out.append((peak, f"peak lateral acceleration at sensor {name} [g]", 1.0))
     return out
 
 

@@ -20,6 +20,7 @@ from typing import Any
 
 import drillvib.sweep.provenance as provenance
 from drillvib.analysis.metrics import case_metrics
+from drillvib.analysis.tool_logs import tool_metrics
 from drillvib.config.toml import loads
 from drillvib.sweep.errors import SweepError
 
@@ -36,8 +37,9 @@ def keeps_series(keep: str) -> bool:
 
 def metrics(ds: Any, *, discard: float = 0.0) -> dict[str, float]:
     """The metrics a sweep records per case: the numeric entries of
-    :func:`drillvib.analysis.metrics.case_metrics` (every one is a metric), as floats."""
-    return numeric(case_metrics(ds, discard=discard))
+    :func:`drillvib.analysis.metrics.case_metrics` (every one is a metric), as floats, and, where the run
+    has sensors (``sensors.positions``), what each recorded (:func:`drillvib.analysis.tool_logs.tool_metrics`)."""
+    return numeric(case_metrics(ds, discard=discard)) | tool_metrics(ds, discard=discard)
 
 
 def numeric(s: Mapping[str, Any]) -> dict[str, float]:
@@ -63,7 +65,7 @@ def simulate_case(cfg, variables: Sequence[str] | None) -> tuple[Any, float]:
     from drillvib.model.assembly import assemble
     from drillvib.model.initial import initial_state
     from drillvib.results.dataset import build_dataset
-    from drillvib.simulate import check_memory
+    from drillvib.simulate import check_memory, with_configured_sensors
 
     s = cfg.solver
     strategy = solver_of("compiled")
@@ -77,7 +79,9 @@ def simulate_case(cfg, variables: Sequence[str] | None) -> tuple[Any, float]:
         max_steps=step_budget(s.max_steps_per_second, s.duration), progress=None,
     )  # fmt: skip
     t_int = time.perf_counter() - t
-    return build_dataset(model, integ, y0, variables=variables), t_int
+    if variables is not None and cfg.sensors.positions:  # the sensors read the states
+        variables = (*variables, "q", "qdot")
+    return with_configured_sensors(build_dataset(model, integ, y0, variables=variables), model), t_int
 
 
 def run_case(toml: str, key: str, keep: str = "metrics", decimate: int = 1) -> dict[str, Any]:
