@@ -54,3 +54,12 @@ def test_configured_sensors_are_recorded_and_swept(tmp_path):
         dv.override(cfg, {"sensors.positions": "10 m,2 in,0,a; 12 m,2 in,0,a"})
     with pytest.raises(ConfigError, match="DISTANCE,RADIUS"):
         dv.override(cfg, {"sensors.positions": "10 m"})
+
+
+@pytest.mark.parametrize("spec, words", [("500 m,2 in", "outside the lateral model"), ("10 m,0.5 m", "outside its component")])
+def test_a_sensor_the_model_cannot_carry_is_refused_before_the_run(spec, words, capsys):
+    from drillvib.cli.main import main
+
+    assert main(["run", "-T", "1", "-q", "--set", f"sensors.positions={spec}"]) == 2
+    err = capsys.readouterr().err
+    assert words in err and len(err.strip().splitlines()) == 1 and "internal error" not in err

@@ -17,11 +17,11 @@ from drillvib.integrate.solvers import COMPILED_METHODS, Compiled, Scipy, solver
 from drillvib.integrate.status import SimulationError
 from drillvib.model.assembly import assemble
 from drillvib.model.initial import initial_state
-from drillvib.model.sensors import configured_sensors
+from drillvib.model.sensors import configured_sensors, sensor_series
 from drillvib.results.dataset import build_dataset
 from drillvib.results.sensors import add_sensors
 
-__all__ = ["simulate", "PATHS", "COMPILED_METHODS", "result_size", "available_memory", "check_memory"]
+__all__ = ["simulate", "PATHS", "COMPILED_METHODS", "result_size", "available_memory", "check_memory", "check_sensors", "with_configured_sensors"]
 
 #: the integrators' names (``solver=``)
 PATHS = ("compiled", "scipy")
@@ -116,6 +116,21 @@ def with_configured_sensors(ds: xr.Dataset, model) -> xr.Dataset:
     return add_sensors(ds, sensors, model) if sensors else ds
 
 
+def check_sensors(model, y0: np.ndarray) -> None:
+    """ConfigError (one line) for a configured sensor the model cannot carry, before any integration.
+
+    Each sensor's record at the initial state: a sensor beyond the lateral model or
+    outside its component fails here, not after the run.
+    """
+    sensors = configured_sensors(model.config)
+    if not sensors:
+        return
+    try:
+        sensor_series(model, np.zeros(1), np.asarray(y0, dtype=float)[None, :], sensors)
+    except ValueError as exc:
+        raise ConfigError(f"sensors.positions: {exc}") from None
+
+
 def simulate(
     config: Config,
     *,
@@ -194,6 +209,7 @@ def simulate(
     y0 = initial_state(model) if y0 is None else np.asarray(y0, dtype=float)
     if y0.shape != (2 * model.layout.nq,):
         raise ValueError(f"y0 has shape {y0.shape}: must be ({2 * model.layout.nq},) for {model.layout.names()}")
+    check_sensors(model, y0)
     budget = step_budget(s.max_steps_per_second, s.duration) if max_steps is None else float(max_steps)
     integ = strategy.integrate(
         model, y0, s.duration, s.sample_rate, method=s.method, rtol=s.rtol, atol=s.atol, max_step=s.max_step,

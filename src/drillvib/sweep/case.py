@@ -65,7 +65,7 @@ def simulate_case(cfg, variables: Sequence[str] | None) -> tuple[Any, float]:
     from drillvib.model.assembly import assemble
     from drillvib.model.initial import initial_state
     from drillvib.results.dataset import build_dataset
-    from drillvib.simulate import check_memory, with_configured_sensors
+    from drillvib.simulate import check_memory, check_sensors, with_configured_sensors
 
     s = cfg.solver
     strategy = solver_of("compiled")
@@ -73,6 +73,7 @@ def simulate_case(cfg, variables: Sequence[str] | None) -> tuple[Any, float]:
     check_memory(cfg)
     model = assemble(cfg)
     y0 = initial_state(model)
+    check_sensors(model, y0)
     t = time.perf_counter()
     integ = strategy.integrate(
         model, y0, s.duration, s.sample_rate, method=s.method, rtol=s.rtol, atol=s.atol, max_step=s.max_step,
