@@ -53,6 +53,7 @@ import numpy as np
 import drillvib.sweep.provenance as provenance
 from drillvib.config.schema import ConfigError
 from drillvib.config.toml import describe, loads
+from drillvib.results.dataset import write_all
 from drillvib.sweep.axes import FORMAT, FORMAT_VERSION, Case, Sweep
 from drillvib.sweep.errors import SweepChanged, SweepError
 
@@ -150,10 +151,7 @@ class Index:
         )
         fd = os.open(self.path, os.O_WRONLY | os.O_APPEND | os.O_CREAT, 0o644)
         try:
-            view = memoryview(data)
-            while view:
-                view = view[os.write(fd, view) :]
-            os.fsync(fd)
+            write_all(fd, data)
         finally:
             os.close(fd)
 
