@@ -43,13 +43,6 @@ def _options(specs: tuple[str, ...]) -> list[tuple[str, Path | None, str | None]
     return out
 
 
-def _bands(cfg) -> list[tuple[float, float]]:
-    """The critical-speed bands to avoid of ``cfg`` [rad/s] (the report's one table of them)."""
-    from drillvib.report.critical import critical_speed_summary
-
-    return [(a, b) for a, b, _, _ in critical_speed_summary(cfg)["bands"]]
-
-
 @click.command("compare")
 @click.argument("configs", nargs=-1, required=True)
 @click.option("--omega", required=True, help="rotary speeds [rad/s]: START:STOP:STEP, a list, or with a unit ('40:160:10 rpm')")
@@ -74,6 +67,7 @@ def compare(configs, omega, model, duration, sets, discard, output, workers, sch
     from drillvib.config.fields import ConfigError
     from drillvib.config.units import RPM
     from drillvib.plotting.sweep import plot_compare
+    from drillvib.report.critical import critical_bands
 
     if not (math.isfinite(discard) and discard >= 0):
         raise BadInput(f"--discard {discard:g}: must be a finite number of seconds >= 0")
@@ -96,7 +90,7 @@ def compare(configs, omega, model, duration, sets, discard, output, workers, sch
             raise BadInput(f"{name}: {exc}") from None
         folders[name] = Path(output) / name
         summaries[name] = run_sweep_summary(definition, folders[name], 0.0, workers, scheduler, not quiet)
-        bands[name] = _bands(cfg)
+        bands[name] = critical_bands(cfg)
     kinds = [str(k) for k in next(iter(summaries.values()))[_MODEL].values] if model == "both" else [None]
     result: dict = {"options": {n: str(folders[n]) for n in summaries}, "discard_s": discard, "best": {}}
     for kind in kinds:

@@ -17,10 +17,10 @@ from drillvib.cli.common import BadInput, base_config, parse_value, source_optio
 
 def _bands(cfg) -> list[tuple[float, float]]:
     """The critical-speed bands to avoid of the base configuration [rad/s], hatched on the figures."""
-    from drillvib.report.critical import critical_speed_summary
+    from drillvib.report.critical import critical_bands
 
     try:
-        return [(a, b) for a, b, _, _ in critical_speed_summary(cfg)["bands"]]
+        return critical_bands(cfg)
     except ValueError:  # e.g. a base that buckles under its WOB has no critical-speed table
         return []
 

@@ -23,7 +23,7 @@ from drillvib.analysis.bha_summary import DEFAULT_LOW_RPM, bha_modes_summary
 from drillvib.analysis.critical_speeds import RPM, bands_to_avoid, critical_speeds
 from drillvib.config.schema import Config
 
-__all__ = ["critical_speed_summary"]
+__all__ = ["critical_speed_summary", "critical_bands"]
 
 _DIRECTION = {"unbalance": "lateral", "bit": "lateral", "parametric": "lateral", "axial": "axial", "torsional": "torsional"}
 
@@ -97,3 +97,8 @@ def critical_speed_summary(cfg: Config) -> dict:
         [rad/s], sources, contains the operating speed) per merged band).
     """
     return _bha(cfg) if cfg.has_stabilizers else _paper(cfg)
+
+
+def critical_bands(cfg: Config) -> list[tuple[float, float]]:
+    """The merged bands to avoid of ``cfg``, ``(low, high)`` [rad/s]: what the sweep and compare figures hatch."""
+    return [(a, b) for a, b, _, _ in critical_speed_summary(cfg)["bands"]]
