@@ -15,7 +15,10 @@ import xarray as xr
 from drillvib.config import toml as C
 from drillvib.config.schema import Config
 
-__all__ = ["cfg", "conservative", "replace", "DC", "IMPACTS", "synthetic_run", "circular_orbit", "into_the_wall"]
+__all__ = [
+    "cfg", "conservative", "short_base", "no_timing", "replace", "DC", "IMPACTS", "synthetic_run", "circular_orbit",
+    "into_the_wall",
+]  # fmt: skip
 
 replace = dataclasses.replace
 
@@ -45,6 +48,18 @@ def conservative(**extra) -> Config:
     }
     base.update(extra)
     return cfg(**base)
+
+
+def short_base(**extra) -> Config:
+    """The paper preset, 0.5 s at 100 Hz: the base of the sweep and store tests."""
+    return C.override(C.preset("paper"), {"solver.duration": 0.5, "solver.sample_rate": 100.0, **extra})
+
+
+def no_timing(ds: xr.Dataset) -> xr.Dataset:
+    """``ds`` without its wall times (attribute and variable): what may differ between identical runs."""
+    ds = ds.copy()
+    ds.attrs.pop("wall_time_s", None)
+    return ds.drop_vars(["wall_time_s"], errors="ignore")
 
 
 # ---------------------------------------------------------------- start states

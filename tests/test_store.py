@@ -19,6 +19,7 @@ import pytest
 import xarray as xr
 
 import drillvib.sweep as S
+from _support import no_timing, short_base
 from drillvib.analysis.metrics import case_metrics
 from drillvib.config.toml import override, preset
 from drillvib.results.dataset import METRIC_SERIES, read_netcdf
@@ -29,18 +30,10 @@ from drillvib.sweep import store
 pytestmark = pytest.mark.faults
 
 
-def _base(**extra):
-    return override(preset("paper"), {"solver.duration": 0.5, "solver.sample_rate": 100.0, **extra})
-
-
-def _no_timing(ds: xr.Dataset) -> xr.Dataset:
-    ds = ds.copy()
-    ds.attrs.pop("wall_time_s", None)
-    return ds.drop_vars(["wall_time_s"], errors="ignore")
 
 
 def _sweep():
-    return S.define(_base(), {"model.kind": "both", "operation.rotary_speed": "5, 6.5"})
+    return S.define(short_base(), {"model.kind": "both", "operation.rotary_speed": "5, 6.5"})
 
 
 def _lines(folder) -> list[dict]:
@@ -56,14 +49,14 @@ def test_a_metrics_only_case_builds_part_of_the_dataset_with_the_same_values(kin
     full = simulate(cfg)
     part, _ = sweep_case.simulate_case(cfg, METRIC_SERIES)
     everything, _ = sweep_case.simulate_case(cfg, None)
-    xr.testing.assert_identical(_no_timing(everything), _no_timing(full))  # the path of simulate, to the bit
+    xr.testing.assert_identical(no_timing(everything), no_timing(full))  # the path of simulate, to the bit
     # the five series the metrics read, and the impact and stick rows (no time axis)
     assert set(part.data_vars) == {*METRIC_SERIES, *(v for v in full.data_vars if "time" not in full[v].dims)}
     for v in part.data_vars:
         np.testing.assert_array_equal(part[v].values, full[v].values)
     # every series asked by name is derived.series' own (a guard against the two drifting apart)
     named, _ = sweep_case.simulate_case(cfg, [*full.data_vars])
-    xr.testing.assert_identical(_no_timing(named), _no_timing(full))
+    xr.testing.assert_identical(no_timing(named), no_timing(full))
     a, b = case_metrics(part), case_metrics(full)
     a.pop("wall_time_s"), b.pop("wall_time_s")
     np.testing.assert_equal(a, b)  # exact, NaN equal to NaN
@@ -92,7 +85,7 @@ def test_damaged_or_edited_cases_are_found_run_again_and_said(tmp_path):
     lines = _lines(folder)
     lines[1]["checksum"] = "0" * 24
     # 3. overwritten samples of case 2's kept series
-    bad = _no_timing(store.case_dataset(folder, keys[2]))
+    bad = no_timing(store.case_dataset(folder, keys[2]))
     bad["x"][5] = 1.0
     store.CaseStore(folder, sw.size, writer=True).write_series(keys[2], bad)
     (folder / "index.jsonl").write_text("".join(json.dumps(r) + "\n" for r in lines))
@@ -106,10 +99,10 @@ def test_damaged_or_edited_cases_are_found_run_again_and_said(tmp_path):
         again = S.run(sw, folder, workers=0, progress=False, keep="series", on_case=ran.append)
     assert again.n_damaged == 3 and again.n_run == 3 and sorted(r["key"] for r in ran) == sorted(keys[:3])
     clean = S.run(sw, tmp_path / "clean", workers=0, progress=False, keep="series")
-    xr.testing.assert_identical(_no_timing(again.summary), _no_timing(clean.summary))
+    xr.testing.assert_identical(no_timing(again.summary), no_timing(clean.summary))
     for k in keys:
         xr.testing.assert_identical(
-            _no_timing(store.case_dataset(folder, k)), _no_timing(store.case_dataset(tmp_path / "clean", k))
+            no_timing(store.case_dataset(folder, k)), no_timing(store.case_dataset(tmp_path / "clean", k))
         )
     assert S.run(sw, folder, workers=0, progress=False, keep="series").n_run == 0  # all sound now
 
@@ -137,7 +130,7 @@ def test_an_error_record_keeps_its_checksum_when_the_metrics_array_comes_later(t
         return real(cfg, variables)
 
     monkeypatch.setattr(sweep_case, "simulate_case", first_fails)
-    sw = S.define(_base(), {"operation.rotary_speed": "5, 6"})
+    sw = S.define(short_base(), {"operation.rotary_speed": "5, 6"})
     S.run(sw, tmp_path / "e", workers=0, progress=False, keep="metrics")
     res = S.run(sw, tmp_path / "e", workers=0, progress=False, keep="metrics", retry_errors=False)
     assert res.n_run == 0 and res.n_damaged == 0 and res.n_errors == 1
@@ -232,7 +225,7 @@ def test_a_full_tmpfs_in_a_sweep_gives_one_line(tmp_path):
 def _legacy_folder(tmp_path):
     """A sweep folder of the first layout (format 1: cases/KEY.nc, the metrics in index.jsonl),
     made from a run of the current one."""
-    sw = S.define(_base(), {"operation.rotary_speed": "5, 6"})
+    sw = S.define(short_base(), {"operation.rotary_speed": "5, 6"})
     new = S.run(sw, tmp_path / "new", workers=0, progress=False, keep="series")
     old = tmp_path / "old"
     (old / "cases").mkdir(parents=True)
@@ -258,7 +251,7 @@ def test_a_folder_of_the_first_layout_is_read_and_not_resumed(tmp_path):
     summ = S.summarize(old)
     xr.testing.assert_equal(summ.drop_vars("case"), new.summary.drop_vars("case"))
     xr.testing.assert_identical(
-        _no_timing(S.summarize(old, recompute=True)).drop_vars("case"), _no_timing(new.summary).drop_vars("case")
+        no_timing(S.summarize(old, recompute=True)).drop_vars("case"), no_timing(new.summary).drop_vars("case")
     )
     k = sw.cases[0].key
     xr.testing.assert_identical(store.case_dataset(old, k), read_netcdf(old / "cases" / f"{k}.nc"))
@@ -279,7 +272,7 @@ def test_the_cli_refuses_to_resume_a_first_layout_folder_in_one_line(tmp_path):
 @pytest.mark.slow
 def test_a_36_case_map_takes_a_few_hundred_kilobytes(tmp_path):
     """Issue 14: a 36-case map took 128 MB; with the metrics only (the default), a few kB a case."""
-    sw = S.define(_base(), {"operation.rotary_speed": "4:9:1", "wob.static": "-1.5e5:-1e5:1e4"})
+    sw = S.define(short_base(), {"operation.rotary_speed": "4:9:1", "wob.static": "-1.5e5:-1e5:1e4"})
     assert sw.size == 36
     S.run(sw, tmp_path / "m", workers=0, progress=False, keep="metrics")
     size = sum(p.stat().st_size for p in (tmp_path / "m").rglob("*") if p.is_file())

@@ -26,22 +26,13 @@ import pytest
 import xarray as xr
 
 import drillvib.sweep as S
+from _support import no_timing, short_base
 from drillvib.config.schema import ConfigError
 from drillvib.config.toml import dumps, override, preset
 from drillvib.plotting.sweep import plot_all
 from drillvib.results.dataset import read_netcdf
 from drillvib.sweep import case as sweep_case
 from drillvib.sweep import provenance, store
-
-
-def _base(**extra):
-    return override(preset("paper"), {"solver.duration": 0.5, "solver.sample_rate": 100.0, **extra})
-
-
-def _no_timing(ds: xr.Dataset) -> xr.Dataset:
-    ds = ds.copy()
-    ds.attrs.pop("wall_time_s", None)
-    return ds.drop_vars(["wall_time_s"], errors="ignore")
 
 
 def _series_keys(folder) -> list[str]:
@@ -56,9 +47,9 @@ def _assert_same_results(a, b) -> None:
     ka, kb = _series_keys(a), _series_keys(b)
     assert ka == kb
     for k in ka:
-        xr.testing.assert_identical(_no_timing(store.case_dataset(a, k)), _no_timing(store.case_dataset(b, k)))
-    xr.testing.assert_identical(_no_timing(read_netcdf(a / "summary.nc")), _no_timing(read_netcdf(b / "summary.nc")))
-    xr.testing.assert_identical(_no_timing(S.summarize(a)), _no_timing(read_netcdf(b / "summary.nc")))
+        xr.testing.assert_identical(no_timing(store.case_dataset(a, k)), no_timing(store.case_dataset(b, k)))
+    xr.testing.assert_identical(no_timing(read_netcdf(a / "summary.nc")), no_timing(read_netcdf(b / "summary.nc")))
+    xr.testing.assert_identical(no_timing(S.summarize(a)), no_timing(read_netcdf(b / "summary.nc")))
 
 
 def _index_lines(folder) -> list[dict]:
@@ -102,7 +93,7 @@ def test_bad_ranges_are_config_errors(bad):
 
 
 def test_cartesian_grid_with_both_models_and_units():
-    sw = S.define(_base(), {"model.kind": "both", "operation.rotary_speed": "30:60:30 rpm", "wob.static": [-1e5, -8e4]})
+    sw = S.define(short_base(), {"model.kind": "both", "operation.rotary_speed": "30:60:30 rpm", "wob.static": [-1e5, -8e4]})
     assert sw.dims == ("model.kind", "operation.rotary_speed", "wob.static")
     assert sw.shape == (2, 2, 2) and sw.size == 8
     ax = sw.axes[1]
@@ -118,13 +109,13 @@ def test_cartesian_grid_with_both_models_and_units():
 
 def test_bad_axes_are_named():
     with pytest.raises(ConfigError, match="did you mean 'wob.static'"):
-        S.define(_base(), {"wob.statik": "1,2"})
+        S.define(short_base(), {"wob.statik": "1,2"})
     with pytest.raises(ConfigError, match=r"wob.static = -1000000000.0:.*buckling"):
-        S.define(_base(), {"wob.static": [-1e5, -1e9]})
+        S.define(short_base(), {"wob.static": [-1e5, -1e9]})
     with pytest.raises(ConfigError, match="appears twice"):
-        S.define(_base(), {"operation.rotary_speed": "5, 5.0"})
+        S.define(short_base(), {"operation.rotary_speed": "5, 5.0"})
     with pytest.raises(ConfigError, match="model.kind"):
-        S.define(_base(), {"model.kind": "coupled,neither"})
+        S.define(short_base(), {"model.kind": "coupled,neither"})
 
 
 # --------------------------------------------------------------------------- executors
@@ -136,7 +127,7 @@ def test_local_processes_and_dask_localcluster_give_identical_results(tmp_path, 
 
     # contact from the start (x0 beyond the clearance) and free whirl, both models
     sw = S.define(
-        _base(),
+        short_base(),
         {"model.kind": "both", "operation.rotary_speed": "4.8, 6.5", "initial.lateral_displacement": [1e-3, 0.06]},
     )
     local = S.run(sw, tmp_path / "local", workers=2, progress=False, keep=keep)
@@ -167,8 +158,8 @@ def test_local_processes_and_dask_localcluster_give_identical_results(tmp_path, 
     if keep == "metrics":  # the summary of the metrics is the summary of the series, to the bit
         S.run(sw, tmp_path / "full", workers=0, progress=False, keep="series")
         xr.testing.assert_identical(
-            _no_timing(read_netcdf(tmp_path / "full" / "summary.nc")),
-            _no_timing(read_netcdf(tmp_path / "local" / "summary.nc")),
+            no_timing(read_netcdf(tmp_path / "full" / "summary.nc")),
+            no_timing(read_netcdf(tmp_path / "local" / "summary.nc")),
         )
         recs = _index_lines(tmp_path / "local")
         assert {r["kept"] for r in recs} == {"metrics"} and {r["decimate"] for r in recs} == {None}
@@ -264,7 +255,7 @@ def test_failing_cases_are_recorded_and_the_sweep_goes_on(tmp_path, monkeypatch,
 
     monkeypatch.setattr(sweep_case, "simulate_case", flaky)  # workers=0: the cases run in this process
     sw = S.define(
-        _base(),
+        short_base(),
         {
             "operation.rotary_speed": "5, 7",
             "solver.method": "RK45, DOP853",
@@ -298,18 +289,18 @@ def test_failing_cases_are_recorded_and_the_sweep_goes_on(tmp_path, monkeypatch,
 
 def test_a_method_the_compiled_integrator_lacks_is_refused_up_front(tmp_path):
     with pytest.raises(S.SweepError, match="solver.method = 'Radau': sweeps run the compiled integrator"):
-        S.define(_base(), {"operation.rotary_speed": "5, 7", "solver.method": "RK45, Radau"})
+        S.define(short_base(), {"operation.rotary_speed": "5, 7", "solver.method": "RK45, Radau"})
     with pytest.raises(S.SweepError, match="'Radau'"):
-        S.define(_base(**{"solver.method": "Radau"}), {"operation.rotary_speed": "5, 7"})
+        S.define(short_base(**{"solver.method": "Radau"}), {"operation.rotary_speed": "5, 7"})
     assert not (tmp_path / "x").exists()
 
 
 def test_an_integer_field_swept_by_a_range_takes_integers():
-    sw = S.define(_base(), {"model.axial_modes": "1:3:1"})
+    sw = S.define(short_base(), {"model.axial_modes": "1:3:1"})
     assert sw.axes[0].coords == (1, 2, 3) and all(isinstance(v, int) for v in sw.axes[0].values)
     assert [c.config.model.axial_modes for c in sw.cases] == [1, 2, 3]
     with pytest.raises(S.SweepError, match="an integer field; 1.5 is not a whole number"):
-        S.define(_base(), {"model.axial_modes": "1:2:0.5"})
+        S.define(short_base(), {"model.axial_modes": "1:2:0.5"})
 
 
 def test_the_grid_size_is_capped_before_anything_is_built(monkeypatch):
@@ -319,15 +310,15 @@ def test_the_grid_size_is_capped_before_anything_is_built(monkeypatch):
     axes = {"operation.rotary_speed": "3:9:0.0001", "model.kind": "both", "wob.static": "-2e5:-1e5:1e3"}
     t = time.perf_counter()
     with pytest.raises(S.SweepError, match=r"12120202 cases \(60001 x 2 x 101\), more than the cap of 100000"):
-        S.define(_base(), axes)
+        S.define(short_base(), axes)
     assert not built
     # generous bound on a loaded 2-core machine: parsing 60001 decimals takes ~0.1 s, building
     # the grid would take minutes
     assert time.perf_counter() - t < 10
     with pytest.raises(S.SweepError, match="more than the cap of 3"):
-        S.define(_base(), {"operation.rotary_speed": "5, 6, 7, 8"}, max_cases=3)
+        S.define(short_base(), {"operation.rotary_speed": "5, 6, 7, 8"}, max_cases=3)
     monkeypatch.undo()
-    assert S.define(_base(), {"operation.rotary_speed": "5, 6, 7"}, max_cases=3).size == 3
+    assert S.define(short_base(), {"operation.rotary_speed": "5, 6, 7"}, max_cases=3).size == 3
 
 
 # --------------------------------------------------------------------------- what a case keeps
@@ -336,7 +327,7 @@ def test_the_grid_size_is_capped_before_anything_is_built(monkeypatch):
 def test_keep_per_case_and_asking_more_later(tmp_path):
     """A function of the case picks what it keeps; a later run that asks a dataset a case did
     not keep runs that case again (and only it); one that asks less runs nothing."""
-    sw = S.define(_base(), {"model.kind": "both", "operation.rotary_speed": "5, 6"})
+    sw = S.define(short_base(), {"model.kind": "both", "operation.rotary_speed": "5, 6"})
     folder = tmp_path / "k"
     res = S.run(
         sw, folder, workers=0, progress=False, keep=lambda c: "series" if c.coords[S.SPEED] == 5.0 else "metrics"
@@ -353,19 +344,19 @@ def test_keep_per_case_and_asking_more_later(tmp_path):
     assert S.run(sw, folder, workers=0, progress=False, keep="metrics").n_run == 0  # less: nothing to run
     more = S.run(sw, folder, workers=0, progress=False, keep="dataset")  # the old name of "series"
     assert more.n_run == 2 and more.n_skipped == 2 and len(_series_keys(folder)) == 4
-    xr.testing.assert_identical(_no_timing(more.summary), _no_timing(res.summary))  # same numbers, every file now
+    xr.testing.assert_identical(no_timing(more.summary), no_timing(res.summary))  # same numbers, every file now
     assert more.dataset({S.MODEL: "axial-lateral", S.SPEED: 6.0}).attrs["rotary_speed"] == 6.0
     with pytest.raises(S.SweepError, match="keep = 'everything'"):
         S.run(sw, folder, workers=0, keep="everything")
     with pytest.raises(S.SweepError, match="keep"):
-        S.run(S.define(_base(), {"operation.rotary_speed": "7"}), tmp_path / "k2", workers=0, keep=lambda c: "all")
+        S.run(S.define(short_base(), {"operation.rotary_speed": "7"}), tmp_path / "k2", workers=0, keep=lambda c: "all")
 
 
 def test_a_ctrl_c_that_python_lost_still_stops_the_sweep(tmp_path):
     """A SIGINT whose KeyboardInterrupt is swallowed (as in a finalizer: CPython prints
     "Exception ignored" and goes on) stops the sweep after the case it arrived in; the
     finished case is kept and the next run resumes from it."""
-    sw = S.define(_base(), {"operation.rotary_speed": "5, 6, 7"})
+    sw = S.define(short_base(), {"operation.rotary_speed": "5, 6, 7"})
     swallowed = []
 
     def ctrl_c_lost(rec):
@@ -389,20 +380,20 @@ def test_a_ctrl_c_that_python_lost_still_stops_the_sweep(tmp_path):
 def test_a_changed_config_or_version_is_detected_not_mixed(tmp_path, monkeypatch):
     folder = tmp_path / "s"
     axes = {"operation.rotary_speed": "5, 6"}
-    S.run(S.define(_base(), axes), folder, workers=0, progress=False)
+    S.run(S.define(short_base(), axes), folder, workers=0, progress=False)
     with pytest.raises(S.SweepChanged, match=r"contact.friction_coefficient: 0.1 -> 0.2"):
-        S.run(S.define(_base(**{"contact.friction_coefficient": 0.2}), axes), folder, workers=0)
+        S.run(S.define(short_base(**{"contact.friction_coefficient": 0.2}), axes), folder, workers=0)
     with pytest.raises(S.SweepChanged, match=r"axis operation.rotary_speed: 2 values 5.0..6.0 -> 3 values"):
-        S.run(S.define(_base(), {"operation.rotary_speed": "5, 6, 7"}), folder, workers=0)
+        S.run(S.define(short_base(), {"operation.rotary_speed": "5, 6, 7"}), folder, workers=0)
     with pytest.raises(S.SweepChanged, match=r"axes \['operation.rotary_speed'\] -> \['model.kind'"):
-        S.run(S.define(_base(), {"model.kind": "both", **axes}), folder, workers=0)
+        S.run(S.define(short_base(), {"model.kind": "both", **axes}), folder, workers=0)
     installed = provenance.package_version()
     monkeypatch.setattr(provenance, "package_version", lambda: "9.9")
     with pytest.raises(S.SweepChanged, match=rf"package version {re.escape(installed)} -> 9\.9"):
-        S.run(S.define(_base(), axes), folder, workers=0)
+        S.run(S.define(short_base(), axes), folder, workers=0)
     monkeypatch.undo()
     # asked for: a new folder next to it, which the same command then resumes
-    changed = S.define(_base(**{"contact.friction_coefficient": 0.2}), axes)
+    changed = S.define(short_base(**{"contact.friction_coefficient": 0.2}), axes)
     first = S.run(changed, folder, workers=0, if_changed="new", progress=False)
     assert first.folder == tmp_path / "s.2" and first.n_run == 2
     second = S.run(changed, folder, workers=0, if_changed="new", progress=False)
@@ -411,7 +402,7 @@ def test_a_changed_config_or_version_is_detected_not_mixed(tmp_path, monkeypatch
     man = json.loads((folder / "sweep.json").read_text())
     (folder / "sweep.json").write_text(json.dumps({**man, "source_fingerprint": "edited"}))
     with pytest.warns(S.SourceChangedWarning, match="source files changed"):
-        assert S.run(S.define(_base(), axes), folder, workers=0, progress=False).n_run == 0
+        assert S.run(S.define(short_base(), axes), folder, workers=0, progress=False).n_run == 0
     (tmp_path / "other").mkdir()
     (tmp_path / "other" / "notes.txt").write_text("mine")
     with pytest.raises(ConfigError, match="not a drillvib sweep folder"):
@@ -423,7 +414,7 @@ def test_a_changed_config_or_version_is_detected_not_mixed(tmp_path, monkeypatch
 
 def test_summary_dataset_round_trips_through_netcdf(tmp_path):
     sw = S.define(
-        _base(**{"initial.lateral_displacement": 0.06}), {"model.kind": "both", "operation.rotary_speed": "5:6:1"}
+        short_base(**{"initial.lateral_displacement": 0.06}), {"model.kind": "both", "operation.rotary_speed": "5:6:1"}
     )
     res = S.run(sw, tmp_path / "r", workers=0, progress=False, keep="series")
     on_disk = read_netcdf(tmp_path / "r" / "summary.nc")
@@ -519,7 +510,7 @@ def test_cli_sweep_runs_resumes_and_plots(cli, tmp_path):
     assert rc == 0 and [os.path.basename(p) for p in json.loads(out)["figures"]] == ["metrics_vs_speed.png"]
     assert _series_keys(tmp_path / "k") == []
     xr.testing.assert_identical(
-        _no_timing(read_netcdf(tmp_path / "k" / "summary.nc")), _no_timing(read_netcdf(tmp_path / "m" / "summary.nc"))
+        no_timing(read_netcdf(tmp_path / "k" / "summary.nc")), no_timing(read_netcdf(tmp_path / "m" / "summary.nc"))
     )
     # decimated series: every 10th sample of the full one
     args[args.index(str(tmp_path / "k"))] = str(tmp_path / "d")
@@ -528,7 +519,7 @@ def test_cli_sweep_runs_resumes_and_plots(cli, tmp_path):
     key = _series_keys(tmp_path / "d")[0]
     dec, full = store.case_dataset(tmp_path / "d", key), store.case_dataset(tmp_path / "m", key)
     assert dec.attrs["decimate"] == 10 and dec.sizes["time"] == 6  # 51 samples: 0, 10, ..., 50
-    xr.testing.assert_equal(_no_timing(dec), _no_timing(full.isel(time=slice(None, None, 10))))
+    xr.testing.assert_equal(no_timing(dec), no_timing(full.isel(time=slice(None, None, 10))))
 
 
 def test_cli_json_when_no_case_has_metrics(cli, tmp_path, monkeypatch):
@@ -570,7 +561,7 @@ def test_a_start_killed_before_its_manifest_does_not_block_the_folder(tmp_path):
     (folder / "store.zarr").mkdir(parents=True)
     (folder / "sweep.lock").write_text("12345")
     (folder / "base.toml").write_text("# torn")
-    res = S.run(S.define(_base(), {"operation.rotary_speed": "5"}), folder, workers=0, progress=False)
+    res = S.run(S.define(short_base(), {"operation.rotary_speed": "5"}), folder, workers=0, progress=False)
     assert res.n_run == 1 and (folder / "sweep.json").exists()
 
 
@@ -578,7 +569,7 @@ def test_one_speed_figure_per_value_of_a_text_axis(tmp_path):
     ds = xr.Dataset(
         {"impacts": (("solver.method", "operation.rotary_speed"), [[0.0, 1.0], [np.nan, np.nan]])},
         coords={"solver.method": ["RK45", "Radau"], "operation.rotary_speed": [5.0, 6.0]},
-        attrs={"base_config_toml": dumps(_base())},
+        attrs={"base_config_toml": dumps(short_base())},
     )
     ds["impact_rate_per_s"] = ds["impacts"] / 0.5
     figs = plot_all(ds, tmp_path)
