@@ -81,9 +81,12 @@ def _fixed_step(m, y0, T, n, method=dopri5.RK45):
     nst = m.data.Zc.shape[0]
     opts = dopri5.LoopOptions(T, 1e30, 1e30, h, 0.0, 1e12)
     samples = dopri5.Samples(np.array([0.0]), np.empty((1, y.size)))
-    contacts = dopri5.ContactState(np.zeros(nst), np.zeros((nst, 3)), np.zeros((8, 5)), *(np.empty(nst) for _ in range(4)))
+    n_lat = m.layout.n_lateral
+    work = [np.empty(nst) for _ in range(4)] + [np.empty(4 * n_lat) for _ in range(2)]
+    contacts = dopri5.ContactState(np.zeros(nst), np.zeros((nst, 3)), np.zeros((8, 5)), *work)
     sticks = dopri5.StickState(np.zeros(3), np.zeros((8, 2)))
-    code, _, _ = dopri5.RUNNERS[method](m.data, opts, y, f, st, T, samples, 1, contacts, 0, sticks)
+    work = dopri5.work_arrays(method, m.data)
+    code, _, _ = dopri5.RUNNERS[method](m.data, opts, y, f, st, T, samples, 1, contacts, 0, sticks, work)
     # n steps, or n + 1 when the sum of n rounded steps falls an ulp short of T
     assert code == dopri5.OK and st[dopri5.ST_NACC] in (n, n + 1)
     return y

@@ -6,12 +6,14 @@ largest term in each equation.  With forces up to ~1e7 N against accelerations
 of order 1e3 we allow 1e-9 of the largest |dy/dt| component (about 1e4 ulps).
 """
 
+import numba
 import numpy as np
 import pytest
 
 from _support import cfg
 from drillvib.model.assembly import assemble
-from drillvib.model.kernels import rhs_numba, rhs_python
+from drillvib.model.borrow import borrowed
+from drillvib.model.kernels import rhs_into, rhs_numba, rhs_python, work_size
 
 ROUNDOFF = 1e-9  # see the module docstring
 
@@ -109,3 +111,20 @@ def test_derived_series_from_the_force_laws():
     s = derived.series(m, t, Y)
     assert set(s) >= {"contact_force", "bit_torque", "drive_torque", "whirl_speed", "bit_axial_displacement"}
     assert all(v.shape == t.shape for v in s.values())
+
+
+@numba.njit(cache=False)
+def _rhs_of_borrowed(t, y, d):
+    out = np.empty(y.shape[0])
+    tbit = rhs_into(t, borrowed(y), borrowed(d), out, np.empty(work_size(d)))
+    return out, tbit
+
+
+@pytest.mark.parametrize("overrides", CASES[:4], ids=[str(i) for i in range(4)])
+def test_borrowed_data_gives_the_same_right_hand_side(overrides):
+    # model.borrow.borrowed only switches reference counting off: the arrays, and so every
+    # operation of the kernel, are the same, so the results agree to the bit (no tolerance)
+    m = assemble(cfg(**overrides))
+    for t, y in _states(m, np.random.default_rng(11), 20):
+        got, _ = _rhs_of_borrowed(t, y, m.data)
+        np.testing.assert_array_equal(got, rhs_numba(t, y, m.data))

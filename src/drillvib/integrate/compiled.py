@@ -160,7 +160,7 @@ def integrate(
         if math.hypot(z @ y[lay.beta], z @ y[lay.gamma]) > d.clr[j]:  # the station's own clearance
             in_contact[j] = 1.0
             open_imp[j] = (0.0, math.nan, -math.inf)
-    work = [np.empty(nst) for _ in range(4)]
+    work = [np.empty(nst) for _ in range(4)] + [np.empty(4 * lay.n_lateral) for _ in range(2)]
 
     f = rhs_numba(0.0, y, d)
     st = np.zeros(dopri5.N_ST)
@@ -178,6 +178,7 @@ def integrate(
     if sticky and abs(y[2 * lay.nq - 1]) < d.p.stick_band:
         stick[:2] = (1.0, 0.0)
     stk = np.empty((4096, 2))
+    loop_work = dopri5.work_arrays(code_m, d)
     result, detail = Status.SUCCESS, ""
     t0 = 0.0
     check_dt = opts.check_dt
@@ -195,7 +196,7 @@ def integrate(
             while True:
                 contacts = dopri5.ContactState(in_contact, open_imp, np.empty((cap, 5)), *work)
                 code, n_imp, i_new = dopri5.RUNNERS[code_m](
-                    d, opts, y, f, st, t_soft, samples, i_s, contacts, 0, dopri5.StickState(stick, stk)
+                    d, opts, y, f, st, t_soft, samples, i_s, contacts, 0, dopri5.StickState(stick, stk), loop_work
                 )
                 if code != dopri5.FULL:
                     break

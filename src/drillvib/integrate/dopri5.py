@@ -22,6 +22,14 @@ The loop (:func:`make_run_chunk`) is assembled from three parts:
 
 A new model changes the right-hand side and ``data``, not the loop; a new
 event family is one more scan.
+
+**No allocation, no reference counting in the loop.** The loop's buffers
+(:class:`Work`) come from the caller, and the loop borrows every array it is
+handed (:func:`drillvib.model.borrow.borrowed`), so that neither the calls of
+the right-hand side (6 a step) nor those of the step, scans and sampling count
+references.  Together these took the paper case from about 1.9 to 1.1 us per
+evaluation of the right-hand side, with the same floating-point operations in
+the same order (the golden master holds to the bit).
 """
 
 from __future__ import annotations
@@ -42,13 +50,14 @@ from drillvib.integrate.event_scan import (
 )
 from drillvib.integrate.sampling import Samples, sample_step
 from drillvib.integrate.steps import dense, dense_dop853, dense_rk45, step_dop853, step_rk45
-from drillvib.model.kernels import rhs_numba as rhs
+from drillvib.model.borrow import borrowed
+from drillvib.model.kernels import rhs_into, work_size
 from drillvib.model.record import COUPLED, KARNOPP
 
 __all__ = [
     "RK45", "DOP853", "METHODS", "ORDER", "OK", "FAIL_NONFINITE", "FAIL_STEP", "FULL", "FAIL_BUDGET",
     "ST_T", "ST_H", "ST_NFEV", "ST_NACC", "ST_NREJ", "ST_NCUT", "N_ST", "N_DENSE",
-    "LoopOptions", "ContactState", "StickState", "Samples", "make_run_chunk", "RUNNERS",
+    "LoopOptions", "Work", "work_arrays", "ContactState", "StickState", "Samples", "make_run_chunk", "RUNNERS",
 ]  # fmt: skip
 
 SAFETY, MIN_FACTOR, MAX_FACTOR = 0.9, 0.2, 10.0
@@ -91,6 +100,22 @@ class LoopOptions(NamedTuple):
     max_steps: float  # step budget: accepted + rejected steps
 
 
+class Work(NamedTuple):
+    """The loop's buffers, overwritten by every chunk (:func:`work_arrays` makes them)."""
+
+    K: np.ndarray  # (16, n) the Runge-Kutta stages
+    yt: np.ndarray  # (n,) a stage state, the state at a cut
+    ynew: np.ndarray  # (n,) the step's new state
+    rc: np.ndarray  # (N_DENSE[method], n) the dense-output coefficients
+    w: np.ndarray  # (work_size(data),) the right-hand side's work array
+
+
+def work_arrays(method: int, data) -> Work:
+    """Fresh :class:`Work` buffers of one run of ``method`` on the model's ``data``."""
+    n = 2 * (data.Ka.shape[0] + 2 * data.Kl.shape[0] + (2 if data.p.kind == COUPLED else 0))
+    return Work(np.empty((16, n)), np.empty(n), np.empty(n), np.empty((N_DENSE[method], n)), np.empty(work_size(data)))
+
+
 def make_run_chunk(method: int):
     """The compiled chunk loop of one method (RK45 or DOP853).
 
@@ -99,7 +124,7 @@ def make_run_chunk(method: int):
     a cold start), and each loop is cached on its own.
     """
 
-    def run_chunk(data, opts, y, f, st, t_soft, samples, i_s, contacts, n_imp, sticks):
+    def run_chunk(data, opts, y, f, st, t_soft, samples, i_s, contacts, n_imp, sticks, work):
         """Integrate from st[ST_T] in place until the first step end >= ``t_soft``,
         never past ``opts.t_end`` (the end of the run); see the module docstring.
 
@@ -115,17 +140,19 @@ def make_run_chunk(method: int):
         samples : :class:`Samples`; samples from index ``i_s`` on are written as steps pass them
         contacts : :class:`ContactState`, ``n_imp`` rows of ``contacts.imp`` used
         sticks : :class:`StickState` (Karnopp model only)
+        work : :class:`Work`, the loop's buffers
+
+        Every array argument is borrowed (module docstring): the caller owns them all
+        for the call.
 
         Returns (status, number of impact rows, number of samples written).
         """
+        data, y, f, st, samples, contacts, sticks, work = borrowed((data, y, f, st, samples, contacts, sticks, work))
+        K, yt, ynew, rc, w = work
         n = y.shape[0]
         p = data.p
         nq = data.Ka.shape[0] + 2 * data.Kl.shape[0] + (2 if p.kind == COUPLED else 0)
         t_end, rtol, atol, hmax, check_dt, max_steps = opts
-        K = np.empty((16, n))
-        yt = np.empty(n)
-        ynew = np.empty(n)
-        rc = np.empty((N_DENSE[method], n))
         expo = _EXPONENT[method]
         last_f = _LAST_F[method]
         track_stick = p.kind == COUPLED and p.stick_model == KARNOPP
@@ -157,9 +184,9 @@ def make_run_chunk(method: int):
                 return FAIL_BUDGET, n_imp, i_s
             # ---- step
             if method == RK45:
-                en = step_rk45(t, y, f, h, data, K, ynew, rtol, atol)
+                en = step_rk45(t, y, f, h, data, K, ynew, rtol, atol, w)
             else:
-                en = step_dop853(t, y, f, h, data, K, ynew, rtol, atol)
+                en = step_dop853(t, y, f, h, data, K, ynew, rtol, atol, w)
             st[ST_NFEV] += _NFEV_STEP[method]
             finite = math.isfinite(en)
             if not (en <= 1.0):
@@ -174,9 +201,9 @@ def make_run_chunk(method: int):
                 continue
             # ---- accepted: dense output
             if method == RK45:
-                dense_rk45(t, y, ynew, h, data, K, rc)
+                dense_rk45(t, y, ynew, h, data, K, rc, yt, w)
             else:
-                dense_dop853(t, y, ynew, h, data, K, rc)
+                dense_dop853(t, y, ynew, h, data, K, rc, yt, w)
             st[ST_NFEV] += _NFEV_DENSE[method]
             # ---- event scans on the interpolant
             m = check_points(h, check_dt)
@@ -201,7 +228,7 @@ def make_run_chunk(method: int):
                 dense(rc, theta_end, yt)
                 for i in range(n):
                     y[i] = yt[i]
-                f[:] = rhs(t_new, y, data)
+                rhs_into(t_new, y, data, f, w)
                 st[ST_NFEV] += 1.0
                 h = max(theta_end * h, h * 0.1)  # resume with a step of the same scale
             else:

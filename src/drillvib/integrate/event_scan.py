@@ -13,7 +13,18 @@ located").  Each event family is one scan over the same check points
   crossing downwards; exit: upwards), up to the cut.
 
 A crossing is located by the Illinois method (:func:`root`) on the event
-function (:func:`gfun`).  A new event family is one more scan with the same
+function (:func:`gfun`).
+
+**Steps with nothing to find.** Most steps of a run are far from the wall and
+from the stick band, and checking them costs about a third of the run.  Each
+scan first bounds its event function over the whole step from the dense
+coefficients (:func:`_bound`: for the alternating form of :func:`interp`,
+``|p(theta)| <= sum_r |C_r|`` on [0, 1]) and returns at once when the bound
+shows that no check point could see a crossing (:func:`_clear_of_wall`,
+:func:`_clear_of_band`).  The bound holds with a relative margin
+:data:`BOUND_MARGIN` far above the rounding of the checks, so a skipped scan
+is exactly one that would have found nothing: the results are the same to the
+bit (the golden master of ``tests/test_golden.py`` checks it).  A new event family is one more scan with the same
 arguments (the dense coefficients, the step, the check points up to the cut)
 and its own state record, called by the loop after :func:`scan_contacts`.
 """
@@ -39,6 +50,10 @@ BAND = 2  # |bit speed| - stick band
 SCAN_OK = 0
 SCAN_FULL = 3
 
+#: relative margin of the whole-step bounds [1]: the checks' own rounding is at most
+#: (number of terms) x eps ~ 1e-14 of the bound, so 1e-9 leaves five orders of room
+BOUND_MARGIN = 1e-9
+
 
 class ContactState(NamedTuple):
     """Carried contact state and rows (arrays modified in place by :func:`scan_contacts`)."""
@@ -50,6 +65,8 @@ class ContactState(NamedTuple):
     gcur: np.ndarray  # (nst,) work: gap at the current check point
     pprev: np.ndarray  # (nst,) work: r dr/dt at the previous check point
     pcur: np.ndarray  # (nst,) work: r dr/dt at the current check point
+    u: np.ndarray  # (4 N,) work: the interpolated lateral coordinates at a check point
+    u_end: np.ndarray  # (4 N,) work: the same at a cut
 
 
 class StickState(NamedTuple):
@@ -140,6 +157,59 @@ def root(rc, a, b, ga, gb, zc, b0, g0, nq, N, dc, which):
 
 
 @numba.njit(cache=True, fastmath=False)
+def _bound(rc, i, zc, N):
+    """Bound of ``|sum_k zc[k] p_{i+k}(theta)|`` over theta in [0, 1] from the dense coefficients.
+
+    Each coefficient row r of the combination is c_r = sum_k zc[k] rc[r, i + k]; in the
+    alternating form C0 + x (C1 + (1 - x) (C2 + ...)) with x, 1 - x in [0, 1] the
+    value is at most sum_r |c_r|.
+    """
+    b = 0.0
+    for r in range(rc.shape[0]):
+        c = 0.0
+        for k in range(N):
+            c += zc[k] * rc[r, i + k]
+        b += abs(c)
+    return b
+
+
+@numba.njit(cache=True, fastmath=False)
+def _clear_of_wall(rc, data, b0, g0, N, in_contact):
+    """True when every station is out of contact and stays clear of the wall over the step.
+
+    The radius at a station is at most sqrt(Bv^2 + Bw^2) with Bv, Bw the bounds of
+    :func:`_bound` on its displacements; below its clearance by :data:`BOUND_MARGIN`,
+    no check point can see an entry (nor is there an exit or a peak to track).
+    """
+    for j in range(data.Zc.shape[0]):
+        if in_contact[j] != 0.0:
+            return False
+        bv = _bound(rc, b0, data.Zc[j], N)
+        bw = _bound(rc, g0, data.Zc[j], N)
+        if not (math.sqrt(bv * bv + bw * bw) < data.clr[j] * (1.0 - BOUND_MARGIN)):
+            return False
+    return True
+
+
+@numba.njit(cache=True, fastmath=False)
+def _clear_of_band(rc, i, band, in_band):
+    """True when the bit speed (component i) cannot cross the stick band over the step.
+
+    With p = C0 + x q(x), |q| <= S = sum_{r >= 1} |C_r|: out of the band it stays out
+    when |C0| - S > band, in it it stays in when |C0| + S < band (each by
+    :data:`BOUND_MARGIN` of the magnitudes).
+    """
+    c0 = abs(rc[0, i])
+    s = 0.0
+    for r in range(1, rc.shape[0]):
+        s += abs(rc[r, i])
+    room = BOUND_MARGIN * (c0 + s + band)
+    if in_band:
+        return band - (c0 + s) > room
+    return (c0 - s) - band > room
+
+
+@numba.njit(cache=True, fastmath=False)
 def check_points(h, check_dt):
     """Number m of check points of a step of length h [s] (1 without a check interval)."""
     m = int(math.ceil(h / check_dt)) if check_dt > 0.0 else 1
@@ -170,9 +240,10 @@ def scan_contacts(rc, t, h, m, data, nq, cs, n_imp):
     cap = cs.imp.shape[0]
     in_contact, open_imp, imp = cs.in_contact, cs.open_imp, cs.imp
     gprev, gcur, pprev, pcur = cs.gprev, cs.gcur, cs.pprev, cs.pcur
+    if _clear_of_wall(rc, data, b0, g0, N, in_contact):
+        return SCAN_OK, 1.0, m, False, n_imp
     theta_end = 1.0
-    u = np.empty(4 * N)
-    u_end = np.empty(4 * N)
+    u, u_end = cs.u, cs.u_end
     _modal(rc, 0.0, b0, g0, nq, N, u)
     for j in range(nst):
         gprev[j], pprev[j] = _gap_peak(u, data.Zc[j], N, data.clr[j])
@@ -244,6 +315,8 @@ def scan_sticks(rc, t, h, m, q_last, theta_end, cut_at_last, data, nq, band, ss)
     opens a stick (``ss.stick``), an exit closes it into a row of ``ss.stk``.
     """
     stick, stk = ss.stick, ss.stk
+    if _clear_of_band(rc, 2 * nq - 1, band, stick[0] == 1.0):
+        return SCAN_OK
     zdum = data.Zc[0]
     M = data.Ka.shape[0]
     N = data.Kl.shape[0]

@@ -7,9 +7,11 @@ extrapolation, the RMS error norm of ``err / (atol + rtol max(|y|, |y_new|))``;
 Hairer's 4th-order ``contd5`` for RK45, DOP853's 7th-order interpolant.  The
 tableaus come from SciPy's public classes (:mod:`drillvib.integrate.tableaus`).
 
-Every stage is one call of the vector field ``rhs(t, y, data)``
-(:func:`drillvib.model.kernels.rhs_numba`) in :func:`stages`: the steps know
-nothing of the model but ``data``, which they pass through.
+Every stage is one call of the vector field ``rhs_into(t, y, data, out, w)``
+(:func:`drillvib.model.kernels.rhs_into`) in :func:`stages`: the steps know
+nothing of the model but ``data`` and its work array ``w``, which they pass
+through.  Nothing here allocates: the stages are written into the rows of
+``K`` and the stage states into a buffer of the caller's.
 """
 
 from __future__ import annotations
@@ -17,10 +19,9 @@ from __future__ import annotations
 import math
 
 import numba
-import numpy as np
 
 from drillvib.integrate.tableaus import CONTD5, DOP853_TABLEAU, RK45_A, RK45_C, RK45_E
-from drillvib.model.kernels import rhs_numba as rhs
+from drillvib.model.kernels import rhs_into
 
 __all__ = ["interp", "dense", "stages", "step_rk45", "dense_rk45", "step_dop853", "dense_dop853"]
 
@@ -52,23 +53,27 @@ def dense(rc, theta, out):
 
 
 @numba.njit(cache=True, fastmath=False)
-def stages(t, y, h, data, K, A, C, first, last):
-    """Runge-Kutta stages K[first..last-1] = rhs(t + C_s h, y + h sum_j A_sj K_j, data)."""
+def stages(t, y, h, data, K, A, C, first, last, yt, w):
+    """Runge-Kutta stages K[first..last-1] = rhs(t + C_s h, y + h sum_j A_sj K_j, data).
+
+    ``yt`` (n,) receives each stage's state (the last one's is left in it); ``w`` is the
+    right-hand side's work array (:func:`drillvib.model.kernels.work_size`).
+    """
     n = y.shape[0]
-    yt = np.empty(n)
     for s_ in range(first, last):
         for i in range(n):
             acc = 0.0
             for j in range(s_):
                 acc += K[j, i] * A[s_, j]
             yt[i] = y[i] + h * acc
-        K[s_] = rhs(t + C[s_] * h, yt, data)
-    return yt
+        rhs_into(t + C[s_] * h, yt, data, K[s_], w)
 
 
 @numba.njit(cache=True, fastmath=False)
-def step_rk45(t, y, f, h, data, K, ynew, rtol, atol):
+def step_rk45(t, y, f, h, data, K, ynew, rtol, atol, w):
     """One Dormand-Prince 5(4) step: K[0..6] = stages (K[6] = f(t+h, ynew)); returns the error norm.
+
+    The stages are evaluated in ``ynew``: row 6 of A is B, so the last stage point is y_new.
 
     Written as a loop over the tableau rows (one call site of the right-hand side keeps the
     compiled code, and the Numba compile time, small).
@@ -76,9 +81,7 @@ def step_rk45(t, y, f, h, data, K, ynew, rtol, atol):
     n = y.shape[0]
     for i in range(n):
         K[0, i] = f[i]
-    yt = stages(t, y, h, data, K, RK45_A, RK45_C, 1, 7)
-    for i in range(n):
-        ynew[i] = yt[i]  # row 6 of A is B: the last stage point is y_new and K[6] = f(t + h, y_new)
+    stages(t, y, h, data, K, RK45_A, RK45_C, 1, 7, ynew, w)  # K[6] = f(t + h, y_new)
     s = 0.0
     for i in range(n):
         if not (math.isfinite(ynew[i]) and math.isfinite(K[6, i])):
@@ -92,7 +95,7 @@ def step_rk45(t, y, f, h, data, K, ynew, rtol, atol):
 
 
 @numba.njit(cache=True, fastmath=False)
-def dense_rk45(t, y, ynew, h, data, K, rc):
+def dense_rk45(t, y, ynew, h, data, K, rc, yt, w):
     """Hairer's contd5 coefficients of the last RK45 step (no extra evaluation)."""
     for i in range(y.shape[0]):
         dy = ynew[i] - y[i]
@@ -105,18 +108,21 @@ def dense_rk45(t, y, ynew, h, data, K, rc):
 
 
 @numba.njit(cache=True, fastmath=False)
-def step_dop853(t, y, f, h, data, K, ynew, rtol, atol):
-    """One DOP853 step (scipy's rk_step + _estimate_error_norm): K[0..12]; returns the error norm."""
+def step_dop853(t, y, f, h, data, K, ynew, rtol, atol, w):
+    """One DOP853 step (scipy's rk_step + _estimate_error_norm): K[0..12]; returns the error norm.
+
+    The stages are evaluated in ``ynew`` before it receives y_new.
+    """
     n = y.shape[0]
     for i in range(n):
         K[0, i] = f[i]
-    stages(t, y, h, data, K, D8_A, D8_C, 1, 12)
+    stages(t, y, h, data, K, D8_A, D8_C, 1, 12, ynew, w)
     for i in range(n):
         acc = 0.0
         for j in range(12):
             acc += K[j, i] * D8_B[j]
         ynew[i] = y[i] + h * acc
-    K[12] = rhs(t + h, ynew, data)
+    rhs_into(t + h, ynew, data, K[12], w)
     e5 = 0.0
     e3 = 0.0
     for i in range(n):
@@ -136,10 +142,10 @@ def step_dop853(t, y, f, h, data, K, ynew, rtol, atol):
 
 
 @numba.njit(cache=True, fastmath=False)
-def dense_dop853(t, y, ynew, h, data, K, rc):
-    """DOP853's 7th-order dense output: 3 extra stages, then scipy's F rows (rc[1..7])."""
+def dense_dop853(t, y, ynew, h, data, K, rc, yt, w):
+    """DOP853's 7th-order dense output: 3 extra stages (their states in ``yt``), then scipy's F rows (rc[1..7])."""
     n = y.shape[0]
-    stages(t, y, h, data, K, D8_A, D8_C, 13, 16)
+    stages(t, y, h, data, K, D8_A, D8_C, 13, 16, yt, w)
     for i in range(n):
         dy = ynew[i] - y[i]
         rc[0, i] = y[i]

@@ -6,10 +6,14 @@ layout in :class:`drillvib.model.assembly.Layout`; ``data`` is a
 (docs/model.md §4):
 
 * :func:`rhs_numba`: explicit loops, compiled with Numba (``cache=True``,
-  ``fastmath=False``); it is what the integrators call.  One call is a few
-  hundred floating-point operations for one mode, so Python call overhead, not
-  arithmetic, dominates an uncompiled version (the benchmark in
-  ``benchmarks/`` measures both).
+  ``fastmath=False``).  One call is a few hundred floating-point operations
+  for one mode, so Python call overhead, not arithmetic, dominates an
+  uncompiled version (the benchmark in ``benchmarks/`` measures both).
+  :func:`rhs_into` is the same function writing into the caller's arrays: the
+  compiled integrator calls it, since a small array allocated by compiled code
+  costs about as much as the arithmetic of a whole one-mode call (the paper
+  case's call took 1.2 us with its ten allocations, 0.5 us without; see
+  ``benchmarks/bench_integrators.py``).
 * :func:`rhs_python`: the same equations written with NumPy matrix algebra,
   independently of the loops.  The tests compare the two at random states.
 
@@ -29,21 +33,31 @@ from drillvib.model.assembly import KernelData
 from drillvib.model.record import COUPLED, DYNAMIC_WEIGHT, KARNOPP, VELOCITY_WEAKENING
 from drillvib.physics import forces
 
-__all__ = ["rhs_numba", "rhs_python", "contact_state_numba", "bit_torque_series_numba", "bit_torque_of_state"]
+__all__ = ["rhs_numba", "rhs_into", "work_size", "rhs_python", "contact_state_numba", "bit_torque_series_numba", "bit_torque_of_state"]
+
+
+@numba.njit(cache=True, fastmath=False)
+def work_size(d):
+    """Length of the work array :func:`rhs_into` needs: M + 8 N."""
+    return d.Ka.shape[0] + 8 * d.Kl.shape[0]
 
 
 @numba.njit(cache=True, fastmath=False)
 def rhs_numba(t, y, d):
     """dy/dt (compiled). See the module docstring and docs/model.md §4."""
-    return _rhs_impl(t, y, d)[0]
+    out = np.empty(y.shape[0])
+    rhs_into(t, y, d, out, np.empty(work_size(d)))
+    return out
 
 
 @numba.njit(cache=True, fastmath=False)
 def bit_torque_series_numba(t, Y, d):
     """The bit torque [N m] at each sample (t[i], Y[i]) (0 in the axial-lateral model)."""
     out = np.empty(t.shape[0])
+    f = np.empty(Y.shape[1])
+    w = np.empty(work_size(d))
     for i in range(t.shape[0]):
-        out[i] = _rhs_impl(t[i], Y[i], d)[1]
+        out[i] = rhs_into(t[i], Y[i], d, f, w)
     return out
 
 
@@ -102,14 +116,26 @@ def _drag_forces(y, d, N, nq, b0, g0, fb, fg):
 
 
 @numba.njit(cache=True, fastmath=False)
-def _rhs_impl(t, y, d):
-    """(dy/dt, bit torque)."""
+def rhs_into(t, y, d, out, w):
+    """dy/dt into ``out`` (2 nq,); returns the bit torque [N m] (0 in the axial-lateral model).
+
+    ``w`` is a work array of at least :func:`work_size` entries, overwritten.
+    """
     p = d.p
     M = d.Ka.shape[0]
     N = d.Kl.shape[0]
     nq = M + 2 * N + (2 if p.kind == COUPLED else 0)
     coupled = p.kind == COUPLED
-    out = np.empty(2 * nq)
+    # the force vectors and the bordered system's vectors, all in w (every entry is set before use)
+    fa = w[:M]
+    fb = w[M : M + N]
+    fg = w[M + N : M + 2 * N]
+    bb = w[M + 2 * N : M + 3 * N]
+    bg = w[M + 3 * N : M + 4 * N]
+    xb = w[M + 4 * N : M + 5 * N]
+    xg = w[M + 5 * N : M + 6 * N]
+    ub = w[M + 6 * N : M + 7 * N]
+    ug = w[M + 7 * N : M + 8 * N]
     for i in range(nq):
         out[i] = y[nq + i]
 
@@ -128,9 +154,6 @@ def _rhs_impl(t, y, d):
     g0 = M + N
 
     # ---- generalised forces (everything but the mass matrix)
-    fa = np.zeros(M)
-    fb = np.zeros(N)
-    fg = np.zeros(N)
     for i in range(M):
         acc = (P - p.wob_balance) * d.bphi[i]
         for j in range(M):
@@ -216,7 +239,7 @@ def _rhs_impl(t, y, d):
                 ag += d.Ml_inv[k, j] * fg[j]
             out[nq + b0 + k] = ab
             out[nq + g0 + k] = ag
-        return out, 0.0
+        return 0.0
 
     # ---- torsion (eqs. 18-19) and the bordered lateral/BHA mass system
     it = nq - 2
@@ -248,8 +271,6 @@ def _rhs_impl(t, y, d):
     flam = -p.pipe_stiffness * twist - p.pipe_damping * twistd + tbit + tcont
 
     # border b = d(T)/d(qdot_lat d lambdadot): unbalance and gyroscopic terms
-    bb = np.empty(N)
-    bg = np.empty(N)
     for k in range(N):
         gb = 0.0
         gg = 0.0
@@ -259,10 +280,6 @@ def _rhs_impl(t, y, d):
         bb[k] = -sth * d.eR[k] + gb
         bg[k] = cth * d.eR[k] - gg
     # Schur complement: z = (f_lam - b^T A^-1 f) / (J - b^T A^-1 b)
-    xb = np.empty(N)
-    xg = np.empty(N)
-    ub = np.empty(N)
-    ug = np.empty(N)
     for k in range(N):
         s1 = 0.0
         s2 = 0.0
@@ -294,7 +311,7 @@ def _rhs_impl(t, y, d):
     for k in range(N):
         out[nq + b0 + k] = xb[k] - ub[k] * lamdd
         out[nq + g0 + k] = xg[k] - ug[k] * lamdd
-    return out, tbit
+    return tbit
 
 
 @numba.njit(cache=True, fastmath=False)

@@ -45,7 +45,7 @@ import numpy as np
 from drillvib.config.sensors import sensor_spec, sensor_specs
 from drillvib.model import derived
 from drillvib.model.assembly import Model
-from drillvib.model.kernels import rhs_numba
+from drillvib.model.kernels import rhs_into, work_size
 from drillvib.physics import accelerometer, shapes
 
 __all__ = ["Sensor", "parse_sensor", "configured_sensors", "accelerations", "sensor_series", "PER_SENSOR", "DOWNHOLE"]
@@ -127,15 +127,16 @@ def configured_sensors(cfg) -> list[Sensor]:
 @numba.njit(cache=True, fastmath=False)
 def _rhs_samples(t, Y, d):
     out = np.empty_like(Y)
+    w = np.empty(work_size(d))
     for i in range(t.shape[0]):
-        out[i] = rhs_numba(t[i], Y[i], d)
+        rhs_into(t[i], Y[i], d, out[i], w)
     return out
 
 
 def accelerations(model: Model, t: np.ndarray, Y: np.ndarray) -> np.ndarray:
     """Generalised accelerations ``qddot`` (n, nq) at the samples, from the compiled right-hand side.
 
-    :func:`drillvib.model.kernels.rhs_numba` evaluated at each ``(t[i], Y[i])``
+    :func:`drillvib.model.kernels.rhs_into` evaluated at each ``(t[i], Y[i])``
     (with Karnopp's holding torque inside the stick band, as in the run).
     """
     t = np.ascontiguousarray(t, dtype=float)
