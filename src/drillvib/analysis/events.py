@@ -25,7 +25,7 @@ def analysis_window(ds: xr.Dataset, discard: float) -> tuple[np.ndarray, float, 
 
     Raises ``ValueError`` for a run without samples or a ``discard`` beyond the last one.
     """
-    t = ds["time"].values
+    t = ds.variables["time"].values
     if t.size == 0:
         raise ValueError("the dataset has no samples")
     t_a = max(float(t[0]), float(discard))
@@ -60,7 +60,7 @@ def locates(ds: xr.Dataset, what: str) -> bool:
     if what == "sticks":
         if "stick_start" not in ds:
             return False
-        start = np.asarray(ds["stick_start"].values, dtype=float)
+        start = np.asarray(ds.variables["stick_start"].values, dtype=float)
         return not (start.size and np.all(np.isnan(start)))
     return True
 
@@ -75,13 +75,13 @@ def window_impacts(ds: xr.Dataset, discard: float) -> dict[str, np.ndarray]:
     if int(ds.sizes.get("impact", 0)) == 0:
         z = np.zeros(0)
         return {"start": z, "end": z, "force": z, "duration": z, "t_a": t_a, "t_b": t_b}
-    start = ds["impact_start"].values
-    sel = entry_rows(start, float(ds["time"].values[0]), t_a, t_b)
+    start = ds.variables["impact_start"].values
+    sel = entry_rows(start, float(ds.variables["time"].values[0]), t_a, t_b)
     return {
         "start": start[sel],
-        "end": ds["impact_end"].values[sel],
-        "force": ds["impact_peak_force"].values[sel],
-        "duration": ds["impact_duration"].values[sel],
+        "end": ds.variables["impact_end"].values[sel],
+        "force": ds.variables["impact_peak_force"].values[sel],
+        "duration": ds.variables["impact_duration"].values[sel],
         "t_a": t_a,
         "t_b": t_b,
     }
@@ -97,11 +97,11 @@ def impacts_by_station(ds: xr.Dataset, *, discard: float = 0.0) -> list[dict]:
     """
     if int(ds.sizes.get("impact", 0)) == 0:
         return []
-    start = ds["impact_start"].values
-    sel = entry_rows(start, float(ds["time"].values[0]), *analysis_window(ds, discard)[1:])
-    st = ds["impact_station"].values[sel].astype(int)
-    force = ds["impact_peak_force"].values[sel]
-    pos = ds["station"].values if "station" in ds.coords else np.full(int(st.max(initial=0)) + 1, np.nan)
+    start = ds.variables["impact_start"].values
+    sel = entry_rows(start, float(ds.variables["time"].values[0]), *analysis_window(ds, discard)[1:])
+    st = ds.variables["impact_station"].values[sel].astype(int)
+    force = ds.variables["impact_peak_force"].values[sel]
+    pos = ds.variables["station"].values if "station" in ds.coords else np.full(int(st.max(initial=0)) + 1, np.nan)
     names = _component_names(ds, pos)
     out = []
     for j in np.unique(st):

@@ -246,7 +246,7 @@ def _impact_metrics(ds: xr.Dataset, discard: float, t_a: float, t_b: float) -> d
     if int(ds.sizes.get("impact", 0)) == 0:
         contact = 0.0 if T > 0 else _NAN
     else:  # every row, those begun before t_a (or open at t_0) included, from t_a
-        contact = union_length(ds["impact_start"].values, ds["impact_end"].values, t_a, t_b) / T if T > 0 else _NAN
+        contact = union_length(ds.variables["impact_start"].values, ds.variables["impact_end"].values, t_a, t_b) / T if T > 0 else _NAN
     out = {
         "impact_count": n,
         "impact_rate_per_s": n / T if T > 0 else _NAN,
@@ -270,7 +270,7 @@ def _sampled_contacts(ds: xr.Dataset, keep: np.ndarray) -> dict[str, float]:
     """Counts read off the sampled contact force (a contact at the first sample counts as an entry)."""
     if "contact_force" not in ds:
         return dict.fromkeys(("sampled_contact_samples", "sampled_contact_entries", "contact_force_local_maxima"), _NAN)
-    f = ds["contact_force"].values[keep]
+    f = ds.variables["contact_force"].values[keep]
     on = f > 0.0
     rising = int(np.count_nonzero(on[1:] & ~on[:-1])) + int(on[0]) if f.size else 0
     inner = f[1:-1]
@@ -286,8 +286,8 @@ def _located_sticks(ds: xr.Dataset, t_a: float, t_b: float) -> dict[str, float]:
     """Stick phases located as events (Karnopp stick band), if the run locates them."""
     if not locates(ds, "sticks"):
         return {"stick_phase_count": _NAN, "located_stick_time_fraction": _NAN}
-    start, end = ds["stick_start"].values, ds["stick_end"].values
-    sel = entry_rows(start, float(ds["time"].values[0]), t_a, t_b)
+    start, end = ds.variables["stick_start"].values, ds.variables["stick_end"].values
+    sel = entry_rows(start, float(ds.variables["time"].values[0]), t_a, t_b)
     T = t_b - t_a
     frac = union_length(start, end, t_a, t_b) / T if T > 0 else _NAN
     return {"stick_phase_count": float(np.count_nonzero(sel)), "located_stick_time_fraction": frac}
@@ -332,12 +332,12 @@ def response_metrics(
         raise ValueError("stick_threshold and min_dwell must be >= 0")
     keep, t_a, t_b = analysis_window(ds, discard)
     T = t_b - t_a
-    t = ds["time"].values[keep]
+    t = ds.variables["time"].values[keep]
     w = sample_weights(t)
-    r = ds["radial_deflection"].values[keep]
-    ws = ds["whirl_speed"].values[keep]
-    spin = ds["bit_speed"].values[keep]
-    wob = ds["weight_on_bit"].values[keep]
+    r = ds.variables["radial_deflection"].values[keep]
+    ws = ds.variables["whirl_speed"].values[keep]
+    spin = ds.variables["bit_speed"].values[keep]
+    wob = ds.variables["weight_on_bit"].values[keep]
     d = whirl_direction(ws, spin)
     moving = d != 0
     dc = clearance_of(ds)
@@ -381,7 +381,7 @@ def response_metrics(
 
 def run_info(ds: xr.Dataset) -> dict[str, float | int | str]:
     """What describes the run, read from it (keys and units in :data:`RUN_INFO`)."""
-    t = ds["time"].values
+    t = ds.variables["time"].values
     return {
         "status": int(ds.attrs.get("status", 0)),
         "message": str(ds.attrs.get("message", "")),

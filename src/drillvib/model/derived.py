@@ -75,21 +75,27 @@ def wall_contact(model: Model, t: np.ndarray, Y: np.ndarray) -> tuple[np.ndarray
     ft_tot = np.zeros_like(t)
     tq_tot = np.zeros_like(t)
     for j, z in enumerate(d.Zc):  # station by station: the sums keep the order of the stations
+        v, w = Q[:, lay.beta] @ z, Q[:, lay.gamma] @ z
+        # the force laws where the station touches (or its state is not finite); elsewhere every
+        # force is a zero, which adds nothing to the +0.0 of the sums: the same values to the bit
+        on = ~(np.hypot(v, w) <= d.clr[j])
+        if not np.any(on):
+            continue
         _, _, tq, fn, ft = forces.wall_contact_forces(
-            Q[:, lay.beta] @ z,
-            Q[:, lay.gamma] @ z,
-            Qd[:, lay.beta] @ z,
-            Qd[:, lay.gamma] @ z,
-            spin,
+            v[on],
+            w[on],
+            (Qd[:, lay.beta] @ z)[on],
+            (Qd[:, lay.gamma] @ z)[on],
+            spin[on],
             clearance=d.clr[j],
             stiffness=d.khz[j],
             friction=p.friction,
             radius=d.rad[j],
             slip_scale=p.slip_speed,
         )
-        fn_tot += fn
-        ft_tot += ft
-        tq_tot += tq
+        fn_tot[on] += fn
+        ft_tot[on] += ft
+        tq_tot[on] += tq
     return fn_tot, ft_tot, tq_tot
 
 

@@ -62,7 +62,6 @@ from dataclasses import dataclass
 
 import numpy as np
 import scipy.linalg
-from numpy.polynomial.legendre import leggauss
 
 from drillvib.config.fields import ConfigError
 from drillvib.config.schema import Config
@@ -132,7 +131,7 @@ class LateralBasis:
         """
         if self.kind == "sine":
             return shapes.gauss(0.0, self.span, n_points)
-        xi, wi = leggauss(GAUSS_PER_ELEMENT)
+        xi, wi = shapes.legendre_rule(GAUSS_PER_ELEMENT)
         a, b = self.nodes[:-1, None], self.nodes[1:, None]
         half = 0.5 * (b - a)
         return (a + half * (xi + 1.0)).reshape(-1), (half * wi).reshape(-1)

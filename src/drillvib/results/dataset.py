@@ -57,6 +57,25 @@ _VARS = {
 }
 
 
+#: units and long names of the impact and stick rows
+_EVENT_VARS = {
+    "impact_station": ("1", "index of the contact station"),
+    "impact_start": ("s", "contact entry time (located event)"),
+    "impact_end": ("s", "contact exit time (located event; NaN if still in contact at the end)"),
+    "impact_duration": ("s", "contact duration"),
+    "impact_peak_time": ("s", "time of deepest penetration (located event)"),
+    "impact_peak_penetration": ("m", "deepest penetration r - Dc"),
+    "impact_peak_force": ("N", "peak normal contact force K_h pen^1.5"),
+    "stick_start": ("s", "bit enters the Karnopp stick band (located on the dense output)"),
+    "stick_end": ("s", "bit leaves the stick band (NaN if still stuck at the end)"),
+}
+
+
+def _labelled(name: str, table: dict) -> dict[str, str]:
+    units, long_name = table[name]
+    return {"units": units, "long_name": long_name}
+
+
 def _events_table(model: Model, integ: Integration) -> dict[str, np.ndarray]:
     """Impact rows of an integration as named columns."""
     arr = integ.impacts.reshape(-1, 5)
@@ -121,19 +140,20 @@ def build_dataset(
     lay, p = model.layout, model.data.p
     t = integ.t
     data_vars = {}
+    # every variable is labelled as it is made (cheaper than labelling the Dataset's variables after)
     if variables is None or "q" in variables:
-        data_vars["q"] = (("time", "dof"), integ.y[:, : lay.nq])
+        data_vars["q"] = (("time", "dof"), integ.y[:, : lay.nq], _labelled("q", _VARS))
     if variables is None or "qdot" in variables:
-        data_vars["qdot"] = (("time", "dof"), integ.y[:, lay.nq :])
+        data_vars["qdot"] = (("time", "dof"), integ.y[:, lay.nq :], _labelled("qdot", _VARS))
     series = derived.series(model, t, integ.y) if variables is None else _some_series(model, t, integ.y, variables)
     for k, v in series.items():
-        data_vars[k] = (("time",), np.asarray(v, dtype=float))
+        data_vars[k] = (("time",), np.asarray(v, dtype=float), _labelled(k, _VARS) if k in _VARS else {})
     ev = _events_table(model, integ)
     for k, v in ev.items():
-        data_vars[k] = (("impact",), v)
+        data_vars[k] = (("impact",), v, _labelled(k, _EVENT_VARS))
     sticks = integ.sticks.reshape(-1, 2)
-    data_vars["stick_start"] = (("stick",), sticks[:, 0])
-    data_vars["stick_end"] = (("stick",), sticks[:, 1])
+    data_vars["stick_start"] = (("stick",), sticks[:, 0], _labelled("stick_start", _EVENT_VARS))
+    data_vars["stick_end"] = (("stick",), sticks[:, 1], _labelled("stick_end", _EVENT_VARS))
     ds = xr.Dataset(
         data_vars,
         coords={
@@ -142,22 +162,6 @@ def build_dataset(
             "station": ("station", model.station_positions, {"units": "m", "long_name": "contact station above the bit"}),
         },
     )
-    for k, (u, ln) in _VARS.items():
-        if k in ds:
-            ds[k].attrs.update(units=u, long_name=ln)
-    ev_attrs = {
-        "impact_station": ("1", "index of the contact station"),
-        "impact_start": ("s", "contact entry time (located event)"),
-        "impact_end": ("s", "contact exit time (located event; NaN if still in contact at the end)"),
-        "impact_duration": ("s", "contact duration"),
-        "impact_peak_time": ("s", "time of deepest penetration (located event)"),
-        "impact_peak_penetration": ("m", "deepest penetration r - Dc"),
-        "impact_peak_force": ("N", "peak normal contact force K_h pen^1.5"),
-    }
-    ev_attrs["stick_start"] = ("s", "bit enters the Karnopp stick band (located on the dense output)")
-    ev_attrs["stick_end"] = ("s", "bit leaves the stick band (NaN if still stuck at the end)")
-    for k, (u, ln) in ev_attrs.items():
-        ds[k].attrs.update(units=u, long_name=ln)
     n_imp = int(ds.sizes.get("impact", 0))
     ds.attrs.update(
         title="drillvib simulation",
