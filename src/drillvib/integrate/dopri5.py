@@ -27,9 +27,11 @@ event family is one more scan.
 (:class:`Work`) come from the caller, and the loop borrows every array it is
 handed (:func:`drillvib.model.borrow.borrowed`), so that neither the calls of
 the right-hand side (6 a step) nor those of the step, scans and sampling count
-references.  Together these took the paper case from about 1.9 to 1.1 us per
-evaluation of the right-hand side, with the same floating-point operations in
-the same order (the golden master holds to the bit).
+references.  Together with the scans' skipping of steps with nothing to find
+(:mod:`drillvib.integrate.event_scan`) these took 100 s of the paper case
+(coupled, 5.725 rad/s) from 71 to 27 ms, or from 1.6 to 0.62 us per evaluation
+of the right-hand side, everything included, with the same floating-point
+operations in the same order (the golden master holds to the bit).
 """
 
 from __future__ import annotations

@@ -10,10 +10,10 @@ layout in :class:`drillvib.model.assembly.Layout`; ``data`` is a
   for one mode, so Python call overhead, not arithmetic, dominates an
   uncompiled version (the benchmark in ``benchmarks/`` measures both).
   :func:`rhs_into` is the same function writing into the caller's arrays: the
-  compiled integrator calls it, since a small array allocated by compiled code
-  costs about as much as the arithmetic of a whole one-mode call (the paper
-  case's call took 1.2 us with its ten allocations, 0.5 us without; see
-  ``benchmarks/bench_integrators.py``).
+  compiled integrator calls it, since the small arrays a call would allocate
+  cost about as much as its arithmetic.  A call of the paper case took 1.2 us
+  with its ten allocations, 0.75 us without them, and 0.54 us on borrowed data
+  (:mod:`drillvib.model.borrow`), as the integrator runs it.
 * :func:`rhs_python`: the same equations written with NumPy matrix algebra,
   independently of the loops.  The tests compare the two at random states.
 
@@ -38,8 +38,9 @@ __all__ = ["rhs_numba", "rhs_into", "work_size", "rhs_python", "contact_state_nu
 
 @numba.njit(cache=True, fastmath=False)
 def work_size(d):
-    """Length of the work array :func:`rhs_into` needs: M + 8 N."""
-    return d.Ka.shape[0] + 8 * d.Kl.shape[0]
+    """Length of the work array :func:`rhs_into` needs: M + 8 N + N^2."""
+    N = d.Kl.shape[0]
+    return d.Ka.shape[0] + 8 * N + N * N
 
 
 @numba.njit(cache=True, fastmath=False)
@@ -62,14 +63,13 @@ def bit_torque_series_numba(t, Y, d):
 
 
 @numba.njit(cache=True, fastmath=False)
-def _strain_tensor_forces(y, d, M, N, b0, g0, quart, fa, fb, fg):
+def _strain_tensor_forces(y, d, M, N, b0, g0, quart, fa, fb, fg, S):
     """The strain terms of the quadrature loop below through the tensors ``d.Aq``, ``d.Bq``.
 
     With S_mn = beta_m beta_n + gamma_m gamma_n (the lateral stretch), the loop's
     sums are fa_i -= 1/2 A_imn S_mn and (fb, fg)_k -= H_kl (beta, gamma)_l with
-    H_kl = alpha_i A_ikl + quart 1/2 B_klmn S_mn (assembly.strain_tensors).
+    H_kl = alpha_i A_ikl + quart 1/2 B_klmn S_mn (assembly.strain_tensors); ``S`` (N, N) is work.
     """
-    S = np.empty((N, N))
     for m in range(N):
         for n in range(N):
             S[m, n] = y[b0 + m] * y[b0 + n] + y[g0 + m] * y[g0 + n]
@@ -135,7 +135,7 @@ def rhs_into(t, y, d, out, w):
     xb = w[M + 4 * N : M + 5 * N]
     xg = w[M + 5 * N : M + 6 * N]
     ub = w[M + 6 * N : M + 7 * N]
-    ug = w[M + 7 * N : M + 8 * N]
+    ug = w[M + 7 * N : M + 8 * N]  # and w[M + 8 N:] the lateral stretch S of the strain tensors
     for i in range(nq):
         out[i] = y[nq + i]
 
@@ -172,7 +172,7 @@ def rhs_into(t, y, d, out, w):
     # ---- span quadrature: axial-lateral strain coupling and mud drag
     quart = (1.0 if p.cubic_stiffening else 0.0)
     if d.Bq.shape[0] > 0:
-        _strain_tensor_forces(y, d, M, N, b0, g0, quart, fa, fb, fg)
+        _strain_tensor_forces(y, d, M, N, b0, g0, quart, fa, fb, fg, w[M + 8 * N : M + 8 * N + N * N].reshape((N, N)))
         _drag_forces(y, d, N, nq, b0, g0, fb, fg)
     for q in range(d.Zq.shape[0] if d.Bq.shape[0] == 0 else 0):
         vs = 0.0
