@@ -247,3 +247,31 @@ def test_karnopp_costs_less_than_the_regularised_sign():
         m = assemble(cfg(**{"bit.stick_model": model}))
         n[model] = ivp_compiled.integrate(m, initial_state(m), 20.0, 10.0).nfev
     assert n["karnopp"] < 0.5 * n["regularised"]
+
+
+@pytest.mark.parametrize("rows", [5, 8])  # the dense outputs of RK45 (contd5) and DOP853
+def test_whole_step_bounds_hold_on_the_interpolant(rows):
+    # event_scan._bound must bound |sum_k zc_k p_k(theta)| over all of [0, 1], or a scan would be
+    # skipped that had something to find; _clear_of_band must only say "clear" when no check
+    # point can cross the band. Checked on random dense coefficients against the interpolant on
+    # a fine grid (the 1e-12 is rounding: the bound is exact in real arithmetic); the bound is
+    # also no looser than the sum of the magnitudes of every coefficient it combines
+    from drillvib.integrate import event_scan
+    from drillvib.integrate.steps import interp
+
+    rng = np.random.default_rng(5)
+    thetas = np.linspace(0.0, 1.0, 2001)
+    for _ in range(200):
+        n, N = 6, 2
+        rc = rng.normal(size=(rows, n)) * rng.choice([1e-6, 1.0, 1e3], size=(rows, 1))
+        zc = rng.normal(size=N)
+        p = np.array([sum(zc[k] * interp(rc, th, 1 + k) for k in range(N)) for th in thetas])
+        b = event_scan._bound(rc, 1, zc, N)
+        assert np.max(np.abs(p)) <= b * (1.0 + 1e-12)
+        assert b <= float(np.sum(np.abs(rc[:, 1 : 1 + N]) @ np.abs(zc))) * (1.0 + 1e-12)
+        band = float(rng.uniform(0.0, 2.0) * np.max(np.abs(rc[:, 0])))
+        s = np.array([interp(rc, th, 0) for th in thetas])
+        if event_scan._clear_of_band(rc, 0, band, False):
+            assert np.all(np.abs(s) > band)
+        if event_scan._clear_of_band(rc, 0, band, True):
+            assert np.all(np.abs(s) < band)
