@@ -21,7 +21,7 @@ import xarray as xr
 import drillvib.sweep as S
 from _support import no_timing, short_base
 from drillvib.analysis.metrics import case_metrics
-from drillvib.config.toml import override, preset
+from drillvib.config.toml import dumps, loads, override, preset
 from drillvib.results.dataset import METRIC_SERIES, read_netcdf
 from drillvib.simulate import simulate
 from drillvib.sweep import case as sweep_case
@@ -50,6 +50,9 @@ def test_a_metrics_only_case_builds_part_of_the_dataset_with_the_same_values(kin
     part, _ = sweep_case.simulate_case(cfg, METRIC_SERIES)
     everything, _ = sweep_case.simulate_case(cfg, None)
     xr.testing.assert_identical(no_timing(everything), no_timing(full))  # the path of simulate, to the bit
+    # as a worker runs it, with the case's own TOML text kept in the attrs instead of written again
+    sent = dumps(cfg)
+    assert sweep_case.simulate_case(loads(sent), None, sent)[0].attrs["config_toml"] == full.attrs["config_toml"]
     # the five series the metrics read, and the impact and stick rows (no time axis)
     assert set(part.data_vars) == {*METRIC_SERIES, *(v for v in full.data_vars if "time" not in full[v].dims)}
     for v in part.data_vars:
@@ -124,10 +127,10 @@ def test_a_damaged_case_is_pending_in_a_summary_read_from_the_folder(tmp_path):
 def test_an_error_record_keeps_its_checksum_when_the_metrics_array_comes_later(tmp_path, monkeypatch):
     real = sweep_case.simulate_case
 
-    def first_fails(cfg, variables):
+    def first_fails(cfg, variables, toml=None):
         if cfg.operation.rotary_speed == 5.0:
             raise RuntimeError("first")
-        return real(cfg, variables)
+        return real(cfg, variables, toml)
 
     monkeypatch.setattr(sweep_case, "simulate_case", first_fails)
     sw = S.define(short_base(), {"operation.rotary_speed": "5, 6"})

@@ -248,10 +248,10 @@ def test_resume_after_sigkill_loses_duplicates_and_corrupts_nothing(tmp_path, ke
 def test_failing_cases_are_recorded_and_the_sweep_goes_on(tmp_path, monkeypatch, keep):
     real = sweep_case.simulate_case
 
-    def flaky(cfg, variables):
+    def flaky(cfg, variables, toml=None):
         if cfg.operation.rotary_speed == 7.0:
             raise RuntimeError("disk on fire")
-        return real(cfg, variables)
+        return real(cfg, variables, toml)
 
     monkeypatch.setattr(sweep_case, "simulate_case", flaky)  # workers=0: the cases run in this process
     sw = S.define(
@@ -525,7 +525,7 @@ def test_cli_sweep_runs_resumes_and_plots(cli, tmp_path):
 def test_cli_json_when_no_case_has_metrics(cli, tmp_path, monkeypatch):
     """Every case raised: the JSON is printed (no KeyError on 'impacts'), exit 1 (issue 15)."""
 
-    def broken(cfg, variables):
+    def broken(cfg, variables, toml=None):
         raise RuntimeError("no metrics today")
 
     monkeypatch.setattr(sweep_case, "simulate_case", broken)

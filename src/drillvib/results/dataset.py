@@ -126,7 +126,12 @@ def _some_series(model: Model, t: np.ndarray, Y: np.ndarray, names: Collection[s
 
 
 def build_dataset(
-    model: Model, integ: Integration, y0: np.ndarray, *, variables: Collection[str] | None = None
+    model: Model,
+    integ: Integration,
+    y0: np.ndarray,
+    *,
+    variables: Collection[str] | None = None,
+    config_toml: str | None = None,
 ) -> xr.Dataset:
     """The labelled result of one run.
 
@@ -135,6 +140,9 @@ def build_dataset(
     :data:`METRIC_SERIES` (the bit torque of the coupled model alone costs about
     as much as a third of a 100 s integration).  The impact and stick rows and
     the attrs are always there.
+
+    ``config_toml``: the TOML of ``model.config`` where the caller has it already
+    (a sweep case arrives as its TOML); default ``dumps(model.config)``.
     """
 
     lay, p = model.layout, model.data.p
@@ -181,7 +189,7 @@ def build_dataset(
             "one entry of a contact station into contact (r - Dc crossing zero upwards), "
             "located as an event on the dense output, paired with the next exit"
         ),
-        config_toml=dumps(model.config),
+        config_toml=dumps(model.config) if config_toml is None else config_toml,
     )
     return ds
 

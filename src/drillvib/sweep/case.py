@@ -52,9 +52,10 @@ def outcome_of(status: int) -> str:
     return "finished" if status == 0 else ("interrupted" if status == -2 else "failed")
 
 
-def simulate_case(cfg, variables: Sequence[str] | None) -> tuple[Any, float]:
+def simulate_case(cfg, variables: Sequence[str] | None, toml: str | None = None) -> tuple[Any, float]:
     """:func:`drillvib.simulate.simulate` on the compiled path, building only ``variables``
     (``None``: all, the very Dataset of ``simulate(cfg)``); ``(Dataset, integration wall time [s])``.
+    ``toml``: the case's TOML text, ``cfg`` written out (kept in the attrs instead of writing it again).
 
     The same steps as ``simulate`` (check, memory, assembly, initial state, step
     budget, integration, labelling), so the same numbers to the bit; ``simulate``
@@ -82,7 +83,8 @@ def simulate_case(cfg, variables: Sequence[str] | None) -> tuple[Any, float]:
     t_int = time.perf_counter() - t
     if variables is not None and cfg.sensors.positions:  # the sensors read the states
         variables = (*variables, "q", "qdot")
-    return with_configured_sensors(build_dataset(model, integ, y0, variables=variables), model), t_int
+    ds = build_dataset(model, integ, y0, variables=variables, config_toml=toml)
+    return with_configured_sensors(ds, model), t_int
 
 
 def run_case(toml: str, key: str, keep: str = "metrics", decimate: int = 1) -> dict[str, Any]:
@@ -104,7 +106,7 @@ def run_case(toml: str, key: str, keep: str = "metrics", decimate: int = 1) -> d
             )
         cfg = loads(toml)
         t = time.perf_counter()
-        ds, timing["integrate_s"] = simulate_case(cfg, None if keeps_series(keep) else METRIC_SERIES)
+        ds, timing["integrate_s"] = simulate_case(cfg, None if keeps_series(keep) else METRIC_SERIES, toml)
         timing["simulate_s"] = time.perf_counter() - t
         t = time.perf_counter()
         status = int(ds.attrs.get("status", 0))
