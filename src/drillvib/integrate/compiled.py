@@ -60,7 +60,10 @@ _FAILURES = {
 #: target work of one chunk, in interpolant checks (~0.1 s of wall time at 52 ns a check)
 CHUNK_WORK = 2.0e6
 #: cost of one step in interpolant checks: measured, paper preset 16 us a step (RK45,
-#: ~40 checks each), stiff contact (K_h = 1e25 N/m^1.5) 52 ns a check
+#: ~40 checks each), stiff contact (K_h = 1e25 N/m^1.5) 52 ns a check.  Measured before the
+#: loop stopped allocating and the scans skipped clear steps (issue 14: a paper step is now
+#: about 5 us and most of its checks are skipped); kept, since the step budget counts with it
+#: and a change would move where a stiff run stops
 CHECKS_PER_STEP = 300.0
 
 
