@@ -22,8 +22,11 @@ summaries of all runs are compared to the bit (timings aside).  Prints one JSON 
     python benchmarks/bench_sweep.py                         # the issue's size (2000 cases)
     python benchmarks/bench_sweep.py --speeds 100            # 200 cases: a minute on 2 cores
     python benchmarks/bench_sweep.py --speeds 20 --keep series --decimate 10
-    dask scheduler --port 8786 & dask worker tcp://127.0.0.1:8786 --nthreads 1 --nworkers 2 &
+    dask scheduler --port 8786 & DASK_CONFIG=folder/ dask worker tcp://127.0.0.1:8786 --nthreads 1 --nworkers 2 &
     python benchmarks/bench_sweep.py --speeds 100 --skip-dask --scheduler tcp://127.0.0.1:8786
+
+(``folder/`` holding the ``drillvib.yaml`` of docs/sweeps.md, "The workers' memory setting", as the
+LocalCluster run has it; without it the cluster's cases run slower, which the figures show.)
 """
 
 from __future__ import annotations

@@ -121,6 +121,22 @@ def test_bad_axes_are_named():
 # --------------------------------------------------------------------------- executors
 
 
+@pytest.mark.slow  # a LocalCluster's start: about 3 s
+def test_the_localcluster_of_a_sweep_leaves_the_malloc_trim_threshold_out():
+    # executors.WORKER_CONFIG: Dask's nannies set MALLOC_TRIM_THRESHOLD_ (64 KiB) in their
+    # workers, which made a case's Python parts twice as slow; the sweep's LocalCluster unsets it
+    # and keeps Dask's other variables
+    import distributed
+
+    from drillvib.sweep.executors import executor
+
+    with executor(1, "local-cluster") as (name, _, n):
+        env = distributed.default_client().run(lambda: dict(os.environ))
+    assert name == "dask LocalCluster (1 workers)" and n == 1
+    (worker_env,) = env.values()
+    assert "MALLOC_TRIM_THRESHOLD_" not in worker_env and worker_env.get("OMP_NUM_THREADS") == "1"
+
+
 @KEEPS
 def test_local_processes_and_dask_localcluster_give_identical_results(tmp_path, keep):
     from distributed import Client, LocalCluster

@@ -218,6 +218,18 @@ def _dask(batches: list[list[Task]], client: Any) -> Iterator[Done]:
             fut.cancel()
 
 
+#: the Dask setting a sweep's LocalCluster starts with: no ``MALLOC_TRIM_THRESHOLD_`` in the
+#: environment a nanny gives its worker process (Dask's way to unset one of its variables: None).
+#: Dask sets it to 64 KiB so that a long-lived worker hands freed memory back to the system.
+#: Setting it at all also fixes glibc's threshold for mapping memory at 128 KiB, and a case's
+#: arrays are larger (a 100 s series at 200 Hz is 160 kB): every one was then mapped and faulted
+#: in afresh, which made the building and the metrics of a case twice as slow and its
+#: integration 15 % slower (``benchmarks/bench_sweep.py``; the same slow-down in local
+#: processes given the variable).  A sweep's worker holds nothing between cases, so it gives
+#: nothing up.  docs/sweeps.md says how to do the same on a cluster of one's own.
+WORKER_CONFIG = {"distributed.nanny.pre-spawn-environ.MALLOC_TRIM_THRESHOLD_": None}
+
+
 def check_executor(workers: int | None, scheduler: Any, write_on: str) -> None:
     """Refuse bad executor arguments before the folder is touched."""
     if write_on not in ("auto", "worker", "driver"):
@@ -281,6 +293,7 @@ def executor(workers: int | None, scheduler: Any, write_on: str = "auto"):
         )
         return
     try:
+        from dask import config as dask_config
         from distributed import Client, LocalCluster
     except ImportError:
         raise SweepError("a Dask scheduler needs the 'distributed' package (pip install 'dask[distributed]')") from None
@@ -293,7 +306,7 @@ def executor(workers: int | None, scheduler: Any, write_on: str = "auto"):
             name = f"dask {scheduler.scheduler_address}"
         elif scheduler == "local-cluster":
             n = _cpu_count() if workers is None else workers
-            with _main_not_reimported():
+            with _main_not_reimported(), dask_config.set(WORKER_CONFIG):
                 cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=None)
             stack.enter_context(cluster)
             client = stack.enter_context(Client(cluster))
