@@ -266,12 +266,59 @@ def test_whole_step_bounds_hold_on_the_interpolant(rows):
         rc = rng.normal(size=(rows, n)) * rng.choice([1e-6, 1.0, 1e3], size=(rows, 1))
         zc = rng.normal(size=N)
         p = np.array([sum(zc[k] * interp(rc, th, 1 + k) for k in range(N)) for th in thetas])
-        b = event_scan._bound(rc, 1, zc, N)
-        assert np.max(np.abs(p)) <= b * (1.0 + 1e-12)
-        assert b <= float(np.sum(np.abs(rc[:, 1 : 1 + N]) @ np.abs(zc))) * (1.0 + 1e-12)
+        b, u = event_scan._bound(rc, 1, zc, N)
+        assert np.max(np.abs(p)) <= b * (1.0 + 1e-12) and b <= u * (1.0 + 1e-12)
+        assert u == pytest.approx(float(np.sum(np.abs(rc[:, 1 : 1 + N]) @ np.abs(zc))), rel=1e-12)
         band = float(rng.uniform(0.0, 2.0) * np.max(np.abs(rc[:, 0])))
         s = np.array([interp(rc, th, 0) for th in thetas])
         if event_scan._clear_of_band(rc, 0, band, False):
             assert np.all(np.abs(s) > band)
         if event_scan._clear_of_band(rc, 0, band, True):
             assert np.all(np.abs(s) < band)
+
+
+def test_clear_of_wall_only_for_steps_that_stay_clear():
+    # event_scan._clear_of_wall skips a step's contact scan: never for a station in contact, a
+    # zero clearance or a non-finite coefficient, nor for a step whose interpolant reaches the
+    # clearance; yes for one well inside it (one station, one mode)
+    from collections import namedtuple
+
+    from drillvib.integrate import event_scan
+
+    Stations = namedtuple("Stations", "Zc clr")  # the two fields of KernelData the function reads
+
+    def clear(rc, clearance=0.05, in_contact=0.0):
+        data = Stations(np.array([[1.0]]), np.array([clearance]))
+        return event_scan._clear_of_wall(rc, data, 1, 2, 1, np.array([in_contact]))
+
+    rc = np.zeros((5, 10))  # contd5 rows, 10 states: beta at 1, gamma at 2
+    rc[0, 1], rc[0, 2] = 0.02, 0.01  # r = 0.022 m at the step's start
+    rc[1, 1] = 0.005  # beta moves by 5 mm over the step
+    assert clear(rc)
+    assert not clear(rc, in_contact=1.0) and not clear(rc, clearance=0.0)
+    far = rc.copy()
+    far[1, 1] = 0.04  # beta reaches 0.06 m at the step's end: beyond the clearance
+    assert not clear(far)
+    bad = rc.copy()
+    bad[3, 2] = np.nan
+    assert not clear(bad)
+
+
+def test_the_loop_refuses_buffers_of_another_method():
+    # the compiled loop indexes without bounds checks: RK45's buffers (5 dense rows) handed to
+    # the DOP853 loop (8) must be refused, not written past their end
+    m = assemble(cfg(**{"model.kind": "axial-lateral"}))
+    y0 = initial_state(m)
+    y, f = y0.copy(), rhs_numba(0.0, y0, m.data)
+    st = np.zeros(dopri5.N_ST)
+    st[dopri5.ST_H] = 1e-3
+    nst, n_lat = m.data.Zc.shape[0], m.layout.n_lateral
+    work = [np.empty(nst) for _ in range(4)] + [np.empty(4 * n_lat) for _ in range(2)]
+    contacts = dopri5.ContactState(np.zeros(nst), np.zeros((nst, 3)), np.zeros((8, 5)), *work)
+    args = (m.data, dopri5.LoopOptions(0.01, 1e-6, 1e-9, np.inf, 0.0, 1e6), y, f, st, 0.01,
+            dopri5.Samples(np.array([0.0]), np.empty((1, y.size))), 1, contacts, 0,
+            dopri5.StickState(np.zeros(3), np.zeros((8, 2))))  # fmt: skip
+    with pytest.raises(ValueError, match="does not fit"):
+        dopri5.RUNNERS[dopri5.DOP853](*args, dopri5.work_arrays(dopri5.RK45, m.data))
+    code, _, _ = dopri5.RUNNERS[dopri5.DOP853](*args, dopri5.work_arrays(dopri5.DOP853, m.data))
+    assert code == dopri5.OK

@@ -9,6 +9,9 @@ of order 1e3 we allow 1e-9 of the largest |dy/dt| component (about 1e4 ulps).
 import numba
 import numpy as np
 import pytest
+from numba import types
+from numba.core import cgutils
+from numba.extending import intrinsic
 
 from _support import cfg
 from drillvib.model.assembly import assemble
@@ -120,6 +123,31 @@ def _rhs_of_borrowed(t, y, d):
     return out, tbit
 
 
+@intrinsic
+def _unreferenced(typingctx, arr):
+    """Whether an array has no reference-count handle (null meminfo): what borrowed makes."""
+    def codegen(context, builder, signature, args):
+        a = context.make_array(signature.args[0])(context, builder, args[0])
+        return builder.icmp_unsigned("==", a.meminfo, cgutils.get_null_value(a.meminfo.type))
+
+    return types.boolean(arr), codegen
+
+
+@numba.njit(cache=False)
+def _handles(d, nested):
+    b, bn = borrowed(d), borrowed(nested)
+    return (_unreferenced(d.Zc), _unreferenced(b.Zc), _unreferenced(b.Bq), _unreferenced(bn[0]),
+            _unreferenced(bn[1][0]), _unreferenced(bn[1][1]), _unreferenced(nested[1][1]))  # fmt: skip
+
+
+def test_borrowed_strips_every_array_and_only_the_copy():
+    # every array of a named tuple, of a tuple inside a tuple and of a uniform tuple loses its
+    # handle; the originals keep theirs
+    m = assemble(cfg())
+    got = _handles(m.data, (np.zeros(3), (np.ones(2), np.ones(4))))
+    assert got == (False, True, True, True, True, True, False)
+
+
 @pytest.mark.parametrize("overrides", CASES[:4], ids=[str(i) for i in range(4)])
 def test_borrowed_data_gives_the_same_right_hand_side(overrides):
     # model.borrow.borrowed only switches reference counting off: the arrays, and so every
@@ -128,3 +156,28 @@ def test_borrowed_data_gives_the_same_right_hand_side(overrides):
     for t, y in _states(m, np.random.default_rng(11), 20):
         got, _ = _rhs_of_borrowed(t, y, m.data)
         np.testing.assert_array_equal(got, rhs_numba(t, y, m.data))
+
+
+def test_derived_contact_series_keep_the_force_laws_nan():
+    # derived.wall_contact evaluates the force laws only where a station touches; where a
+    # velocity is not finite the law's friction is NaN even out of contact, and so is the series
+    from drillvib.model import derived
+    from drillvib.physics import forces
+
+    m = assemble(cfg())
+    lay, d, p = m.layout, m.data, m.data.p
+    t, Y = zip(*_states(m, np.random.default_rng(4), 12), strict=True)
+    t, Y = np.array(t), np.array(Y)
+    Y[:, lay.beta] *= 0.1  # out of contact
+    Y[:, lay.gamma] *= 0.1
+    Y[3, lay.nq + lay.beta.start] = np.nan
+    fn, ft, tq = derived.wall_contact(m, t, Y)
+    z = d.Zc[0]
+    _, _, tq1, fn1, ft1 = forces.wall_contact_forces(
+        Y[:, lay.beta] @ z, Y[:, lay.gamma] @ z, Y[:, lay.nq + lay.beta.start : lay.nq + lay.beta.stop] @ z,
+        Y[:, lay.nq + lay.gamma.start : lay.nq + lay.gamma.stop] @ z, Y[:, lay.nq + lay.bha],
+        clearance=d.clr[0], stiffness=d.khz[0], friction=p.friction, radius=d.rad[0], slip_scale=p.slip_speed,
+    )  # fmt: skip
+    assert np.isnan(ft[3]) and np.isnan(tq[3]) and np.count_nonzero(np.isnan(ft)) == 1
+    np.testing.assert_array_equal(fn, fn1)
+    np.testing.assert_array_equal(ft, ft1)  # NaN where the law's is (one station: the same sums)

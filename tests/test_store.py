@@ -50,9 +50,9 @@ def test_a_metrics_only_case_builds_part_of_the_dataset_with_the_same_values(kin
     part, _ = sweep_case.simulate_case(cfg, METRIC_SERIES)
     everything, _ = sweep_case.simulate_case(cfg, None)
     xr.testing.assert_identical(no_timing(everything), no_timing(full))  # the path of simulate, to the bit
-    # as a worker runs it, with the case's own TOML text kept in the attrs instead of written again
-    sent = dumps(cfg)
-    assert sweep_case.simulate_case(loads(sent), None, sent)[0].attrs["config_toml"] == full.attrs["config_toml"]
+    # as a worker runs it: the case's own TOML text is what its attrs keep (not written again)
+    sent = "# as the driver sent it\n" + dumps(cfg)
+    assert sweep_case.simulate_case(loads(sent), None, sent)[0].attrs["config_toml"] == sent
     # the five series the metrics read, and the impact and stick rows (no time axis)
     assert set(part.data_vars) == {*METRIC_SERIES, *(v for v in full.data_vars if "time" not in full[v].dims)}
     for v in part.data_vars:

@@ -1,8 +1,8 @@
 """The compiled chunk loop: step, event scans and sampling, one loop per method.
 
 Why write one: SciPy's ``solve_ivp`` spends most of its time in per-step
-Python overhead (tens of microseconds a step against ~1 us for our compiled
-right-hand side), and no maintained compiled ODE integrator for Python offers
+Python overhead (tens of microseconds a step against well under 1 us for our
+compiled right-hand side), and no maintained compiled ODE integrator for Python offers
 event location inside its step loop.  This is the small piece we write
 ourselves; it is tested against ``solve_ivp`` (the library it replaces) in
 ``tests/test_dopri5.py``.
@@ -10,7 +10,7 @@ ourselves; it is tested against ``solve_ivp`` (the library it replaces) in
 The loop (:func:`make_run_chunk`) is assembled from three parts:
 
 * **step** (:mod:`drillvib.integrate.steps`): one Dormand-Prince step of the
-  vector field ``rhs(t, y, data)``, its error norm and its dense output.  The
+  vector field ``rhs_into(t, y, data, out, w)``, its error norm and its dense output.  The
   controller here is SciPy's (safety 0.9, factor in [0.2, 10], exponent
   -1/(order + 1), no growth right after a rejection, minimum step 10 ulp).
 * **event scans** (:mod:`drillvib.integrate.event_scan`): wall contacts and
@@ -26,12 +26,13 @@ event family is one more scan.
 **No allocation, no reference counting in the loop.** The loop's buffers
 (:class:`Work`) come from the caller, and the loop borrows every array it is
 handed (:func:`drillvib.model.borrow.borrowed`), so that neither the calls of
-the right-hand side (6 a step) nor those of the step, scans and sampling count
-references.  Together with the scans' skipping of steps with nothing to find
-(:mod:`drillvib.integrate.event_scan`) these took 100 s of the paper case
-(coupled, 5.725 rad/s) from 71 to 27 ms, or from 1.6 to 0.62 us per evaluation
-of the right-hand side, everything included, with the same floating-point
-operations in the same order (the golden master holds to the bit).
+the right-hand side (6 a step for RK45, 12 and 3 for DOP853's dense output) nor
+those of the step, scans and sampling count references.  Together with the
+scans' skipping of steps with nothing to find (:mod:`drillvib.integrate.event_scan`)
+these took 100 s of the paper case (coupled, 5.725 rad/s) from 0.075 to 0.030 s
+(``benchmarks/bench_integrators.py``), or from 1.7 to 0.69 us per evaluation of
+the right-hand side, everything included, with the same floating-point
+operations in the same order (the golden master holds, with the same evaluation counts; its trajectories compared equal to the bit on the development machine).
 """
 
 from __future__ import annotations
@@ -154,6 +155,19 @@ def make_run_chunk(method: int):
         n = y.shape[0]
         p = data.p
         nq = data.Ka.shape[0] + 2 * data.Kl.shape[0] + (2 if p.kind == COUPLED else 0)
+        # the loop indexes without bounds checks: refuse buffers of another model or method
+        N = data.Kl.shape[0]
+        nst = data.Zc.shape[0]
+        if not (
+            n == 2 * nq and f.shape[0] == n and st.shape[0] >= N_ST and samples.out.shape[1] == n
+            and K.shape[0] >= 16 and K.shape[1] == n and yt.shape[0] == n and ynew.shape[0] == n
+            and rc.shape[0] == N_DENSE[method] and rc.shape[1] == n and w.shape[0] >= work_size(data)
+            and contacts.u.shape[0] >= 4 * N and contacts.u_end.shape[0] >= 4 * N
+            and contacts.in_contact.shape[0] >= nst and contacts.open_imp.shape[0] >= nst
+            and contacts.gprev.shape[0] >= nst and contacts.gcur.shape[0] >= nst
+            and contacts.pprev.shape[0] >= nst and contacts.pcur.shape[0] >= nst and sticks.stick.shape[0] >= 3
+        ):  # fmt: skip
+            raise ValueError("run_chunk: a buffer does not fit the model or the method (make them with work_arrays)")
         t_end, rtol, atol, hmax, check_dt, max_steps = opts
         expo = _EXPONENT[method]
         last_f = _LAST_F[method]

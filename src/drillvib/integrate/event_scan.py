@@ -13,7 +13,9 @@ located").  Each event family is one scan over the same check points
   crossing downwards; exit: upwards), up to the cut.
 
 A crossing is located by the Illinois method (:func:`root`) on the event
-function (:func:`gfun`).
+function (:func:`gfun`).  A new event family is one more scan with the same
+arguments (the dense coefficients, the step, the check points up to the cut)
+and its own state record, called by the loop after :func:`scan_contacts`.
 
 **Steps with nothing to find.** Most steps of a run are far from the wall and
 from the stick band, and checking them costs about a third of the run.  Each
@@ -21,12 +23,14 @@ scan first bounds its event function over the whole step from the dense
 coefficients (:func:`_bound`: for the alternating form of :func:`interp`,
 ``|p(theta)| <= sum_r |C_r|`` on [0, 1]) and returns at once when the bound
 shows that no check point could see a crossing (:func:`_clear_of_wall`,
-:func:`_clear_of_band`).  The bound holds with a relative margin
-:data:`BOUND_MARGIN` far above the rounding of the checks, so a skipped scan
-is exactly one that would have found nothing: the results are the same to the
-bit (the golden master of ``tests/test_golden.py`` checks it).  A new event family is one more scan with the same
-arguments (the dense coefficients, the step, the check points up to the cut)
-and its own state record, called by the loop after :func:`scan_contacts`.
+:func:`_clear_of_band`).  The bound must also cover the rounding of the
+checks, which is relative to the magnitudes of the terms they add (where the
+modes cancel at a station, these exceed the combined bound): a step is skipped
+only when it stays clear by :data:`BOUND_MARGIN` of those magnitudes, far above
+the rounding.  So a skipped scan is exactly one that would have found nothing:
+the same floating-point results (the golden master of ``tests/test_golden.py``
+holds with the same evaluation counts; its trajectories compared equal to the
+bit on the development machine).
 """
 
 from __future__ import annotations
@@ -50,8 +54,9 @@ BAND = 2  # |bit speed| - stick band
 SCAN_OK = 0
 SCAN_FULL = 3
 
-#: relative margin of the whole-step bounds [1]: the checks' own rounding is at most
-#: (number of terms) x eps ~ 1e-14 of the bound, so 1e-9 leaves five orders of room
+#: relative margin of the whole-step bounds [1], of the magnitudes of the terms the checks add:
+#: their rounding is at most (number of terms) x eps ~ 1e-14 of those, so 1e-9 leaves five
+#: orders of room
 BOUND_MARGIN = 1e-9
 
 
@@ -158,19 +163,23 @@ def root(rc, a, b, ga, gb, zc, b0, g0, nq, N, dc, which):
 
 @numba.njit(cache=True, fastmath=False)
 def _bound(rc, i, zc, N):
-    """Bound of ``|sum_k zc[k] p_{i+k}(theta)|`` over theta in [0, 1] from the dense coefficients.
+    """``(B, U)``: B bounds ``|sum_k zc[k] p_{i+k}(theta)|`` over theta in [0, 1], U the magnitudes.
 
     Each coefficient row r of the combination is c_r = sum_k zc[k] rc[r, i + k]; in the
     alternating form C0 + x (C1 + (1 - x) (C2 + ...)) with x, 1 - x in [0, 1] the
-    value is at most sum_r |c_r|.
+    value is at most B = sum_r |c_r|.  U = sum_r sum_k |zc[k] rc[r, i + k]| >= B is the
+    scale of the rounding of the checks' sums.
     """
     b = 0.0
+    u = 0.0
     for r in range(rc.shape[0]):
         c = 0.0
         for k in range(N):
-            c += zc[k] * rc[r, i + k]
+            term = zc[k] * rc[r, i + k]
+            c += term
+            u += abs(term)
         b += abs(c)
-    return b
+    return b, u
 
 
 @numba.njit(cache=True, fastmath=False)
@@ -178,15 +187,17 @@ def _clear_of_wall(rc, data, b0, g0, N, in_contact):
     """True when every station is out of contact and stays clear of the wall over the step.
 
     The radius at a station is at most sqrt(Bv^2 + Bw^2) with Bv, Bw the bounds of
-    :func:`_bound` on its displacements; below its clearance by :data:`BOUND_MARGIN`,
-    no check point can see an entry (nor is there an exit or a peak to track).
+    :func:`_bound` on its displacements; below its clearance by :data:`BOUND_MARGIN` of
+    the magnitudes Uv + Uw (and of the clearance), no check point can see an entry (nor
+    is there an exit or a peak to track).  A non-finite coefficient never passes.
     """
     for j in range(data.Zc.shape[0]):
         if in_contact[j] != 0.0:
             return False
-        bv = _bound(rc, b0, data.Zc[j], N)
-        bw = _bound(rc, g0, data.Zc[j], N)
-        if not (math.sqrt(bv * bv + bw * bw) < data.clr[j] * (1.0 - BOUND_MARGIN)):
+        bv, uv = _bound(rc, b0, data.Zc[j], N)
+        bw, uw = _bound(rc, g0, data.Zc[j], N)
+        dc = data.clr[j]
+        if not (math.sqrt(bv * bv + bw * bw) + BOUND_MARGIN * (uv + uw + dc) < dc):
             return False
     return True
 

@@ -76,16 +76,18 @@ def wall_contact(model: Model, t: np.ndarray, Y: np.ndarray) -> tuple[np.ndarray
     tq_tot = np.zeros_like(t)
     for j, z in enumerate(d.Zc):  # station by station: the sums keep the order of the stations
         v, w = Q[:, lay.beta] @ z, Q[:, lay.gamma] @ z
-        # the force laws where the station touches (or its state is not finite); elsewhere every
-        # force is a zero, which adds nothing to the +0.0 of the sums: the same values to the bit
-        on = ~(np.hypot(v, w) <= d.clr[j])
+        vd, wd = Qd[:, lay.beta] @ z, Qd[:, lay.gamma] @ z
+        # the force laws where the station touches or a velocity is not finite (where the law
+        # gives NaN friction at zero force); elsewhere every force is a zero, which adds nothing
+        # to the +0.0 of the sums: the same values to the bit
+        on = ~(np.hypot(v, w) <= d.clr[j]) | ~np.isfinite(vd) | ~np.isfinite(wd) | ~np.isfinite(spin)
         if not np.any(on):
             continue
         _, _, tq, fn, ft = forces.wall_contact_forces(
             v[on],
             w[on],
-            (Qd[:, lay.beta] @ z)[on],
-            (Qd[:, lay.gamma] @ z)[on],
+            vd[on],
+            wd[on],
             spin[on],
             clearance=d.clr[j],
             stiffness=d.khz[j],

@@ -116,26 +116,26 @@ def _drag_forces(y, d, N, nq, b0, g0, fb, fg):
 
 
 @numba.njit(cache=True, fastmath=False)
-def rhs_into(t, y, d, out, w):
+def rhs_into(t, y, d, out, work):
     """dy/dt into ``out`` (2 nq,); returns the bit torque [N m] (0 in the axial-lateral model).
 
-    ``w`` is a work array of at least :func:`work_size` entries, overwritten.
+    ``work`` is a work array of at least :func:`work_size` entries, overwritten.
     """
     p = d.p
     M = d.Ka.shape[0]
     N = d.Kl.shape[0]
     nq = M + 2 * N + (2 if p.kind == COUPLED else 0)
     coupled = p.kind == COUPLED
-    # the force vectors and the bordered system's vectors, all in w (every entry is set before use)
-    fa = w[:M]
-    fb = w[M : M + N]
-    fg = w[M + N : M + 2 * N]
-    bb = w[M + 2 * N : M + 3 * N]
-    bg = w[M + 3 * N : M + 4 * N]
-    xb = w[M + 4 * N : M + 5 * N]
-    xg = w[M + 5 * N : M + 6 * N]
-    ub = w[M + 6 * N : M + 7 * N]
-    ug = w[M + 7 * N : M + 8 * N]  # and w[M + 8 N:] the lateral stretch S of the strain tensors
+    # the force vectors and the bordered system's vectors, all in ``work`` (every entry is set before use)
+    fa = work[:M]
+    fb = work[M : M + N]
+    fg = work[M + N : M + 2 * N]
+    bb = work[M + 2 * N : M + 3 * N]
+    bg = work[M + 3 * N : M + 4 * N]
+    xb = work[M + 4 * N : M + 5 * N]
+    xg = work[M + 5 * N : M + 6 * N]
+    ub = work[M + 6 * N : M + 7 * N]
+    ug = work[M + 7 * N : M + 8 * N]  # and work[M + 8 N:] the lateral stretch S of the strain tensors
     for i in range(nq):
         out[i] = y[nq + i]
 
@@ -172,7 +172,7 @@ def rhs_into(t, y, d, out, w):
     # ---- span quadrature: axial-lateral strain coupling and mud drag
     quart = (1.0 if p.cubic_stiffening else 0.0)
     if d.Bq.shape[0] > 0:
-        _strain_tensor_forces(y, d, M, N, b0, g0, quart, fa, fb, fg, w[M + 8 * N : M + 8 * N + N * N].reshape((N, N)))
+        _strain_tensor_forces(y, d, M, N, b0, g0, quart, fa, fb, fg, work[M + 8 * N : M + 8 * N + N * N].reshape((N, N)))
         _drag_forces(y, d, N, nq, b0, g0, fb, fg)
     for q in range(d.Zq.shape[0] if d.Bq.shape[0] == 0 else 0):
         vs = 0.0
