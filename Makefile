@@ -42,13 +42,13 @@ bench: $(STAMP)
 	$(BIN)/python benchmarks/bench_bha_linear.py --repeats 5
 	$(BIN)/python benchmarks/bench_sweep.py --speeds 20
 
-# Numba's cache of the compiled kernels (src/**/__pycache__/*.nbi, *.nbc).  Numba notices an
+# Numba's cache of the compiled kernels (src/**/__pycache__/*.nbi, *.nbc; tests/ too).  Numba notices an
 # edit of a compiled function's own file, not of the functions it calls from other files: after
 # editing e.g. model/kernels.py in an editable install, the cached callers elsewhere
 # (model/sensors.py, integrate/...) still hold the old callee.  Run this after such an edit
 # (an installed release is not affected: installing rewrites every file).
 clean-kernels:
-	find src -name '*.nbi' -delete -o -name '*.nbc' -delete
+	find src tests -name '*.nbi' -delete -o -name '*.nbc' -delete
 
 clean: clean-kernels
 	rm -rf $(VENV) out .pytest_cache

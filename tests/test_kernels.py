@@ -116,7 +116,7 @@ def test_derived_series_from_the_force_laws():
     assert all(v.shape == t.shape for v in s.values())
 
 
-@numba.njit(cache=False)
+@numba.njit(cache=True)
 def _rhs_of_borrowed(t, y, d):
     out = np.empty(y.shape[0])
     tbit = rhs_into(t, borrowed(y), borrowed(d), out, np.empty(work_size(d)))
@@ -133,7 +133,7 @@ def _unreferenced(typingctx, arr):
     return types.boolean(arr), codegen
 
 
-@numba.njit(cache=False)
+@numba.njit(cache=True)
 def _handles(d, nested):
     b, bn = borrowed(d), borrowed(nested)
     return (_unreferenced(d.Zc), _unreferenced(b.Zc), _unreferenced(b.Bq), _unreferenced(bn[0]),
