@@ -35,6 +35,7 @@ pytestmark = [pytest.mark.system, pytest.mark.slow]
 PY = sys.executable
 BASE = {"solver.duration": 2.0, "solver.sample_rate": 100.0}
 OMEGA = "3:9:0.25"  # 25 speeds x 2 models = 50 cases
+KILLED_DURATION = "60"  # [s] of each case of the sweep whose scheduler is killed
 
 
 def _free_port() -> int:
@@ -115,8 +116,8 @@ def test_the_scheduler_killed_mid_sweep_then_resumed(tmp_path, local):
     folder = tmp_path / "k"
     index = folder / "index.jsonl"
     with cluster(tmp_path) as (addr, sched):
-        # a slower sweep (20 s cases) so that the scheduler dies while cases are in flight
-        driver = subprocess.Popen(_sweep_cmd(folder, "--scheduler", addr, "--duration", "20"),
+        # a slower sweep (60 s cases, about 20 ms each) so that the scheduler dies while cases are in flight
+        driver = subprocess.Popen(_sweep_cmd(folder, "--scheduler", addr, "--duration", KILLED_DURATION),
                                   stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
                                   start_new_session=True)  # fmt: skip
         try:
@@ -135,7 +136,7 @@ def test_the_scheduler_killed_mid_sweep_then_resumed(tmp_path, local):
     kept = index.read_bytes().count(b"\n")
     assert 2 <= kept < 50
     with cluster(tmp_path) as (addr, _):
-        p = subprocess.run(_sweep_cmd(folder, "--scheduler", addr, "--duration", "20"), capture_output=True,
+        p = subprocess.run(_sweep_cmd(folder, "--scheduler", addr, "--duration", KILLED_DURATION), capture_output=True,
                            text=True, timeout=600)  # fmt: skip
     assert p.returncode == 0, p.stderr
     d = json.loads(p.stdout)
@@ -143,7 +144,7 @@ def test_the_scheduler_killed_mid_sweep_then_resumed(tmp_path, local):
     recs = [json.loads(line) for line in index.read_text().splitlines()]
     assert set(collections.Counter(r["key"] for r in recs).values()) == {1}  # none twice, none lost
     # the same cases run locally give the same summary, to the bit
-    ref = S.run(S.define(override(preset("paper"), {**BASE, "solver.duration": 20.0}),
+    ref = S.run(S.define(override(preset("paper"), {**BASE, "solver.duration": float(KILLED_DURATION)}),
                          {"model.kind": "both", "operation.rotary_speed": OMEGA}),
                 tmp_path / "ref", workers=2, progress=False, keep="metrics")  # fmt: skip
     xr.testing.assert_identical(_no_timing(read_netcdf(folder / "summary.nc")), _no_timing(ref.summary))

@@ -258,7 +258,8 @@ def _quiet_dask_client() -> Iterator[None]:
     scheduler is said in one line (:class:`ExecutorLost`), a lost case in its record."""
     import logging
 
-    loggers = [logging.getLogger(n) for n in ("distributed.client", "distributed.comm", "distributed.core")]
+    names = ("distributed.client", "distributed.comm", "distributed.core", "distributed.batched", "distributed.utils")
+    loggers = [logging.getLogger(n) for n in names]
     levels = [lg.level for lg in loggers]
     for lg in loggers:
         lg.setLevel(logging.CRITICAL)
