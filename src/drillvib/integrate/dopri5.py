@@ -2,8 +2,8 @@
 
 Why write one: SciPy's ``solve_ivp`` spends most of its time in per-step
 Python overhead (tens of microseconds a step against well under 1 us for our
-compiled right-hand side), and no maintained compiled ODE integrator for Python offers
-event location inside its step loop.  This is the small piece we write
+compiled right-hand side), and no maintained compiled ODE integrator for Python
+offers event location inside its step loop.  This is the small piece we write
 ourselves; it is tested against ``solve_ivp`` (the library it replaces) in
 ``tests/test_dopri5.py``.
 
@@ -32,7 +32,9 @@ scans' skipping of steps with nothing to find (:mod:`drillvib.integrate.event_sc
 these took 100 s of the paper case (coupled, 5.725 rad/s) from 0.075 to 0.030 s
 (``benchmarks/bench_integrators.py``), or from 1.7 to 0.69 us per evaluation of
 the right-hand side, everything included, with the same floating-point
-operations in the same order (the golden master holds, with the same evaluation counts; its trajectories compared equal to the bit on the development machine).
+operations in the same order (the golden master holds, with the same
+evaluation counts; its trajectories compared equal to the bit on the
+development machine).
 """
 
 from __future__ import annotations
