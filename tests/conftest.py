@@ -96,6 +96,9 @@ SLOW = {
     "tests/test_stability_speed.py::test_bha_critical_speeds_are_roots_of_branch_minus_order_speed": 2.10,
     # issue 10, measured alone on the quiet machine
     "tests/test_bha.py::test_modes_of_the_land_preset_in_rpm_with_bands": 7.2,
+    # issue 14: the two slowest of the fast set (quiet machine), to keep make test under 60 s
+    "tests/test_bha.py::test_stability_on_a_stabilized_bha": 1.52,
+    "tests/test_sweep.py::test_keep_per_case_and_asking_more_later": 1.51,
 }
 
 
