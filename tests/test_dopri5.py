@@ -72,21 +72,23 @@ def test_accuracy_equals_scipys(method):
     assert ours == pytest.approx(theirs, rel=0.05)
 
 
-def _fixed_step(m, y0, T, n, method=dopri5.RK45):
-    """n equal steps (tolerances so loose that every step is accepted, hmax = T / n)."""
-    h = T / n
+def _chunk_args(m, y0, opts, h):
+    """The arguments of one call of a chunk loop from ``y0`` to ``opts.t_end`` (all but ``work``)."""
     y, f = y0.copy(), rhs_numba(0.0, y0, m.data)
     st = np.zeros(dopri5.N_ST)
     st[dopri5.ST_H] = h
     nst = m.data.Zc.shape[0]
-    opts = dopri5.LoopOptions(T, 1e30, 1e30, h, 0.0, 1e12)
+    contacts = dopri5.ContactState(np.zeros(nst), np.zeros((nst, 3)), np.zeros((8, 5)), *dopri5.contact_work(m.data))
     samples = dopri5.Samples(np.array([0.0]), np.empty((1, y.size)))
-    n_lat = m.layout.n_lateral
-    work = [np.empty(nst) for _ in range(4)] + [np.empty(4 * n_lat) for _ in range(2)]
-    contacts = dopri5.ContactState(np.zeros(nst), np.zeros((nst, 3)), np.zeros((8, 5)), *work)
-    sticks = dopri5.StickState(np.zeros(3), np.zeros((8, 2)))
-    work = dopri5.work_arrays(method, m.data)
-    code, _, _ = dopri5.RUNNERS[method](m.data, opts, y, f, st, T, samples, 1, contacts, 0, sticks, work)
+    return (m.data, opts, y, f, st, opts.t_end, samples, 1, contacts, 0, dopri5.StickState(np.zeros(3), np.zeros((8, 2))))
+
+
+def _fixed_step(m, y0, T, n, method=dopri5.RK45):
+    """n equal steps (tolerances so loose that every step is accepted, hmax = T / n)."""
+    h = T / n
+    args = _chunk_args(m, y0, dopri5.LoopOptions(T, 1e30, 1e30, h, 0.0, 1e12), h)
+    y, st = args[2], args[4]
+    code, _, _ = dopri5.RUNNERS[method](*args, dopri5.work_arrays(method, m.data))
     # n steps, or n + 1 when the sum of n rounded steps falls an ulp short of T
     assert code == dopri5.OK and st[dopri5.ST_NACC] in (n, n + 1)
     return y
@@ -308,16 +310,7 @@ def test_the_loop_refuses_buffers_of_another_method():
     # the compiled loop indexes without bounds checks: RK45's buffers (5 dense rows) handed to
     # the DOP853 loop (8) must be refused, not written past their end
     m = assemble(cfg(**{"model.kind": "axial-lateral"}))
-    y0 = initial_state(m)
-    y, f = y0.copy(), rhs_numba(0.0, y0, m.data)
-    st = np.zeros(dopri5.N_ST)
-    st[dopri5.ST_H] = 1e-3
-    nst, n_lat = m.data.Zc.shape[0], m.layout.n_lateral
-    work = [np.empty(nst) for _ in range(4)] + [np.empty(4 * n_lat) for _ in range(2)]
-    contacts = dopri5.ContactState(np.zeros(nst), np.zeros((nst, 3)), np.zeros((8, 5)), *work)
-    args = (m.data, dopri5.LoopOptions(0.01, 1e-6, 1e-9, np.inf, 0.0, 1e6), y, f, st, 0.01,
-            dopri5.Samples(np.array([0.0]), np.empty((1, y.size))), 1, contacts, 0,
-            dopri5.StickState(np.zeros(3), np.zeros((8, 2))))  # fmt: skip
+    args = _chunk_args(m, initial_state(m), dopri5.LoopOptions(0.01, 1e-6, 1e-9, np.inf, 0.0, 1e6), 1e-3)
     with pytest.raises(ValueError, match="does not fit"):
         dopri5.RUNNERS[dopri5.DOP853](*args, dopri5.work_arrays(dopri5.RK45, m.data))
     code, _, _ = dopri5.RUNNERS[dopri5.DOP853](*args, dopri5.work_arrays(dopri5.DOP853, m.data))

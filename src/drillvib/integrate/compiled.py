@@ -163,7 +163,7 @@ def integrate(
         if math.hypot(z @ y[lay.beta], z @ y[lay.gamma]) > d.clr[j]:  # the station's own clearance
             in_contact[j] = 1.0
             open_imp[j] = (0.0, math.nan, -math.inf)
-    work = [np.empty(nst) for _ in range(4)] + [np.empty(4 * lay.n_lateral) for _ in range(2)]
+    work = dopri5.contact_work(d)
 
     f = rhs_numba(0.0, y, d)
     st = np.zeros(dopri5.N_ST)

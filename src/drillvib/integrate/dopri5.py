@@ -62,7 +62,7 @@ from drillvib.model.record import COUPLED, KARNOPP
 __all__ = [
     "RK45", "DOP853", "METHODS", "ORDER", "OK", "FAIL_NONFINITE", "FAIL_STEP", "FULL", "FAIL_BUDGET",
     "ST_T", "ST_H", "ST_NFEV", "ST_NACC", "ST_NREJ", "ST_NCUT", "N_ST", "N_DENSE",
-    "LoopOptions", "Work", "work_arrays", "ContactState", "StickState", "Samples", "make_run_chunk", "RUNNERS",
+    "LoopOptions", "Work", "work_arrays", "contact_work", "ContactState", "StickState", "Samples", "make_run_chunk", "RUNNERS",
 ]  # fmt: skip
 
 SAFETY, MIN_FACTOR, MAX_FACTOR = 0.9, 0.2, 10.0
@@ -119,6 +119,12 @@ def work_arrays(method: int, data) -> Work:
     """Fresh :class:`Work` buffers of one run of ``method`` on the model's ``data``."""
     n = 2 * (data.Ka.shape[0] + 2 * data.Kl.shape[0] + (2 if data.p.kind == COUPLED else 0))
     return Work(np.empty((16, n)), np.empty(n), np.empty(n), np.empty((N_DENSE[method], n)), np.empty(work_size(data)))
+
+
+def contact_work(data) -> tuple[np.ndarray, ...]:
+    """Fresh work arrays of a :class:`ContactState` (gprev, gcur, pprev, pcur, u, u_end) for ``data``."""
+    nst, N = data.Zc.shape[0], data.Kl.shape[0]
+    return (*(np.empty(nst) for _ in range(4)), np.empty(4 * N), np.empty(4 * N))
 
 
 def make_run_chunk(method: int):
