@@ -100,7 +100,9 @@ def test_transfer_coupled_to_axial_lateral_keeps_the_phase_to_the_unbalance():
     lam = 123.4
     q = [1e-4, 0.03 * math.cos(lam + 0.7), 0.03 * math.sin(lam + 0.7), 100.0, lam]
     qd = [0.0, -0.3 * math.sin(lam + 0.7), 0.3 * math.cos(lam + 0.7), 8.0, 8.1]
-    y = transfer_state(np.array(q + qd), _coupled_names(), ["alpha_1", "beta_1", "gamma_1"], time=15.0, rotary_speed=8.0)
+    y = transfer_state(
+        np.array(q + qd), _coupled_names(), ["alpha_1", "beta_1", "gamma_1"], time=15.0, rotary_speed=8.0
+    )
     assert y.shape == (6,)
     assert math.atan2(y[2], y[1]) == pytest.approx(0.7)  # relative to theta = 0
     assert math.hypot(y[1], y[2]) == pytest.approx(0.03) and math.hypot(y[4], y[5]) == pytest.approx(0.3)
@@ -140,9 +142,13 @@ def test_transfer_axial_lateral_to_coupled_starts_steady():
     assert list(y[3:5]) == [10.0, 12.5] and list(y[8:]) == [2.0, 2.0]
     # 1e-12 rad: a few rounding errors of the rotation and of fmod(pi/4, 2 pi)
     assert _wrap(math.atan2(y[2], y[1]) - (12.5 - math.pi / 4)) == pytest.approx(0.0, abs=1e-12)
-    assert _wrap(math.atan2(y[2], y[1]) - y[4]) == pytest.approx(-math.pi / 4, abs=1e-12)  # the same, as phase to lambda0
+    assert _wrap(math.atan2(y[2], y[1]) - y[4]) == pytest.approx(
+        -math.pi / 4, abs=1e-12
+    )  # the same, as phase to lambda0
     assert _wrap(math.atan2(y[7], y[6]) - math.atan2(y[2], y[1])) == pytest.approx(math.pi / 2, abs=1e-12)
-    assert math.hypot(y[1], y[2]) == pytest.approx(0.02, rel=1e-15) and math.hypot(y[6], y[7]) == pytest.approx(0.2, rel=1e-15)
+    assert math.hypot(y[1], y[2]) == pytest.approx(0.02, rel=1e-15) and math.hypot(y[6], y[7]) == pytest.approx(
+        0.2, rel=1e-15
+    )
 
 
 def test_transfer_axial_lateral_to_axial_lateral_restarts_the_unbalance_at_zero():
@@ -185,7 +191,9 @@ def test_basin_shares_and_answer():
 
     shared = answer({"cases": [case("axial-lateral", [NO_CONTACT, ROLLING]), case("coupled", [ROLLING, NO_CONTACT])]})
     assert shared[0]["verdict"] == "shared attractors; the start selects"
-    apart = answer({"cases": [case("axial-lateral", [NO_CONTACT, NO_CONTACT]), case("coupled", [BACKWARD, NO_CONTACT])]})
+    apart = answer(
+        {"cases": [case("axial-lateral", [NO_CONTACT, NO_CONTACT]), case("coupled", [BACKWARD, NO_CONTACT])]}
+    )
     assert apart[0]["verdict"] == "different attractors" and apart[0]["missing"] == {"axial-lateral": [BACKWARD]}
 
 
@@ -246,7 +254,10 @@ def test_a_source_run_that_did_not_finish_is_refused(capsys):
 
 def test_final_state_is_the_last_sample():
     ds = xr.Dataset(
-        {"q": (("time", "dof"), np.arange(6.0).reshape(2, 3)), "qdot": (("time", "dof"), -np.arange(6.0).reshape(2, 3))},
+        {
+            "q": (("time", "dof"), np.arange(6.0).reshape(2, 3)),
+            "qdot": (("time", "dof"), -np.arange(6.0).reshape(2, 3)),
+        },
         coords={"time": [0.0, 1.0], "dof": ["alpha_1", "beta_1", "gamma_1"]},
     )
     assert list(final_state(ds)) == [3.0, 4.0, 5.0, -3.0, -4.0, -5.0]

@@ -58,20 +58,42 @@ def test_rpm_constant():
 
 # ---------------------------------------------------------------- config -> FE model
 
+
 def _two_stab_bha(**extra):
     """An 8 in BHA in a 12-1/4 in hole, 10 ppg: bit, near-bit stab, 30 ft collar, string stab, 60 ft collar, pipe."""
     from drillvib.config.dicts import from_dict
 
     col = {"outer_diameter": "8 in", "inner_diameter": "2.8125 in", "density": 7850.0}
     d = {
-        "string": {"sections": [
-            {"name": "bit", "kind": "bit", "outer_diameter": "12.25 in", "inner_diameter": "2.8125 in", "length": "1 ft"},
-            {"name": "nb", "kind": "stabilizer", "length": "4 ft", **col},
-            {"name": "dc1", "kind": "collar", "length": "30 ft", **col},
-            {"name": "ss", "kind": "stabilizer", "length": "4 ft", "support": "contact", "blade_diameter": "12 in", **col},
-            {"name": "dc2", "kind": "collar", "length": "60 ft", **col},
-            {"name": "dp", "kind": "drill-pipe", "outer_diameter": "5 in", "inner_diameter": "4.276 in", "length": "3000 ft"},
-        ]},  # fmt: skip
+        "string": {
+            "sections": [
+                {
+                    "name": "bit",
+                    "kind": "bit",
+                    "outer_diameter": "12.25 in",
+                    "inner_diameter": "2.8125 in",
+                    "length": "1 ft",
+                },
+                {"name": "nb", "kind": "stabilizer", "length": "4 ft", **col},
+                {"name": "dc1", "kind": "collar", "length": "30 ft", **col},
+                {
+                    "name": "ss",
+                    "kind": "stabilizer",
+                    "length": "4 ft",
+                    "support": "contact",
+                    "blade_diameter": "12 in",
+                    **col,
+                },
+                {"name": "dc2", "kind": "collar", "length": "60 ft", **col},
+                {
+                    "name": "dp",
+                    "kind": "drill-pipe",
+                    "outer_diameter": "5 in",
+                    "inner_diameter": "4.276 in",
+                    "length": "3000 ft",
+                },
+            ]
+        },  # fmt: skip
         "hole": {"diameter": "12.25 in", "inclination": "30 deg"},
         "mud": {"density": "10 ppg"},
         "wob": {"weight_on_bit": "20 klbf", "weight_fluctuation": "0 klbf"},
@@ -137,6 +159,7 @@ def test_added_mass_lowers_the_frequencies_as_the_mass_ratio_says():
 
 
 # ---------------------------------------------------------------- the commands
+
 
 def _run(capsys, *args):
     from drillvib.cli.main import main

@@ -78,7 +78,9 @@ def _run(model, **tol):
 def test_paper_span_on_the_bha_path_reproduces_the_golden_master(kind):
     base = override(preset("paper"), {"model.kind": kind, "solver.duration": T})
     rho = base.string.sections[0].density
-    cfg = override(base, {"mud.density": rho, "mud.drag_coefficient": base.mud.density * base.mud.drag_coefficient / rho})
+    cfg = override(
+        base, {"mud.density": rho, "mud.drag_coefficient": base.mud.density * base.mud.drag_coefficient / rho}
+    )
     bha, sine = assemble(cfg, whole_bha=True), assemble(base)
     assert bha.whole_bha and not sine.whole_bha
     assert np.all(bha.weight_stiffness == 0.0) and np.all(bha.data.gX == 0.0)  # neutral buoyancy, vertical
@@ -194,7 +196,12 @@ def test_land_case_in_a_30_degree_hole_lies_on_the_low_side(capsys, tmp_path):
     assert "impacts at" in capsys.readouterr().out
     # forcing off (no fluctuation, unbalance or perturbation): the stations in contact at rest stay on the wall
     calm = tmp_path / "calm.nc"
-    sets = ["wob.fluctuation=0", "unbalance.eccentricity=0", "initial.lateral_displacement=0", "hole.inclination=30 deg"]
+    sets = [
+        "wob.fluctuation=0",
+        "unbalance.eccentricity=0",
+        "initial.lateral_displacement=0",
+        "hole.inclination=30 deg",
+    ]
     argv = ["run", "--preset", "land-12in", "-T", "2", "-o", str(calm)]
     for s in sets:
         argv += ["--set", s]
@@ -259,10 +266,15 @@ def test_drag_on_the_element_midpoints_is_the_three_point_rule_to_its_error():
     assert d.Zq.shape[0] * GAUSS_PER_ELEMENT == s.size  # one drag point per element, three strain points
     # the reference's own radius: OD / 2 of the FE segment each point lies in (not read back from the kernel data)
     tops = np.array([seg.top for seg in fem.segments])
-    radius = np.array([0.5 * seg.outer_diameter for seg in fem.segments])[np.minimum(np.searchsorted(tops, s), tops.size - 1)]
+    radius = np.array([0.5 * seg.outer_diameter for seg in fem.segments])[
+        np.minimum(np.searchsorted(tops, s), tops.size - 1)
+    ]
     Z, w_full = basis.values(s), w * cfg.mud.density * cfg.mud.drag_coefficient * radius
     res = ivp.integrate(m, initial_state(m), 2.0, 100.0, rtol=1e-6, atol=1e-9)
-    vel_b, vel_g = slice(lay.nq + lay.beta.start, lay.nq + lay.beta.stop), slice(lay.nq + lay.gamma.start, lay.nq + lay.gamma.stop)
+    vel_b, vel_g = (
+        slice(lay.nq + lay.beta.start, lay.nq + lay.beta.stop),
+        slice(lay.nq + lay.gamma.start, lay.nq + lay.gamma.stop),
+    )
 
     def drag(Zr, wr, y):
         vd, wd = Zr @ y[vel_b], Zr @ y[vel_g]
@@ -281,7 +293,9 @@ def _generalised_forces(m, y, data):
     """M a of the axial and X-plane coordinates [N] of the axial-lateral model at ``y``."""
     lay = m.layout
     acc = rhs_numba(0.0, y, data)[lay.nq :]
-    return np.concatenate([np.linalg.solve(m.data.Ma_inv, acc[lay.alpha]), np.linalg.solve(m.data.Ml_inv, acc[lay.beta])])
+    return np.concatenate(
+        [np.linalg.solve(m.data.Ma_inv, acc[lay.alpha]), np.linalg.solve(m.data.Ml_inv, acc[lay.beta])]
+    )
 
 
 @pytest.mark.parametrize("inclination", ["2 deg", "10 deg", "30 deg"])
@@ -358,7 +372,9 @@ def test_a_stabilizer_touches_the_wall_with_its_own_stiffness():
     y0 = initial_state(m)
     lay = m.layout
     Y = np.repeat(y0[None, :], 20, axis=0)
-    Y[:, lay.beta] += 0.2 * rng.standard_normal((20, lay.n_lateral))  # 0.2 m modal amplitudes: every station in the wall
+    Y[:, lay.beta] += 0.2 * rng.standard_normal(
+        (20, lay.n_lateral)
+    )  # 0.2 m modal amplitudes: every station in the wall
     Y[:, lay.nq :] += rng.standard_normal((20, lay.nq))
     a = np.array([rhs_numba(0.1, y, d) for y in Y])
     b = np.array([rhs_python(0.1, y, d) for y in Y])
@@ -385,7 +401,10 @@ def test_contacts_at_a_stabilizer_are_located_not_stepped_over():
     j = int(np.argmin(assemble(cfg).data.clr))  # the blade station: the smallest clearance
     from drillvib.simulate import simulate
 
-    runs = [simulate(c) for c in (cfg, override(cfg, {"solver.method": "DOP853", "solver.rtol": 1e-10, "solver.atol": 1e-13}))]
+    runs = [
+        simulate(c)
+        for c in (cfg, override(cfg, {"solver.method": "DOP853", "solver.rtol": 1e-10, "solver.atol": 1e-13}))
+    ]
     rows = []
     for ds in runs:
         sel = ds["impact_station"].values == j

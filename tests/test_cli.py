@@ -53,7 +53,9 @@ def test_run_both_models_at_the_paper_speeds(capsys, tmp_path, model, omega):
 
 
 def test_run_with_units_and_set(capsys):
-    rc, out, _ = run(capsys, "run", "--omega", "55 rpm", "--duration", "0.5", "--set", "contact.friction_coefficient=0.2", "--json")
+    rc, out, _ = run(
+        capsys, "run", "--omega", "55 rpm", "--duration", "0.5", "--set", "contact.friction_coefficient=0.2", "--json"
+    )
     assert rc == 0
     assert json.loads(out)["rotary_speed_rad_s"] == pytest.approx(55 * 2 * 3.141592653589793 / 60, rel=1e-12)
 

@@ -134,7 +134,12 @@ def test_simulated_torsional_free_vibration():
     # free torsional chain: motor reference at rest (Omega = 0), so K_up is a spring to ground;
     # no damping, no bit torque, span at rest
     c = conservative(
-        **{"drive.stiffness": 90.0, "operation.rotary_speed": 0.0, "initial.lateral_displacement": 0.0, "unbalance.eccentricity": 0.0}
+        **{
+            "drive.stiffness": 90.0,
+            "operation.rotary_speed": 0.0,
+            "initial.lateral_displacement": 0.0,
+            "unbalance.eccentricity": 0.0,
+        }
     )
     m = assemble(c)
     y0 = initial_state(m)

@@ -80,7 +80,9 @@ def test_studies_order_levels_coarse_to_fine_and_scale_atol(paper_config):
     assert plan[0].levels == (1, 3, 5) and plan[1].levels == (1e-5, 1e-6, 1e-7)
     c = plan[1].config(paper_config, 1e-8)
     # atol follows rtol in proportion: the ratio of the config's own pair (float rounding only)
-    assert c.solver.atol / c.solver.rtol == pytest.approx(paper_config.solver.atol / paper_config.solver.rtol, rel=1e-14)
+    assert c.solver.atol / c.solver.rtol == pytest.approx(
+        paper_config.solver.atol / paper_config.solver.rtol, rel=1e-14
+    )
     with pytest.raises(ValueError, match="distinct"):
         studies(paper_config, lateral_modes=(1, 1, 2))
     with pytest.raises(ValueError, match="two levels"):
@@ -176,15 +178,35 @@ def test_sweep_runner_and_command_give_the_local_table(paper_config, tmp_path):
 
     cfg = override(paper_config, {**CONTACT, "solver.duration": 3.0})
     local = convergence(cfg, lateral_modes=(1, 2), metrics=["max_radial_deflection_m", "impact_count"])
-    swept = convergence(cfg, lateral_modes=(1, 2), metrics=["max_radial_deflection_m", "impact_count"],
-                        runner=sweep_runner(tmp_path / "conv"))
+    swept = convergence(
+        cfg,
+        lateral_modes=(1, 2),
+        metrics=["max_radial_deflection_m", "impact_count"],
+        runner=sweep_runner(tmp_path / "conv"),
+    )
     # each case is a deterministic function of its config: the same numbers to the bit (docs/sweeps.md)
     assert np.array_equal(local["lateral_modes"].values, swept["lateral_modes"].values)
     assert (tmp_path / "conv" / "lateral_modes" / "sweep.json").exists()
-    res = CliRunner().invoke(converge, ["--preset", "paper", "--set", "model.kind=axial-lateral",
-                                        "--set", "operation.rotary_speed=8", "--set", "contact.clearance=0.035",
-                                        "--modes", "1,2", "--duration", "3", "--metrics",
-                                        "max_radial_deflection_m,impact_count", "--json"])
+    res = CliRunner().invoke(
+        converge,
+        [
+            "--preset",
+            "paper",
+            "--set",
+            "model.kind=axial-lateral",
+            "--set",
+            "operation.rotary_speed=8",
+            "--set",
+            "contact.clearance=0.035",
+            "--modes",
+            "1,2",
+            "--duration",
+            "3",
+            "--metrics",
+            "max_radial_deflection_m,impact_count",
+            "--json",
+        ],
+    )
     assert res.exit_code == 0, res.output
     out = json.loads(res.output)["studies"]["lateral_modes"]["metrics"]
     assert out["impact_count"]["values"] == local["lateral_modes"].sel(metric="impact_count").values.tolist()
@@ -235,8 +257,22 @@ def test_run_says_when_its_basis_is_unconverged(paper_config, tmp_path, capsys):
     table.to_netcdf(path)
     want = unconverged_warning(table, override(cfg, {MODES: 1}))
     assert want is not None and "impact_count" in want  # 15, 15, 55 impacts for N = 1, 2, 3: not converged at 1
-    args = ["run", "--preset", "paper", "--set", "model.kind=axial-lateral", "--set", "operation.rotary_speed=8",
-            "--set", "contact.clearance=0.035", "-T", "3", "-q", "--convergence", str(path)]
+    args = [
+        "run",
+        "--preset",
+        "paper",
+        "--set",
+        "model.kind=axial-lateral",
+        "--set",
+        "operation.rotary_speed=8",
+        "--set",
+        "contact.clearance=0.035",
+        "-T",
+        "3",
+        "-q",
+        "--convergence",
+        str(path),
+    ]
     rc = main(args + ["--json"])
     out, _ = capsys.readouterr()
     assert rc == 0 and json.loads(out)["convergence_warning"] == want

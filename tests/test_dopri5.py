@@ -22,7 +22,9 @@ SMOOTH = [REG, dict(REG, **{"bit.weight": "static"}), {"model.kind": "axial-late
 
 
 def _ref(m, y0, T, t_eval, method="DOP853", rtol=1e-13, atol=1e-15):
-    return solve_ivp(lambda t, y: rhs_numba(t, y, m.data), (0, T), y0, method=method, rtol=rtol, atol=atol, t_eval=t_eval)
+    return solve_ivp(
+        lambda t, y: rhs_numba(t, y, m.data), (0, T), y0, method=method, rtol=rtol, atol=atol, t_eval=t_eval
+    )
 
 
 @pytest.mark.parametrize("over", SMOOTH, ids=["coupled", "coupled-static-W", "axial-lateral"])
@@ -80,7 +82,19 @@ def _chunk_args(m, y0, opts, h):
     nst = m.data.Zc.shape[0]
     contacts = dopri5.ContactState(np.zeros(nst), np.zeros((nst, 3)), np.zeros((8, 5)), *dopri5.contact_work(m.data))
     samples = dopri5.Samples(np.array([0.0]), np.empty((1, y.size)))
-    return (m.data, opts, y, f, st, opts.t_end, samples, 1, contacts, 0, dopri5.StickState(np.zeros(3), np.zeros((8, 2))))
+    return (
+        m.data,
+        opts,
+        y,
+        f,
+        st,
+        opts.t_end,
+        samples,
+        1,
+        contacts,
+        0,
+        dopri5.StickState(np.zeros(3), np.zeros((8, 2))),
+    )
 
 
 def _fixed_step(m, y0, T, n, method=dopri5.RK45):

@@ -64,7 +64,9 @@ def test_csv_reads_back(run):
     out = folder / "run.csv"
     _export(path, out, "--window", "1", "--window", "5")
     df, meta = exports.read_csv(out)
-    ref = exports.to_dataframe(add_sensors(ds, [Sensor(5.0, 0.0508, 0.0, "low"), Sensor(15.0, 0.0508, np.pi / 2, "high")]))
+    ref = exports.to_dataframe(
+        add_sensors(ds, [Sensor(5.0, 0.0508, 0.0, "low"), Sensor(15.0, 0.0508, np.pi / 2, "high")])
+    )
     assert list(df.columns) == list(ref.columns)
     # %.17g is a round trip of a double: exact
     np.testing.assert_array_equal(df.values, ref.values)
@@ -114,7 +116,9 @@ def test_xlsx_reads_back(run):
     np.testing.assert_allclose([r[col] for r in rows[2:]], ds["bit_speed"].values, rtol=1e-15, atol=0)
     sens = list(wb["sensors"].iter_rows(max_row=2, values_only=True))
     assert "sensor_acc_axial_g[low]" in sens[0]
-    cfg = {r[0]: (r + (None,))[1] for r in wb["config"].iter_rows(min_row=2, values_only=True)}  # an empty cell ends a row
+    cfg = {
+        r[0]: (r + (None,))[1] for r in wb["config"].iter_rows(min_row=2, values_only=True)
+    }  # an empty cell ends a row
     assert cfg["drillvib_version"] == dv.__version__ and cfg["config.solver.duration"] == 6.0
     assert json.loads(json.dumps(cfg["run.model_kind"])) == ds.attrs["model_kind"]
 
@@ -135,8 +139,12 @@ def test_export_refuses_bad_input(run):
     with pytest.raises(BadInput, match="known extension"):
         export_command.main(args=[str(path), "-o", str(folder / "x.txt")], standalone_mode=False)
     with pytest.raises(BadInput, match="outside the lateral model"):
-        export_command.main(args=[str(path), "-o", str(folder / "x.csv"), "--sensor", "100 ft,2 in"], standalone_mode=False)
+        export_command.main(
+            args=[str(path), "-o", str(folder / "x.csv"), "--sensor", "100 ft,2 in"], standalone_mode=False
+        )
     with pytest.raises(BadInput, match="wrong unit"):
-        export_command.main(args=[str(path), "-o", str(folder / "x.csv"), "--sensor", "10 m,2 kg"], standalone_mode=False)
+        export_command.main(
+            args=[str(path), "-o", str(folder / "x.csv"), "--sensor", "10 m,2 kg"], standalone_mode=False
+        )
     with pytest.raises(BadInput, match="--window"):
         export_command.main(args=[str(path), "-o", str(folder / "x.csv"), "--window", "0"], standalone_mode=False)

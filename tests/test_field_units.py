@@ -221,7 +221,9 @@ def test_hwdp_kind_is_pipe_in_torsion_whatever_its_name():
     # a name with "pipe" but kind collar: BHA (the name is never read)
     cfg = silently(C.loads, _with_kinds(BHA_A, ["collar", "collar", "drill-pipe"]))
     jt, jc, kdp = torsional_properties(cfg)
-    jc_hand = _hand_torsion(270 * FOOT, [dp])[1] + 9066.0 * math.pi / 32 * ((5 * INCH) ** 4 - (3 * INCH) ** 4) * 930 * FOOT
+    jc_hand = (
+        _hand_torsion(270 * FOOT, [dp])[1] + 9066.0 * math.pi / 32 * ((5 * INCH) ** 4 - (3 * INCH) ** 4) * 930 * FOOT
+    )
     assert jc == pytest.approx(jc_hand, rel=REL)
     assert kdp == pytest.approx(_hand_torsion(0, [dp])[2], rel=REL)
 

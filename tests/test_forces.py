@@ -57,7 +57,9 @@ def test_slip_velocity_spin_and_whirl():
 
 
 def test_wall_contact_no_force_without_penetration():
-    out = forces.wall_contact_forces(0.01, 0.02, 1.0, 1.0, 5.0, clearance=DC, stiffness=KH, friction=0.1, radius=0.1, slip_scale=1e-3)
+    out = forces.wall_contact_forces(
+        0.01, 0.02, 1.0, 1.0, 5.0, clearance=DC, stiffness=KH, friction=0.1, radius=0.1, slip_scale=1e-3
+    )
     assert all(float(x) == 0.0 for x in out)
 
 
@@ -65,7 +67,9 @@ def test_wall_contact_directions_and_dissipation():
     v, w, pen = 0.03, 0.04, 1e-4  # r = 0.05 + pen along (0.6, 0.8)
     s = (DC + pen) / 0.05
     v, w = v * s, w * s
-    fx, fy, tq, fn, ft = forces.wall_contact_forces(v, w, 0.0, 0.0, 5.0, clearance=DC, stiffness=KH, friction=0.1, radius=0.1, slip_scale=1e-3)
+    fx, fy, tq, fn, ft = forces.wall_contact_forces(
+        v, w, 0.0, 0.0, 5.0, clearance=DC, stiffness=KH, friction=0.1, radius=0.1, slip_scale=1e-3
+    )
     assert fn == pytest.approx(KH * pen**1.5, rel=1e-9)
     # normal part points inwards, along -r_hat
     rh = np.array([v, w]) / math.hypot(v, w)

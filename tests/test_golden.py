@@ -46,13 +46,33 @@ CASES = {
     "paper-coupled": ({"model.kind": "coupled"}, "compiled"),
     "contact-axial-lateral": ({"model.kind": "axial-lateral", **_CONTACT}, "compiled"),
     "contact-coupled": ({"model.kind": "coupled", **_CONTACT}, "compiled"),
-    "multimode-coupled": ({"model.kind": "coupled", "model.lateral_modes": 3, "model.axial_modes": 2, **_CONTACT}, "compiled"),
+    "multimode-coupled": (
+        {"model.kind": "coupled", "model.lateral_modes": 3, "model.axial_modes": 2, **_CONTACT},
+        "compiled",
+    ),
     "paper-axial-lateral-scipy": ({"model.kind": "axial-lateral"}, "scipy"),
     "contact-coupled-dop853": ({"model.kind": "coupled", "solver.method": "DOP853", **_CONTACT}, "compiled"),
 }
 DURATION = 2.0  # [s]
 #: the modal arrays of the kernel data (the scalars come straight from the config)
-ARRAYS = ("Ma_inv", "Ka", "Ca", "bphi", "Ml_inv", "Kl", "Gl", "Gr", "Cl", "eR", "Zq", "Zsq", "Fsq", "wEA", "wdrag", "Zc")
+ARRAYS = (
+    "Ma_inv",
+    "Ka",
+    "Ca",
+    "bphi",
+    "Ml_inv",
+    "Kl",
+    "Gl",
+    "Gr",
+    "Cl",
+    "eR",
+    "Zq",
+    "Zsq",
+    "Fsq",
+    "wEA",
+    "wdrag",
+    "Zc",
+)
 
 
 def _config(name: str):

@@ -126,6 +126,7 @@ def _rhs_of_borrowed(t, y, d):
 @intrinsic
 def _unreferenced(typingctx, arr):
     """Whether an array has no reference-count handle (null meminfo): what borrowed makes."""
+
     def codegen(context, builder, signature, args):
         a = context.make_array(signature.args[0])(context, builder, args[0])
         return builder.icmp_unsigned("==", a.meminfo, cgutils.get_null_value(a.meminfo.type))

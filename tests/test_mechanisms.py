@@ -182,7 +182,9 @@ def test_backward_rolling_whirls_at_minus_R_omega_over_Dc():
     whirl differs from -R Omega / D_c only by the centre's penetration (F_N / K_h)^(2/3) / D_c and
     the slip v_eps / (R Omega): their sum, taken at the run's largest contact force, bounds it."""
     om = 8.0
-    cfg = override(preset("paper"), {"model.kind": "axial-lateral", "operation.rotary_speed": om, "solver.duration": 10.0})
+    cfg = override(
+        preset("paper"), {"model.kind": "axial-lateral", "operation.rotary_speed": om, "solver.duration": 10.0}
+    )
     model = assemble(cfg)
     lay, R, dc = model.layout, model.collar_radius, model.data.p.clearance
     y = initial_state(model)
@@ -250,7 +252,9 @@ TORSIONAL_OPTIONS = _torsional_options()
 
 def test_torsional_options_cover_every_field():
     """The list holds the fields the reviewer found missing, and each value differs from the default."""
-    assert {"bit.time_decay", "bit.regularisation_speed", "bit.stick_band", "initial.steady_twist"} <= set(TORSIONAL_OPTIONS)
+    assert {"bit.time_decay", "bit.regularisation_speed", "bit.stick_band", "initial.steady_twist"} <= set(
+        TORSIONAL_OPTIONS
+    )
     assert {p.split(".")[0] for p in TORSIONAL_OPTIONS} == {"bit", "drive", "torsion", "initial"}
     cfg = preset("paper")
     for path, value in TORSIONAL_OPTIONS.items():
@@ -265,7 +269,9 @@ def test_axial_lateral_ignores_torsional_options(path):
     parameter enters its arithmetic: the run is bit-identical (not merely within the integration
     tolerance), every state and force series.  The one exception is ``bit_torque``, a diagnostic
     of the torque the bit would take at the prescribed spin, which feeds back into nothing."""
-    base = override(preset("paper"), {"model.kind": "axial-lateral", "operation.rotary_speed": 5.725, "solver.duration": 1.0})
+    base = override(
+        preset("paper"), {"model.kind": "axial-lateral", "operation.rotary_speed": 5.725, "solver.duration": 1.0}
+    )
     ref = simulate(base)
     ds = simulate(override(base, {path: TORSIONAL_OPTIONS[path]}))
     for name in ref.data_vars:

@@ -236,7 +236,6 @@ def test_contact_map_is_the_modal_sum_at_each_station(real_run, tmp_path):
     plt.close(fig)
 
 
-
 def test_sweep_figures_in_field_units_with_the_critical_bands():
     """Maps and speed lines in rpm and klbf (WOB positive), the critical-speed bands hatched."""
     import math
@@ -272,4 +271,6 @@ def test_sweep_figures_in_field_units_with_the_critical_bands():
     line = axs[0].lines[0]
     np.testing.assert_allclose(line.get_xdata(), speeds * 30 / math.pi, rtol=1e-15)
     si = plot_vs_speed(one)
-    assert si.axes[len(axs) - 1].get_xlabel() == "rotary speed [rad/s]" and any(a.get_ylabel() == "peak contact force [kN]" for a in si.axes)
+    assert si.axes[len(axs) - 1].get_xlabel() == "rotary speed [rad/s]" and any(
+        a.get_ylabel() == "peak contact force [kN]" for a in si.axes
+    )

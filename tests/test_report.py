@@ -153,14 +153,18 @@ def _summary(speeds, values):
 def test_sweep_lines_shade_the_bands_in_the_units_shown():
     s = _summary([3.0, 5.0, 7.0], [0.1, 0.5, 0.2])
     bands = [(4.0, 5.0, ["lateral 1 1x"], True)]
-    (title, fig), = sweep_maps(s, bands, "si")
+    ((title, fig),) = sweep_maps(s, bands, "si")
     rects = [sh for sh in fig.layout.shapes if sh.type == "rect"]
     assert len(rects) == 1 and (rects[0].x0, rects[0].x1) == (4.0, 5.0)
-    (_, fig), = sweep_maps(s, bands, "field")
+    ((_, fig),) = sweep_maps(s, bands, "field")
     rect = next(sh for sh in fig.layout.shapes if sh.type == "rect")
     # rpm = rad/s x 60 / (2 pi): the definition of the unit, to the last bits of the product
-    assert rect.x0 == pytest.approx(4.0 * 30.0 / np.pi, rel=1e-15) and rect.x1 == pytest.approx(5.0 * 30.0 / np.pi, rel=1e-15)
-    np.testing.assert_allclose(np.asarray(fig.data[0].x, dtype=float), [3.0 * 30 / np.pi, 5.0 * 30 / np.pi, 7.0 * 30 / np.pi], rtol=1e-15)
+    assert rect.x0 == pytest.approx(4.0 * 30.0 / np.pi, rel=1e-15) and rect.x1 == pytest.approx(
+        5.0 * 30.0 / np.pi, rel=1e-15
+    )
+    np.testing.assert_allclose(
+        np.asarray(fig.data[0].x, dtype=float), [3.0 * 30 / np.pi, 5.0 * 30 / np.pi, 7.0 * 30 / np.pi], rtol=1e-15
+    )
     assert sweep_maps(s.isel({"operation.rotary_speed": slice(0, 0)}), bands) == []  # nothing to draw: no map
 
 
@@ -198,7 +202,9 @@ def test_map_and_axis_table_show_the_weight_on_bit_positive(axis, values):
             # klbf = N / (1000 x LBF): the definition of the unit, to the last bits of the quotient
             np.testing.assert_allclose(sorted(np.asarray(hm.y, dtype=float)), klbf, rtol=1e-15)
             # the speed axis of a heat map in rpm, as the figures' (rad/s x 60 / (2 pi), to the last bits)
-            np.testing.assert_allclose(np.asarray(hm.x, dtype=float), np.array([3.0, 5.0, 7.0]) * 30 / np.pi, rtol=1e-15)
+            np.testing.assert_allclose(
+                np.asarray(hm.x, dtype=float), np.array([3.0, 5.0, 7.0]) * 30 / np.pi, rtol=1e-15
+            )
         assert fig.layout.yaxis.title.text == "weight on bit [klbf]"
     deflection = next(f for t, f in maps if t.startswith("max_radial_deflection_m"))
     assert deflection.layout.title.text.startswith("max radial deflection [in]")  # the figures' label and unit
@@ -210,13 +216,15 @@ def test_map_and_axis_table_show_the_weight_on_bit_positive(axis, values):
 def test_map_bands_are_clipped_to_the_swept_speeds():
     s = _summary([3.0, 5.0, 7.0], [0.1, 0.5, 0.2])
     bands = [(2.0, 4.0, ["a"], False), (6.5, 9.0, ["b"], False), (9.5, 12.0, ["beyond"], False)]
-    (_, fig), = sweep_maps(s, bands, "si")
+    ((_, fig),) = sweep_maps(s, bands, "si")
     rects = sorted((sh.x0, sh.x1) for sh in fig.layout.shapes if sh.type == "rect")
     assert rects == [(3.0, 4.0), (6.5, 7.0)]  # the parts inside 3 .. 7 rad/s; the band beyond is left out
-    (_, fig), = sweep_maps(_grid("wob.static", [-1.5e5, -1e5]), bands, "si")[:1]
+    ((_, fig),) = sweep_maps(_grid("wob.static", [-1.5e5, -1e5]), bands, "si")[:1]
     rects = sorted((sh.x0, sh.x1) for sh in fig.layout.shapes if sh.type == "rect")
     rpm = 30 / np.pi  # a heat map's speed axis is in rpm in SI too; the factor's last bits
-    np.testing.assert_allclose(np.ravel(rects), np.array([3.0, 4.0] * 2 + [6.5, 7.0] * 2) * rpm, rtol=1e-15)  # two panels
+    np.testing.assert_allclose(
+        np.ravel(rects), np.array([3.0, 4.0] * 2 + [6.5, 7.0] * 2) * rpm, rtol=1e-15
+    )  # two panels
 
 
 def test_lengths_along_the_hole_are_in_feet_in_the_configuration():
@@ -310,7 +318,9 @@ def test_field_units_and_sensors_asked_for(pages):
     for unit in ("[rpm]", "[kft lbf]", "[klbf]", "[g]", " in<", " ft<"):
         assert unit in field, unit
     assert "rad/s" not in field.split("<h2>Critical speeds")[1].split("<h2>")[0]  # rpm only
-    assert re.search(r"<td>bha.top</td><td>[^<]* ft</td>", field) and re.search(r"<td>bha.element_length</td><td>[^<]* ft</td>", field)
+    assert re.search(r"<td>bha.top</td><td>[^<]* ft</td>", field) and re.search(
+        r"<td>bha.element_length</td><td>[^<]* ft</td>", field
+    )
     two = pages["paper-two-sensors"].read_text(encoding="utf-8")
     assert "asked for (--sensor)" in two and "lateral g, low" in two and "lateral g, high" in two
     land = pages["land"].read_text(encoding="utf-8")
@@ -335,7 +345,10 @@ def test_sweep_pages_hold_the_maps_with_the_bands(pages):
     grid = pages["grid-sweep"].read_text(encoding="utf-8")
     assert "stick_slip_severity over operation.rotary_speed and wob.static" in grid
     # field units: the WOB axis positive, on the maps and in the axis table (-1.5e5 and -1e5 N: 33.72 and 22.48 klbf)
-    assert "weight on bit [klbf]" in grid and "<td>wob.static</td><td>2 values, 22.48 .. 33.72 klbf (weight on bit)</td>" in grid
+    assert (
+        "weight on bit [klbf]" in grid
+        and "<td>wob.static</td><td>2 values, 22.48 .. 33.72 klbf (weight on bit)</td>" in grid
+    )
 
 
 @pytest.mark.slow
@@ -414,7 +427,9 @@ def _browse(browser: str, page, profile, *args: str) -> subprocess.CompletedProc
 
 
 def _console_errors(stderr: str) -> list[str]:
-    return [line for line in stderr.splitlines() if ":CONSOLE" in line and re.search(r"error|uncaught|failed", line, re.I)]
+    return [
+        line for line in stderr.splitlines() if ":CONSOLE" in line and re.search(r"error|uncaught|failed", line, re.I)
+    ]
 
 
 #: the pages opened in the browser: a run in SI and one in field units (a BHA, its MWD sensor), both kinds of map
@@ -442,12 +457,25 @@ def rendered(browser, pages, tmp_path_factory):
     out = {}
     for name in BROWSED:
         probed = d / f"{name}.html"
-        probed.write_text(pages[name].read_text(encoding="utf-8").replace("<head>", "<head>" + _PROBE, 1), encoding="utf-8")
+        probed.write_text(
+            pages[name].read_text(encoding="utf-8").replace("<head>", "<head>" + _PROBE, 1), encoding="utf-8"
+        )
         shot = d / f"{name}.png"
-        res = _browse(browser, probed, d / f"profile-{name}", f"--window-size={WINDOW[0]},{WINDOW[1]}", f"--screenshot={shot}", "--dump-dom")
+        res = _browse(
+            browser,
+            probed,
+            d / f"profile-{name}",
+            f"--window-size={WINDOW[0]},{WINDOW[1]}",
+            f"--screenshot={shot}",
+            "--dump-dom",
+        )
         found = re.search(r'<pre id="__probe">(.*?)</pre>', res.stdout, re.S)
-        assert found and shot.exists(), f"{name}: no probe record or screenshot (rc {res.returncode}): {res.stderr[-2000:]}"
-        probe = json.loads(found.group(1).replace("&quot;", '"').replace("&lt;", "<").replace("&gt;", ">").replace("&amp;", "&"))
+        assert found and shot.exists(), (
+            f"{name}: no probe record or screenshot (rc {res.returncode}): {res.stderr[-2000:]}"
+        )
+        probe = json.loads(
+            found.group(1).replace("&quot;", '"').replace("&lt;", "<").replace("&gt;", ">").replace("&amp;", "&")
+        )
         probe["console"] = _console_errors(res.stderr)
         assert probe["height"] <= WINDOW[1], f"{name}: the page ({probe['height']} px) is taller than the window"
         out[name] = (probe, (mpimg.imread(shot)[:, :, :3] * 255).round().astype(np.uint8))

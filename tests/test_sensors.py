@@ -118,9 +118,13 @@ def test_rhs_accelerations_match_second_differences_of_positions():
     phi = np.array([[shapes.axial_shape(L - s, i + 1, L) for i in range(lay.n_axial)]])
     U = Y[:, lay.alpha] @ phi.T
     g_ax, g_x = acc.gravity(0.0)
-    jumps = np.concatenate([ds["stick_start"].values, ds["stick_end"].values, ds["impact_start"].values, ds["impact_end"].values])
+    jumps = np.concatenate(
+        [ds["stick_start"].values, ds["stick_end"].values, ds["impact_start"].values, ds["impact_end"].values]
+    )
     jumps = jumps[np.isfinite(jumps)]
-    smooth = np.all(np.abs(t[1:-1, None] - jumps[None, :]) > 3.5 * h, axis=1) if jumps.size else np.ones(t.size - 2, bool)
+    smooth = (
+        np.all(np.abs(t[1:-1, None] - jumps[None, :]) > 3.5 * h, axis=1) if jumps.size else np.ones(t.size - 2, bool)
+    )
     smooth[:2] = smooth[-2:] = False  # the fourth difference is centred from the third sample on
     assert smooth.sum() > 0.8 * smooth.size
     rtol, atol = ds.attrs["rtol"], ds.attrs["atol"]
@@ -160,7 +164,9 @@ def test_bending_moment_of_a_static_deflection_is_the_fe_statics_moment():
     nodes = st.nodes[:-1]
     Y = np.zeros((1, 2 * model.layout.nq))
     Y[0, model.layout.beta.start] = 1.0
-    _, per, _ = sensor_series(probe, np.zeros(1), Y, [Sensor(float(x)) for x in nodes], qddot=np.zeros((1, model.layout.nq)))
+    _, per, _ = sensor_series(
+        probe, np.zeros(1), Y, [Sensor(float(x)) for x in nodes], qddot=np.zeros((1, model.layout.nq))
+    )
     m = mesh(fem)
     Le = np.diff(m.nodes)
     seg = m.element_segment
@@ -168,7 +174,12 @@ def test_bending_moment_of_a_static_deflection_is_the_fe_statics_moment():
     q = w_b * math.sin(fem.inclination)
     EI = np.array([sg.EI for sg in fem.segments])[seg]
     kappa = np.abs(st.moment).max() / EI.min()
-    tol = 1.2 * Le**2 / 12 * (q + np.abs(m.tension).max() * kappa + w_b * math.cos(fem.inclination) * np.abs(st.slope).max())
+    tol = (
+        1.2
+        * Le**2
+        / 12
+        * (q + np.abs(m.tension).max() * kappa + w_b * math.cos(fem.inclination) * np.abs(st.slope).max())
+    )
     err = np.abs(per["sensor_bending_moment_x"][0] - st.moment[:-1])
     assert np.all(err <= tol), float(np.max(err / tol))
     assert np.abs(st.moment).max() > 100 * tol.max()  # the moments are not small next to the tolerance
@@ -261,7 +272,9 @@ def test_tool_log_hand_computation():
         sel = {"sensor": "a"} if pre == "sensor_" else {}
         np.testing.assert_allclose(log[pre + "ssi_half_range"].sel(sel).values, [0.5, 0.0], rtol=4 * EPS)
         np.testing.assert_allclose(log[pre + "ssi_range"].sel(sel).values, [1.0, 0.0], rtol=4 * EPS)
-        np.testing.assert_allclose(log[pre + "ssi_std"].sel(sel).values, [math.sqrt(0.6) / 2, 0.0], rtol=4 * EPS, atol=EPS)
+        np.testing.assert_allclose(
+            log[pre + "ssi_std"].sel(sel).values, [math.sqrt(0.6) / 2, 0.0], rtol=4 * EPS, atol=EPS
+        )
         np.testing.assert_allclose(log[pre + "speed_min"].sel(sel).values, [1.0, 5.0], rtol=0)
         np.testing.assert_allclose(log[pre + "speed_max"].sel(sel).values, [3.0, 5.0], rtol=0)
     # whirl: window 0 all forward, index 1 / 2; window 1: 6 of 11 backward, index (-30 + 25) / 11 / 5

@@ -175,7 +175,10 @@ def test_cli_stability_on_a_bha(capsys, tmp_path: Path):
 
 
 def test_cli_chart_needs_plot_and_the_paper_span(capsys, tmp_path: Path):
-    for args, needle in ((["--chart"], "--plot"), (["--preset", "land-12in", "--chart", "--plot", str(tmp_path / "a.png")], "chart")):
+    for args, needle in (
+        (["--chart"], "--plot"),
+        (["--preset", "land-12in", "--chart", "--plot", str(tmp_path / "a.png")], "chart"),
+    ):
         rc = main(["stability", *args])
         err = capsys.readouterr()[1]
         assert rc == 2 and needle in err and len(err.strip().splitlines()) == 1

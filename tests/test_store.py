@@ -30,8 +30,6 @@ from drillvib.sweep import store
 pytestmark = pytest.mark.faults
 
 
-
-
 def _sweep():
     return S.define(short_base(), {"model.kind": "both", "operation.rotary_speed": "5, 6.5"})
 
@@ -159,7 +157,9 @@ with store.locked(Path({str(folder)!r})):
     holder = subprocess.Popen([sys.executable, "-c", code], stdout=subprocess.PIPE, text=True)
     try:
         assert holder.stdout.readline().strip() == "locked"
-        with pytest.raises(S.SweepError, match=rf"another drillvib sweep is running on this folder \(pid {holder.pid}\)"):
+        with pytest.raises(
+            S.SweepError, match=rf"another drillvib sweep is running on this folder \(pid {holder.pid}\)"
+        ):
             S.run(sw, folder, workers=0, progress=False, retry_errors=True)
     finally:
         holder.kill()
@@ -209,9 +209,13 @@ def test_a_file_size_limit_in_a_sweep_gives_one_line_and_resume_trusts_nothing_h
 def test_a_full_tmpfs_in_a_sweep_gives_one_line(tmp_path):
     where = tmp_path / "tiny"
     where.mkdir()
-    if os.geteuid() != 0 or shutil.which("mount") is None or subprocess.run(
-        ["mount", "-t", "tmpfs", "-o", "size=1m", "tmpfs", str(where)], capture_output=True
-    ).returncode:
+    if (
+        os.geteuid() != 0
+        or shutil.which("mount") is None
+        or subprocess.run(
+            ["mount", "-t", "tmpfs", "-o", "size=1m", "tmpfs", str(where)], capture_output=True
+        ).returncode
+    ):
         pytest.skip("mounting a tmpfs needs root (mount -t tmpfs); the RLIMIT_FSIZE test covers the write error")
     try:
         folder = where / "s"

@@ -93,7 +93,9 @@ def test_bad_ranges_are_config_errors(bad):
 
 
 def test_cartesian_grid_with_both_models_and_units():
-    sw = S.define(short_base(), {"model.kind": "both", "operation.rotary_speed": "30:60:30 rpm", "wob.static": [-1e5, -8e4]})
+    sw = S.define(
+        short_base(), {"model.kind": "both", "operation.rotary_speed": "30:60:30 rpm", "wob.static": [-1e5, -8e4]}
+    )
     assert sw.dims == ("model.kind", "operation.rotary_speed", "wob.static")
     assert sw.shape == (2, 2, 2) and sw.size == 8
     ax = sw.axes[1]

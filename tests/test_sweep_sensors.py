@@ -56,7 +56,9 @@ def test_configured_sensors_are_recorded_and_swept(tmp_path):
         dv.override(cfg, {"sensors.positions": "10 m"})
 
 
-@pytest.mark.parametrize("spec, words", [("500 m,2 in", "outside the lateral model"), ("10 m,0.5 m", "outside its component")])
+@pytest.mark.parametrize(
+    "spec, words", [("500 m,2 in", "outside the lateral model"), ("10 m,0.5 m", "outside its component")]
+)
 def test_a_sensor_the_model_cannot_carry_is_refused_before_the_run(spec, words, capsys):
     from drillvib.cli.main import main
 

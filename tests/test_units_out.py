@@ -186,4 +186,6 @@ def test_statics_in_field_units(capsys):
     top_ft = next(x for x in field.splitlines() if x.strip().startswith("top "))
     top_m = next(x for x in si.splitlines() if x.strip().startswith("top "))
     # both printed with 2 decimals: +-0.005 ft, and +-0.005 m = +-0.0164 ft from the SI line
-    assert float(top_ft.split("at")[1].split()[0]) == pytest.approx(float(top_m.split("at")[1].split()[0]) / 0.3048, abs=0.022)
+    assert float(top_ft.split("at")[1].split()[0]) == pytest.approx(
+        float(top_m.split("at")[1].split()[0]) / 0.3048, abs=0.022
+    )

@@ -21,7 +21,16 @@ from drillvib.model.sensors import configured_sensors, sensor_series
 from drillvib.results.dataset import build_dataset
 from drillvib.results.sensors import add_sensors
 
-__all__ = ["simulate", "PATHS", "COMPILED_METHODS", "result_size", "available_memory", "check_memory", "check_sensors", "with_configured_sensors"]
+__all__ = [
+    "simulate",
+    "PATHS",
+    "COMPILED_METHODS",
+    "result_size",
+    "available_memory",
+    "check_memory",
+    "check_sensors",
+    "with_configured_sensors",
+]
 
 #: the integrators' names (``solver=``)
 PATHS = ("compiled", "scipy")

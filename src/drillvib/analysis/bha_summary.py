@@ -135,8 +135,12 @@ def bha_modes_summary(
         "listed_speeds_rpm": [min_speed / RPM, max_speed / RPM],
         "critical_speeds": [c.as_dict(omega) for c in crit],
         "bands_to_avoid_rpm": [
-            {"low_rpm": lo / RPM, "high_rpm": hi / RPM, "sources": names,
-             "contains_operating_speed": bool(lo <= omega <= hi)}
+            {
+                "low_rpm": lo / RPM,
+                "high_rpm": hi / RPM,
+                "sources": names,
+                "contains_operating_speed": bool(lo <= omega <= hi),
+            }
             for lo, hi, names in bands
         ],  # fmt: skip
         "n_modes": n_modes,

@@ -55,7 +55,6 @@ __all__ = [
 ]
 
 
-
 def _model(x: Model | Config) -> Model:
     return assemble(x) if isinstance(x, Config) else x
 

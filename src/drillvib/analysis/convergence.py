@@ -357,7 +357,9 @@ def format_table(table: xr.Dataset) -> str:
         for m in table["metric"].values:
             row = table.sel(metric=m)
             at = float(row[f"{name}_converged_at"])
-            rows.append([str(m)] + [_fmt(v) for v in row[name].values] + ["not converged" if np.isnan(at) else f"{at:g}"])
+            rows.append(
+                [str(m)] + [_fmt(v) for v in row[name].values] + ["not converged" if np.isnan(at) else f"{at:g}"]
+            )
         widths = [max(len(r[i]) for r in [head, *rows]) for i in range(len(head))]
         lines.append("")
         lines.append(f"{name} ({path})")
@@ -422,6 +424,7 @@ def unconverged_warning(table: xr.Dataset, cfg: Config) -> str | None:
         return None
     tol = 100 * float(table.attrs["tol"])
     return (
-        f"unconverged basis (convergence data of this case, {tol:g} %): " + " | ".join(parts)
+        f"unconverged basis (convergence data of this case, {tol:g} %): "
+        + " | ".join(parts)
         + " -- report the unconverged metrics as ensemble statistics (docs/convergence.md)"
     )

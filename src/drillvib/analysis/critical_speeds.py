@@ -38,7 +38,6 @@ from drillvib.config.units import RPM
 __all__ = ["RPM", "CriticalSpeed", "excitation_orders", "critical_speeds", "bands_to_avoid"]
 
 
-
 @dataclass(frozen=True)
 class CriticalSpeed:
     """One critical speed: a natural frequency met by one excitation order [SI]."""

@@ -191,7 +191,11 @@ def run_ensemble(
     keys = list(dict.fromkeys(k for r in rows for k in r))
     out = xr.Dataset(
         {k: ("member", np.array([r.get(k, math.nan) for r in rows])) for k in keys},
-        coords={"member": np.arange(members), "displacement": ("member", np.array(disp)), "phase": ("member", np.array(ph))},
+        coords={
+            "member": np.arange(members),
+            "displacement": ("member", np.array(disp)),
+            "phase": ("member", np.array(ph)),
+        },
     )
     out.attrs.update(discard_s=float(discard), spread=float(spread), seed=int(seed), phases=int(phases))
     return out
@@ -295,8 +299,10 @@ def window_statistics(
         part = ds.isel(time=np.flatnonzero((t >= a - 1e-9) & (t <= b + 1e-9)))
         rows.append(response_metrics(part))
     names = [m for m in metrics if m in rows[0]]
-    vals = xr.Dataset({m: ("window", np.array([r[m] for r in rows], dtype=float)) for m in names},
-                      coords={"window": np.arange(k), "window_start_s": ("window", t_a + window * np.arange(k))})
+    vals = xr.Dataset(
+        {m: ("window", np.array([r[m] for r in rows], dtype=float)) for m in names},
+        coords={"window": np.arange(k), "window_start_s": ("window", t_a + window * np.arange(k))},
+    )
     res = ensemble_statistics(vals, "window", metrics=names, confidence=confidence)
     for m in names:
         v = vals[m].values

@@ -106,13 +106,15 @@ def impacts_by_station(ds: xr.Dataset, *, discard: float = 0.0) -> list[dict]:
     out = []
     for j in np.unique(st):
         f = force[st == j]
-        out.append({
-            "station": int(j),
-            "position_m": float(pos[j]),
-            "component": names[j],
-            "impacts": int(np.sum(st == j)),
-            "peak_force_max_n": float(np.nanmax(f)) if np.any(np.isfinite(f)) else float("nan"),
-        })
+        out.append(
+            {
+                "station": int(j),
+                "position_m": float(pos[j]),
+                "component": names[j],
+                "impacts": int(np.sum(st == j)),
+                "peak_force_max_n": float(np.nanmax(f)) if np.any(np.isfinite(f)) else float("nan"),
+            }
+        )
     return sorted(out, key=lambda e: (-e["impacts"], e["position_m"]))
 
 

@@ -119,7 +119,10 @@ METRICS: dict[str, tuple[str, str]] = {
     "bit_speed_min_rad_s": ("rad/s", "smallest bit speed"),
     "bit_speed_max_rad_s": ("rad/s", "largest bit speed"),
     "stick_slip_severity": ("1", "(max - min) / mean of the bit speed (NaN: mean not positive)"),
-    "stick_slip_index_half_range": ("1", "(max - min) / (2 mean) of the bit speed: the peak-to-peak / 2 mean convention"),
+    "stick_slip_index_half_range": (
+        "1",
+        "(max - min) / (2 mean) of the bit speed: the peak-to-peak / 2 mean convention",
+    ),
     "stick_slip_index_std": ("1", "standard deviation / mean of the bit speed: the std / mean convention"),
     "stick_time_fraction": ("1", "share of time with |bit speed| < stick_threshold"),
     "stick_phase_count": ("1", "located entries into the stick band in the window (NaN: sticks not located)"),
@@ -208,8 +211,6 @@ def clearance_of(ds: xr.Dataset) -> float:
         return _NAN
 
 
-
-
 def impact_force_histogram(
     ds: xr.Dataset, *, bins: int | np.ndarray = FORCE_BINS, discard: float = 0.0
 ) -> tuple[np.ndarray, np.ndarray]:
@@ -246,7 +247,11 @@ def _impact_metrics(ds: xr.Dataset, discard: float, t_a: float, t_b: float) -> d
     if int(ds.sizes.get("impact", 0)) == 0:
         contact = 0.0 if T > 0 else _NAN
     else:  # every row, those begun before t_a (or open at t_0) included, from t_a
-        contact = union_length(ds.variables["impact_start"].values, ds.variables["impact_end"].values, t_a, t_b) / T if T > 0 else _NAN
+        contact = (
+            union_length(ds.variables["impact_start"].values, ds.variables["impact_end"].values, t_a, t_b) / T
+            if T > 0
+            else _NAN
+        )
     out = {
         "impact_count": n,
         "impact_rate_per_s": n / T if T > 0 else _NAN,

@@ -29,6 +29,7 @@ __all__ = [
 #: near r -> 0 or at a cusp of the orbit (docs/metrics.md).
 MIN_DWELL = 0.05
 
+
 def sample_weights(t: np.ndarray) -> np.ndarray:
     """Time each sample stands for, ``np.gradient(t)`` [s] (uniform sampling: dt each)."""
     t = np.asarray(t, dtype=float)

@@ -277,11 +277,20 @@ def bha_summary(cfg: Config, bit_factor: int | None = None, speed_range=None, *,
         "natural_frequencies": {d: modes[d][:n_modes] for d in ("lateral", "axial", "torsional")},
         "critical_speeds": [c.as_dict(omega) | {"whirl": whirl.get(id(c))} for c in crit],
         "bands_to_avoid_rpm": [
-            {"low_rpm": a / RPM, "high_rpm": b / RPM, "sources": names, "contains_operating_speed": bool(a <= omega <= b)}
+            {
+                "low_rpm": a / RPM,
+                "high_rpm": b / RPM,
+                "sources": names,
+                "contains_operating_speed": bool(a <= omega <= b),
+            }
             for a, b, names in bands
         ],
-        "campbell": {"orders": sorted({c.order for c in crit if c.direction == "lateral"} | {1.0}),
-                     "speeds_rad_s": grid.tolist(), "forward_rad_s": fw.tolist(), "backward_rad_s": bw.tolist()},  # fmt: skip
+        "campbell": {
+            "orders": sorted({c.order for c in crit if c.direction == "lateral"} | {1.0}),
+            "speeds_rad_s": grid.tolist(),
+            "forward_rad_s": fw.tolist(),
+            "backward_rad_s": bw.tolist(),
+        },  # fmt: skip
         "torsional_stability": tor.as_dict() | {"critical_bit_slope_n_m_s_per_rad": critical_bit_slope(cfg)},
         "notes": "lateral: crossings of the gyroscopic whirl branches of the BHA finite-element model (pinned "
         "stabilizers, under the axial load) with the order lines, by root finding; axial and torsional: the "
@@ -295,4 +304,3 @@ def _rows_of(modes: dict) -> list[CriticalSpeed]:
     """The CriticalSpeed rows of a ``bha_modes_summary`` record (its JSON form back to the dataclass)."""
     keys = ("direction", "mode", "frequency", "order", "source", "speed", "band_low", "band_high", "speed_of")
     return [CriticalSpeed(**{k: c[k] for k in keys}) for c in modes["critical_speeds"]]
-

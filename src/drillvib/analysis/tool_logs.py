@@ -227,7 +227,11 @@ def tool_log(
         vars_[f"bit_{name}"] = (("time",), v)
     for name, v in _whirl(ds["whirl_speed"].values, spin, k, n).items():
         vars_[f"whirl_{name}"] = (("time",), v)
-    coords = {"time": ("time", start + window), "window_start": ("time", start), "level": ("level", np.arange(1, len(thr) + 1))}
+    coords = {
+        "time": ("time", start + window),
+        "window_start": ("time", start),
+        "level": ("level", np.arange(1, len(thr) + 1)),
+    }
     if "sensor" in ds.dims:
         coords["sensor"] = ds["sensor"].values
         for c in ("sensor_distance", "sensor_radius", "sensor_angle"):
@@ -248,7 +252,9 @@ def tool_log(
             for name, sig in (("lateral", lat), ("axial", axial)):
                 per.setdefault(f"{name}_shocks", []).append(_shock_counts(sig, k, n, thr))
                 pk = _window_stats(sig, k, n, lambda s: np.max(np.abs(s)))
-                per.setdefault(f"{name}_severity", []).append(np.where(np.isfinite(pk), severity_level(np.nan_to_num(pk), thr), 0))
+                per.setdefault(f"{name}_severity", []).append(
+                    np.where(np.isfinite(pk), severity_level(np.nan_to_num(pk), thr), 0)
+                )
             rot = rec["sensor_rotation_speed"].values
             for name, v in _speed(rot, k, n).items():
                 per.setdefault(f"sensor_{name}", []).append(v)
@@ -293,7 +299,9 @@ def tool_logs(ds: xr.Dataset, windows: Sequence[float] = DEFAULT_WINDOWS, **kwar
     return {float(w): tool_log(ds, float(w), **kwargs) for w in windows}
 
 
-def tool_metrics(ds: xr.Dataset, *, discard: float = 0.0, thresholds: Sequence[float] = SHOCK_LEVELS_G) -> dict[str, float]:
+def tool_metrics(
+    ds: xr.Dataset, *, discard: float = 0.0, thresholds: Sequence[float] = SHOCK_LEVELS_G
+) -> dict[str, float]:
     """What a tool at each of the run's sensors saw over ``t >= discard`` [s], as scalars (a sweep's per-case record).
 
     Per sensor ``<name>``: ``sensor_<name>_lateral_peak_g`` and ``_lateral_rms_g``
@@ -316,7 +324,9 @@ def tool_metrics(ds: xr.Dataset, *, discard: float = 0.0, thresholds: Sequence[f
         out[f"sensor_{name}_lateral_rms_g"] = float(np.sqrt(np.mean(a * a))) if a.size else math.nan
         for k in range(1, len(thresholds) + 1):
             out[f"sensor_{name}_shocks_level_{k}"] = float(np.sum(levels >= k))
-        out[f"sensor_{name}_severity_level"] = float(int(severity_level(np.max(np.abs(a)), thresholds))) if a.size else math.nan
+        out[f"sensor_{name}_severity_level"] = (
+            float(int(severity_level(np.max(np.abs(a)), thresholds))) if a.size else math.nan
+        )
         out[f"sensor_{name}_rotation_speed_min_rad_s"] = float(np.min(w)) if w.size else math.nan
         out[f"sensor_{name}_rotation_speed_max_rad_s"] = float(np.max(w)) if w.size else math.nan
     return out

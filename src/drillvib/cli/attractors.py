@@ -28,18 +28,34 @@ def _speeds(text: str) -> list[float]:
 
 @click.command("attractors")
 @source_options
-@click.option("--reading", type=click.Choice(["preset", "variant", "literal"]), default=None,
-              help="apply one reading of the paper's reproduction to the configuration (docs/reproduction.md)")
+@click.option(
+    "--reading",
+    type=click.Choice(["preset", "variant", "literal"]),
+    default=None,
+    help="apply one reading of the paper's reproduction to the configuration (docs/reproduction.md)",
+)
 @click.option("--model", "-m", default="both", show_default=True, help="coupled | axial-lateral | both")
 @click.option("--omega", default="4.8,8", show_default=True, help="rotary speeds [rad/s], comma-separated")
 @click.option("--members", "-n", type=int, default=8, show_default=True, help="starts per model and speed")
 @click.option("--duration", "-T", type=float, default=100.0, show_default=True, help="simulated time of each start [s]")
 @click.option("--tail", type=float, default=10.0, show_default=True, help="classified last part of each run [s]")
-@click.option("--from-run", "from_run", type=click.Path(path_type=Path, dir_okay=False), default=None,
-              help="start around the final state of this run (a netCDF result of drillvib run -o)")
-@click.option("--from-model", "from_model", type=click.Choice(["coupled", "axial-lateral"]), default=None,
-              help="start around the final state of this model's run from its default start, at each speed")
-@click.option("--spread", type=float, default=0.2, show_default=True, help="relative scaling of the perturbed lateral state")
+@click.option(
+    "--from-run",
+    "from_run",
+    type=click.Path(path_type=Path, dir_okay=False),
+    default=None,
+    help="start around the final state of this run (a netCDF result of drillvib run -o)",
+)
+@click.option(
+    "--from-model",
+    "from_model",
+    type=click.Choice(["coupled", "axial-lateral"]),
+    default=None,
+    help="start around the final state of this model's run from its default start, at each speed",
+)
+@click.option(
+    "--spread", type=float, default=0.2, show_default=True, help="relative scaling of the perturbed lateral state"
+)
 @click.option("--seed", type=int, default=0, show_default=True, help="seed of the random starts")
 @click.option("--workers", "-j", type=click.IntRange(min=0), default=None, help="processes (default: up to 2)")
 @click.option("--json", "as_json", is_flag=True, help="print JSON")

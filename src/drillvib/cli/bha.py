@@ -110,10 +110,22 @@ def _paper_lines(paper: dict) -> list[str]:
 @click.command("modes")
 @source_options
 @click.option("--json", "as_json", is_flag=True, help="print JSON")
-@click.option("--modes", "n_modes", type=click.IntRange(1, 50), default=6, show_default=True, help="modes per direction")
-@click.option("--max-rpm", type=float, default=None, help="largest critical speed listed [rpm] (default: 3x the operating speed, >= 300)")
-@click.option("--plot", "plot_path", type=click.Path(path_type=Path), default=None,
-              help="write the mode shapes (PATH), the RPM bands (PATH with -bands) and the Campbell diagram (-campbell)")
+@click.option(
+    "--modes", "n_modes", type=click.IntRange(1, 50), default=6, show_default=True, help="modes per direction"
+)
+@click.option(
+    "--max-rpm",
+    type=float,
+    default=None,
+    help="largest critical speed listed [rpm] (default: 3x the operating speed, >= 300)",
+)
+@click.option(
+    "--plot",
+    "plot_path",
+    type=click.Path(path_type=Path),
+    default=None,
+    help="write the mode shapes (PATH), the RPM bands (PATH with -bands) and the Campbell diagram (-campbell)",
+)
 def modes(config, preset, sets, as_json, n_modes, max_rpm, plot_path):  # fmt: skip
     """Natural frequencies in rpm and Hz, critical speeds and the RPM bands to avoid."""
     from drillvib.analysis.bha_summary import bha_modes_summary

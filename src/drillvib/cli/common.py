@@ -66,11 +66,22 @@ def units_option(f):
 
 
 def source_options(f):
-    f = click.option("--set", "sets", multiple=True, metavar="FIELD=VALUE",
-                     help="Override any field, e.g. --set contact.friction_coefficient=0.2 (units allowed: '8 in').")(f)
+    f = click.option(
+        "--set",
+        "sets",
+        multiple=True,
+        metavar="FIELD=VALUE",
+        help="Override any field, e.g. --set contact.friction_coefficient=0.2 (units allowed: '8 in').",
+    )(f)
     f = click.option("--preset", "-p", default=None, help="Built-in preset (default: paper).")(f)
-    f = click.option("--config", "-c", "config", type=click.Path(path_type=Path, dir_okay=False), default=None,
-                     help="TOML configuration file.")(f)
+    f = click.option(
+        "--config",
+        "-c",
+        "config",
+        type=click.Path(path_type=Path, dir_okay=False),
+        default=None,
+        help="TOML configuration file.",
+    )(f)
     return f
 
 
@@ -275,7 +286,9 @@ def check_output(path: Path, opt: str, suffixes: tuple[str, ...], default: str) 
     except (OSError, ValueError):
         name_max = 255
     if len(os.fsencode(path.name)) > name_max:
-        raise BadInput(f"{opt} {path.name[:40]}...: file name too long ({len(os.fsencode(path.name))} bytes, at most {name_max})")
+        raise BadInput(
+            f"{opt} {path.name[:40]}...: file name too long ({len(os.fsencode(path.name))} bytes, at most {name_max})"
+        )
     try:
         fd, probe = tempfile.mkstemp(prefix=".drillvib-probe-", dir=parent)
         os.close(fd)

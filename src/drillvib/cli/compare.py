@@ -45,13 +45,23 @@ def _options(specs: tuple[str, ...]) -> list[tuple[str, Path | None, str | None]
 
 @click.command("compare")
 @click.argument("configs", nargs=-1, required=True)
-@click.option("--omega", required=True, help="rotary speeds [rad/s]: START:STOP:STEP, a list, or with a unit ('40:160:10 rpm')")
+@click.option(
+    "--omega", required=True, help="rotary speeds [rad/s]: START:STOP:STEP, a list, or with a unit ('40:160:10 rpm')"
+)
 @click.option("--model", "-m", default=None, help="coupled | axial-lateral | both (default: each configuration's own)")
 @click.option("--duration", "-T", default=None, help="simulated time of each case [s]")
 @click.option("--set", "sets", multiple=True, metavar="FIELD=VALUE", help="a change applied to every configuration")
 @click.option("--discard", type=float, default=0.0, show_default=True, help="transient left out of every metric [s]")
-@click.option("--output", "-o", required=True, type=click.Path(path_type=Path), help="folder of the sweeps and the comparison")
-@click.option("--workers", "-j", type=click.IntRange(min=0), default=None, help="local workers (default: all cores; 0: this process)")
+@click.option(
+    "--output", "-o", required=True, type=click.Path(path_type=Path), help="folder of the sweeps and the comparison"
+)
+@click.option(
+    "--workers",
+    "-j",
+    type=click.IntRange(min=0),
+    default=None,
+    help="local workers (default: all cores; 0: this process)",
+)
 @click.option("--scheduler", default=None, help="Dask: tcp://HOST:PORT of a running scheduler, or local-cluster")
 @click.option("--json", "as_json", is_flag=True, help="print the comparison as JSON")
 @click.option("--quiet", "-q", is_flag=True, help="no progress bars")

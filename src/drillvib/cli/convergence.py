@@ -129,11 +129,26 @@ def _json_safe(x: Any) -> Any:
 _run_options = [
     click.option("--duration", "-T", default=None, help="simulated time of each case [s]"),
     click.option("--sample-rate", default=None, help="output samples per second [Hz]"),
-    click.option("--discard", type=float, default=None, help="transient left out of the metrics [s] (default: a quarter of the run)"),
-    click.option("--output", "-o", type=click.Path(path_type=Path), default=None,
-                 help="run the cases as sweeps in this folder (resumable; --workers, --scheduler); default: here"),
-    click.option("--workers", "-j", type=click.IntRange(min=0), default=0,
-                 help="local worker processes of the sweeps (default 0: this process)"),
+    click.option(
+        "--discard",
+        type=float,
+        default=None,
+        help="transient left out of the metrics [s] (default: a quarter of the run)",
+    ),
+    click.option(
+        "--output",
+        "-o",
+        type=click.Path(path_type=Path),
+        default=None,
+        help="run the cases as sweeps in this folder (resumable; --workers, --scheduler); default: here",
+    ),
+    click.option(
+        "--workers",
+        "-j",
+        type=click.IntRange(min=0),
+        default=0,
+        help="local worker processes of the sweeps (default 0: this process)",
+    ),
     click.option("--scheduler", default=None, help="Dask: tcp://HOST:PORT of a running scheduler, or local-cluster"),
     click.option("--json", "as_json", is_flag=True, help="print JSON"),
 ]
@@ -147,20 +162,45 @@ def _with_run_options(f):
 
 @click.command("converge")
 @source_options
-@click.option("--modes", default="1,2,3,5,8", help="lateral modes per direction to try (model.lateral_modes); '' for none")
+@click.option(
+    "--modes", default="1,2,3,5,8", help="lateral modes per direction to try (model.lateral_modes); '' for none"
+)
 @click.option("--stations", default=None, help="contact stations to try (contact.stations), e.g. 5,9,17,33")
 @click.option("--axial-modes", default=None, help="axial modes to try (model.axial_modes), e.g. 1,2,4")
-@click.option("--rtol", "rtols", default=None, help="solver.rtol values to try (atol in proportion), e.g. 1e-5,1e-6,1e-7")
+@click.option(
+    "--rtol", "rtols", default=None, help="solver.rtol values to try (atol in proportion), e.g. 1e-5,1e-6,1e-7"
+)
 @click.option("--metrics", "metric_names", default=None,
               help="metrics to tabulate, comma-separated (default: analysis.convergence.DEFAULT_METRICS: max radial "
                    "deflection, contact-time fraction, stick-slip severity, mean bit speed, backward whirl, impacts, "
                    "whirl switches)")  # fmt: skip
 @click.option("--tol", type=float, default=0.05, show_default=True, help="relative tolerance of the verdict")
-@click.option("--save", type=click.Path(path_type=Path, dir_okay=False), default=None,
-              help="write the convergence Dataset (netCDF) for the summaries of later runs")
+@click.option(
+    "--save",
+    type=click.Path(path_type=Path, dir_okay=False),
+    default=None,
+    help="write the convergence Dataset (netCDF) for the summaries of later runs",
+)
 @_with_run_options
-def converge(config, preset, sets, modes, stations, axial_modes, rtols, metric_names, tol, save,
-             duration, sample_rate, discard, output, workers, scheduler, as_json):
+def converge(
+    config,
+    preset,
+    sets,
+    modes,
+    stations,
+    axial_modes,
+    rtols,
+    metric_names,
+    tol,
+    save,
+    duration,
+    sample_rate,
+    discard,
+    output,
+    workers,
+    scheduler,
+    as_json,
+):
     """Rerun a case with growing bases and tighter tolerances, one axis at a time; the smallest converged basis per metric.
 
     Example: drillvib converge --preset land-12in --modes 1,2,3,5,8 --duration 20 --json
@@ -197,17 +237,43 @@ def converge(config, preset, sets, modes, stations, axial_modes, rtols, metric_n
 @click.command("ensemble")
 @source_options
 @click.option("--members", "-n", type=click.IntRange(min=2), default=5, show_default=True, help="ensemble members")
-@click.option("--spread", type=float, default=0.5, show_default=True,
-              help="relative spread of the start deflection initial.lateral_displacement")
+@click.option(
+    "--spread",
+    type=float,
+    default=0.5,
+    show_default=True,
+    help="relative spread of the start deflection initial.lateral_displacement",
+)
 @click.option("--seed", type=int, default=0, show_default=True, help="seed of the perturbations")
-@click.option("--phases/--no-phases", default=True,
-              help="also a random phase of the start deflection (initial.lateral_phase)")
-@click.option("--window", type=float, default=None,
-              help="instead of an ensemble: batch means of one run over windows of this length [s]")
+@click.option(
+    "--phases/--no-phases", default=True, help="also a random phase of the start deflection (initial.lateral_phase)"
+)
+@click.option(
+    "--window",
+    type=float,
+    default=None,
+    help="instead of an ensemble: batch means of one run over windows of this length [s]",
+)
 @click.option("--confidence", type=float, default=0.95, show_default=True, help="confidence level of the intervals")
 @_with_run_options
-def ensemble(config, preset, sets, members, spread, seed, phases, window, confidence,
-             duration, sample_rate, discard, output, workers, scheduler, as_json):
+def ensemble(
+    config,
+    preset,
+    sets,
+    members,
+    spread,
+    seed,
+    phases,
+    window,
+    confidence,
+    duration,
+    sample_rate,
+    discard,
+    output,
+    workers,
+    scheduler,
+    as_json,
+):
     """Each metric as a mean with a confidence interval: an ensemble of perturbed runs, or windows of one run.
 
     Example: drillvib ensemble --preset paper --set contact.clearance=0.035 --members 5 --duration 20
@@ -223,16 +289,30 @@ def ensemble(config, preset, sets, members, spread, seed, phases, window, confid
 
             stats = window_statistics(simulate(cfg), window, discard=d, confidence=confidence)
         elif output is not None:
-            _, stats = sweep_ensemble(cfg, members, output, spread=spread, seed=seed, discard=d,
-                                      workers=workers, scheduler=scheduler, confidence=confidence, phases=phases)
+            _, stats = sweep_ensemble(
+                cfg,
+                members,
+                output,
+                spread=spread,
+                seed=seed,
+                discard=d,
+                workers=workers,
+                scheduler=scheduler,
+                confidence=confidence,
+                phases=phases,
+            )
         else:
-            stats = ensemble_statistics(run_ensemble(cfg, members, spread=spread, seed=seed, phases=phases, discard=d),
-                                        confidence=confidence)
+            stats = ensemble_statistics(
+                run_ensemble(cfg, members, spread=spread, seed=seed, phases=phases, discard=d), confidence=confidence
+            )
     except ValueError as exc:
         raise BadInput(str(exc)) from None
     if as_json:
         out = {k: (float(v) if v.ndim == 0 else v.values.tolist()) for k, v in stats.data_vars.items()}
-        click.echo(json.dumps(_json_safe({"attrs": {k: v for k, v in stats.attrs.items()}, "statistics": out}),
-                              indent=2, default=str))
+        click.echo(
+            json.dumps(
+                _json_safe({"attrs": {k: v for k, v in stats.attrs.items()}, "statistics": out}), indent=2, default=str
+            )
+        )
     else:
         click.echo("\n".join(format_statistics(stats)))

@@ -28,13 +28,27 @@ def _format_of(output: Path, fmt: str | None) -> str:
     for name, suffixes in _SUFFIXES.items():
         if output.suffix.lower() in suffixes:
             return name
-    raise BadInput(f"--output {output}: give --format (csv, las, xlsx, netcdf) or a known extension (.csv, .las, .xlsx, .nc)")
+    raise BadInput(
+        f"--output {output}: give --format (csv, las, xlsx, netcdf) or a known extension (.csv, .las, .xlsx, .nc)"
+    )
 
 
 @click.command("export")
 @click.argument("run", type=click.Path(path_type=Path))
-@click.option("--format", "fmt", type=click.Choice(list(_SUFFIXES)), default=None, help="file format (default: from the --output extension)")
-@click.option("--output", "-o", type=click.Path(path_type=Path), required=True, help="file to write (window tables of csv/las beside it)")
+@click.option(
+    "--format",
+    "fmt",
+    type=click.Choice(list(_SUFFIXES)),
+    default=None,
+    help="file format (default: from the --output extension)",
+)
+@click.option(
+    "--output",
+    "-o",
+    type=click.Path(path_type=Path),
+    required=True,
+    help="file to write (window tables of csv/las beside it)",
+)
 @click.option(
     "--sensor",
     "sensor_specs",
@@ -42,8 +56,19 @@ def _format_of(output: Path, fmt: str | None) -> str:
     metavar="DISTANCE,RADIUS[,ANGLE[,NAME]]",
     help="a virtual sensor, e.g. '45 ft,2 in' or '13.7,0.05,90 deg,mwd' (bare numbers SI: m, m, rad); repeat for more",
 )
-@click.option("--window", "windows", multiple=True, type=float, help="window length of the tool statistics [s]; repeat for more (default 1 and 5)")
-@click.option("--shock-levels", default=None, metavar="G1,G2,G3", help="shock thresholds of levels 1, 2, 3 [g] (default 10,25,50, chosen)")
+@click.option(
+    "--window",
+    "windows",
+    multiple=True,
+    type=float,
+    help="window length of the tool statistics [s]; repeat for more (default 1 and 5)",
+)
+@click.option(
+    "--shock-levels",
+    default=None,
+    metavar="G1,G2,G3",
+    help="shock thresholds of levels 1, 2, 3 [g] (default 10,25,50, chosen)",
+)
 @units_option
 def export(run, fmt, output, sensor_specs, windows, shock_levels, units):
     """Export a result file RUN.nc: time series, sensor logs and window statistics (docs/exports.md)."""

@@ -85,7 +85,9 @@ def config_app() -> None:
 @units_option
 @click.option("--convergence", "convergence", type=click.Path(path_type=Path, dir_okay=False), default=None,
               help="a convergence table (drillvib converge --save): say if this run's basis is not converged")  # fmt: skip
-def run(config, preset, sets, model, omega, duration, sample_rate, output, plot, solver, as_json, quiet, units, convergence):
+def run(
+    config, preset, sets, model, omega, duration, sample_rate, output, plot, solver, as_json, quiet, units, convergence
+):
     """Simulate one run and print a summary.
 
     A stop signal (SIGINT, SIGTERM, SIGHUP) at any moment keeps what was
@@ -97,7 +99,22 @@ def run(config, preset, sets, model, omega, duration, sample_rate, output, plot,
     if convergence is not None:
         table = _convergence_table(convergence)
     with protected():  # signals are noted from here on: the run keeps what it has
-        _run(config, preset, sets, model, omega, duration, sample_rate, output, plot, solver, as_json, quiet, table, units)
+        _run(
+            config,
+            preset,
+            sets,
+            model,
+            omega,
+            duration,
+            sample_rate,
+            output,
+            plot,
+            solver,
+            as_json,
+            quiet,
+            table,
+            units,
+        )
 
 
 def _convergence_table(path: Path):
@@ -242,17 +259,29 @@ def _print_summary(s: dict, output: Path | None, plot: Path | None, units: str =
         v, u = to_system(s[key], "m", units) if units == "field" else (s[key] * 1e3, "mm")
         return f"{v:.3g} {u}"
 
-    force = to_system(s["peak_contact_force_n"], "N", units) if units == "field" else (s["peak_contact_force_n"] / 1e3, "kN")
-    tab = Table(title=f"drillvib {__version__}: {s['model']} model at {speeds('rotary_speed_rad_s')}", show_header=False)
+    force = (
+        to_system(s["peak_contact_force_n"], "N", units)
+        if units == "field"
+        else (s["peak_contact_force_n"] / 1e3, "kN")
+    )
+    tab = Table(
+        title=f"drillvib {__version__}: {s['model']} model at {speeds('rotary_speed_rad_s')}", show_header=False
+    )
     rows = [
         ("status", s["message"]),
-        ("simulated", f"{s['duration_s']:.4g} s in {s['wall_time_s']:.3g} s wall time"
-                      + (f"; metrics from t = {s['metrics_from_s']:.4g} s" if "metrics_from_s" in s else "")),
+        (
+            "simulated",
+            f"{s['duration_s']:.4g} s in {s['wall_time_s']:.3g} s wall time"
+            + (f"; metrics from t = {s['metrics_from_s']:.4g} s" if "metrics_from_s" in s else ""),
+        ),
         ("max radial deflection", f"{length('max_radial_deflection_m')} (clearance {length('clearance_m')})"),
         ("impacts", f"{s['impacts']} ({s['impact_rate_per_s']:.3g} per s)"),
         *([("impacts at", _where(s["impacts_by_station"], units))] if s.get("impacts_by_station") else []),
         ("peak contact force", f"{force[0]:.4g} {force[1]}"),
-        ("bit speed", f"mean {speeds('mean_bit_speed_rad_s')}; range {speeds('min_bit_speed_rad_s', 'max_bit_speed_rad_s')}"),
+        (
+            "bit speed",
+            f"mean {speeds('mean_bit_speed_rad_s')}; range {speeds('min_bit_speed_rad_s', 'max_bit_speed_rad_s')}",
+        ),
         ("forward whirl", f"{100 * s['forward_whirl_fraction']:.1f} % of the time"),
     ]
     if output:

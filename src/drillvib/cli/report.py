@@ -22,7 +22,13 @@ HTML_SUFFIXES = (".html", ".htm")
 
 @click.command("report")
 @click.argument("source", type=click.Path(path_type=Path))
-@click.option("--output", "-o", type=click.Path(path_type=Path), required=True, help="the HTML file to write (.html added if bare)")
+@click.option(
+    "--output",
+    "-o",
+    type=click.Path(path_type=Path),
+    required=True,
+    help="the HTML file to write (.html added if bare)",
+)
 @click.option("--units", type=click.Choice(["si", "field"]), default="si", show_default=True,
               help="units of the tables and figures: SI (rad/s with rpm beside it) or field (rpm, klbf, kft lbf, g, in)")  # fmt: skip
 @click.option(

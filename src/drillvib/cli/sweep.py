@@ -102,8 +102,11 @@ def _axis_option(item: str) -> tuple[str, str]:
     default=None,
     help="the largest grid to run (default 100000): a larger one is refused before anything is built",
 )
-@click.option("--discard", default=None,
-              help="transient left out of every case's metrics [s] (solver.discard; part of each case's key)")
+@click.option(
+    "--discard",
+    default=None,
+    help="transient left out of every case's metrics [s] (solver.discard; part of each case's key)",
+)
 @click.option("--retry-errors/--no-retry-errors", default=True, show_default=True, help="rerun cases that raised")
 @click.option("--plots/--no-plots", default=True, show_default=True, help="write the figures into OUTPUT/plots")
 @click.option("--json", "as_json", is_flag=True, help="print the outcome as JSON")

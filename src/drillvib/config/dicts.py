@@ -113,8 +113,6 @@ def unknown_key(path: str, key: Any, names: list[str]) -> ConfigError:
     return ConfigError(one_line(msg))
 
 
-
-
 # --------------------------------------------------------------------------- values
 
 

@@ -76,12 +76,8 @@ class Section(Group):
         default=0.049725,
         metadata=param("m", "inner (bore) diameter", "preset, docs/parameters.md", ge=0.0),
     )
-    length: float = field(
-        default=20.0, metadata=param("m", "length along the axis", "preset (Table 1: l1, l)", gt=0.0)
-    )
-    density: float = field(
-        default=7800.0, metadata=param("kg/m^3", "material density", "Table 1 (rho)", gt=0.0)
-    )
+    length: float = field(default=20.0, metadata=param("m", "length along the axis", "preset (Table 1: l1, l)", gt=0.0))
+    density: float = field(default=7800.0, metadata=param("kg/m^3", "material density", "Table 1 (rho)", gt=0.0))
     mass_per_length: float = field(
         default=0.0,
         metadata=param(
@@ -92,12 +88,12 @@ class Section(Group):
             ge=0.0,
         ),
     )
-    youngs_modulus: float = field(
-        default=210e9, metadata=param("Pa", "Young's modulus", "Table 1 (E)", gt=0.0)
-    )
+    youngs_modulus: float = field(default=210e9, metadata=param("Pa", "Young's modulus", "Table 1 (E)", gt=0.0))
     poissons_ratio: float = field(
         default=0.29,
-        metadata=param("1", "Poisson's ratio (gives the shear modulus)", "chosen (steel), docs/parameters.md", ge=0.0, lt=0.5),
+        metadata=param(
+            "1", "Poisson's ratio (gives the shear modulus)", "chosen (steel), docs/parameters.md", ge=0.0, lt=0.5
+        ),
     )
     blade_diameter: float = field(
         default=0.0,
@@ -145,8 +141,7 @@ class Section(Group):
         p = self._path
         if not self.inner_diameter < self.outer_diameter:
             raise ConfigError(
-                f"{p}.inner_diameter = {self.inner_diameter:g} m: must be < "
-                f"outer_diameter = {self.outer_diameter:g} m"
+                f"{p}.inner_diameter = {self.inner_diameter:g} m: must be < outer_diameter = {self.outer_diameter:g} m"
             )
         if not self.is_stabilizer:
             for name, unset in (("blade_diameter", 0.0), ("blade_length", 0.0), ("support", "pinned")):
@@ -285,7 +280,10 @@ class Hole(Group):
     washout: float = field(
         default=0.0,
         metadata=param(
-            "m", "enlargement of the hole diameter over the bit (the hole is diameter + washout)", "chosen: none", ge=0.0
+            "m",
+            "enlargement of the hole diameter over the bit (the hole is diameter + washout)",
+            "chosen: none",
+            ge=0.0,
         ),
     )
     inclination: float = field(

@@ -172,9 +172,7 @@ class Mud(Group):
 class Unbalance(Group):
     """Mass unbalance of the span: centre of mass offset from the geometric axis."""
 
-    eccentricity: float = field(
-        default=0.0065, metadata=param("m", "mass eccentricity, e0", "Table 1 (e0)", ge=0.0)
-    )
+    eccentricity: float = field(default=0.0065, metadata=param("m", "mass eccentricity, e0", "Table 1 (e0)", ge=0.0))
     _path = "unbalance"
 
 
@@ -221,16 +219,16 @@ class BitTorque(Group):
         default=0.0254,
         metadata=param("m", "static bit-torque factor f0 (torque per unit WOB)", "chosen, docs/parameters.md", ge=0.0),
     )
-    ft: float = field(
-        default=0.0762, metadata=param("m", "decaying bit-torque factor f_t", "Table 1 (f_t)", ge=0.0)
-    )
+    ft: float = field(default=0.0762, metadata=param("m", "decaying bit-torque factor f_t", "Table 1 (f_t)", ge=0.0))
     decay: float = field(
         default=0.02,
         metadata=param("s/rad", "decay parameter gamma of the velocity-weakening law", "Table 1 (gamma)", ge=0.0),
     )
     time_decay: float = field(
         default=0.02,
-        metadata=param("1/s", "decay parameter gamma of the time-decay law (eq. 20 as printed)", "Table 1 (gamma)", ge=0.0),
+        metadata=param(
+            "1/s", "decay parameter gamma of the time-decay law (eq. 20 as printed)", "Table 1 (gamma)", ge=0.0
+        ),
     )
     weight: str = field(
         default="dynamic",
@@ -243,7 +241,12 @@ class BitTorque(Group):
     )
     regularisation_speed: float = field(
         default=0.05,
-        metadata=param("rad/s", "speed scale of the regularised sgn(bit speed) = tanh(w/scale)", "chosen, docs/parameters.md", gt=0.0),
+        metadata=param(
+            "rad/s",
+            "speed scale of the regularised sgn(bit speed) = tanh(w/scale)",
+            "chosen, docs/parameters.md",
+            gt=0.0,
+        ),
     )
     stick_model: str = field(
         default="karnopp",
@@ -305,7 +308,9 @@ class Torsion(Group):
 
     pipe_damping: float = field(
         default=200.0,
-        metadata=param("N m s/rad", "viscous damping across the pipe twist, c_dp", "chosen, docs/parameters.md", ge=0.0),
+        metadata=param(
+            "N m s/rad", "viscous damping across the pipe twist, c_dp", "chosen, docs/parameters.md", ge=0.0
+        ),
     )
     bha_extra_inertia: float = field(
         default=0.0,
@@ -319,11 +324,14 @@ class Damping(Group):
     """Structural (modal) damping ratios; the paper names none."""
 
     axial_ratio: float = field(
-        default=0.05, metadata=param("1", "modal damping ratio of the axial modes", "chosen, docs/parameters.md", ge=0.0, lt=1.0)
+        default=0.05,
+        metadata=param("1", "modal damping ratio of the axial modes", "chosen, docs/parameters.md", ge=0.0, lt=1.0),
     )
     lateral_ratio: float = field(
         default=0.01,
-        metadata=param("1", "modal damping ratio of the lateral modes (non-rotating)", "chosen, docs/parameters.md", ge=0.0, lt=1.0),
+        metadata=param(
+            "1", "modal damping ratio of the lateral modes (non-rotating)", "chosen, docs/parameters.md", ge=0.0, lt=1.0
+        ),
     )
     _path = "damping"
 
@@ -368,7 +376,8 @@ class ModelOptions(Group):
     static_axial_equilibrium: bool = field(
         default=True,
         metadata=flag(
-            "axial modes move about the static state in which the string's weight balances P0", "paper §3, docs/model.md"
+            "axial modes move about the static state in which the string's weight balances P0",
+            "paper §3, docs/model.md",
         ),
     )
     lateral_basis: str = field(
@@ -498,14 +507,19 @@ class BhaOptions(Group):
     )
     top_boundary: str = field(
         default="pinned",
-        metadata=param("", "lateral boundary condition at top", "chosen, docs/parameters.md (BHA model)", choices=TOP_BOUNDARIES),
+        metadata=param(
+            "", "lateral boundary condition at top", "chosen, docs/parameters.md (BHA model)", choices=TOP_BOUNDARIES
+        ),
     )
     element_length: float = field(
         default=0.5,
-        metadata=param("m", "largest finite-element length", "chosen: mesh convergence, docs/parameters.md (BHA model)", gt=0.0),
+        metadata=param(
+            "m", "largest finite-element length", "chosen: mesh convergence, docs/parameters.md (BHA model)", gt=0.0
+        ),
     )
     timoshenko: bool = field(
-        default=True, metadata=flag("Timoshenko shear deformation (false: Euler-Bernoulli)", "docs/parameters.md (BHA model)")
+        default=True,
+        metadata=flag("Timoshenko shear deformation (false: Euler-Bernoulli)", "docs/parameters.md (BHA model)"),
     )
     shear_coefficient: float = field(
         default=0.0,

@@ -131,8 +131,6 @@ def _toml_value(value: Any) -> str:
     raise ConfigError(f"value {value!r}: cannot be written to TOML")
 
 
-
-
 def _field_units(path: str, unit: str, value: Any) -> str:
     """The value in the units an engineer reads: rad/s with rpm, the WOB positive in klbf."""
     if not isinstance(value, float):

@@ -308,7 +308,9 @@ def integrate(
     peaks_y = [np.concatenate([a.reshape(-1, n_state) for a in e]) if e else np.zeros((0, n_state)) for e in pky]
     if sticky:
         stuck0 = abs(float(y0[2 * model.layout.nq - 1])) < d.p.stick_band
-        sticks = pair_sticks(stuck0, np.concatenate(band_in) if band_in else [], np.concatenate(band_out) if band_out else [])
+        sticks = pair_sticks(
+            stuck0, np.concatenate(band_in) if band_in else [], np.concatenate(band_out) if band_out else []
+        )
     else:
         sticks = np.zeros((0, 2))
     return Integration(

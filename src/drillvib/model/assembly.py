@@ -248,7 +248,9 @@ def strain_tensors(Zsq: np.ndarray, Fsq: np.ndarray, wEA: np.ndarray) -> tuple[n
     return A, B
 
 
-def _kernel_data(p: KernelParams, ma: np.ndarray, ml: np.ndarray, *, tensors: bool = False, **arrays: np.ndarray) -> KernelData:
+def _kernel_data(
+    p: KernelParams, ma: np.ndarray, ml: np.ndarray, *, tensors: bool = False, **arrays: np.ndarray
+) -> KernelData:
     """The :class:`KernelData`: the mass matrices inverted, every array C-contiguous for the kernels.
 
     ``tensors=True`` adds the strain tensors of :func:`strain_tensors` (the
@@ -316,13 +318,32 @@ def assemble(cfg: Config, *, whole_bha: bool | None = None) -> Model:
     jt, jc, kdp = torsional_properties(cfg)
     jc_total = jc + rhoA * l1 * cfg.unbalance.eccentricity**2
 
-    params = kernel_params(cfg, table_inertia=jt, bha_inertia=jc_total, pipe_stiffness=kdp, collar_radius=col.outer_radius)
+    params = kernel_params(
+        cfg, table_inertia=jt, bha_inertia=jc_total, pipe_stiffness=kdp, collar_radius=col.outer_radius
+    )
 
     data = _kernel_data(
-        params, ma, ml, Ka=ka, Ca=ca, bphi=bphi, Kl=kl, Gl=gl, Gr=gr, Cl=cl, eR=eR, Zq=Z, Zsq=Zs, Fsq=Fs,
-        wEA=w * EA, wdrag=w * cfg.mud.density * cfg.mud.drag_coefficient * col.outer_radius, Zc=Zc,
-        clr=np.full(len(st), params.clearance), rad=np.full(len(st), params.collar_radius),
-        khz=np.full(len(st), col.contact_stiffness or params.hertz_stiffness), gX=np.zeros(N),
+        params,
+        ma,
+        ml,
+        Ka=ka,
+        Ca=ca,
+        bphi=bphi,
+        Kl=kl,
+        Gl=gl,
+        Gr=gr,
+        Cl=cl,
+        eR=eR,
+        Zq=Z,
+        Zsq=Zs,
+        Fsq=Fs,
+        wEA=w * EA,
+        wdrag=w * cfg.mud.density * cfg.mud.drag_coefficient * col.outer_radius,
+        Zc=Zc,
+        clr=np.full(len(st), params.clearance),
+        rad=np.full(len(st), params.collar_radius),
+        khz=np.full(len(st), col.contact_stiffness or params.hertz_stiffness),
+        gX=np.zeros(N),
     )
     return Model(
         config=cfg,
@@ -413,7 +434,11 @@ def bha_stations(
         clr, rad = np.full(s.shape, float(cfg.clearance)), 0.5 * od
     for sup in fem.supports:
         if sup.kind == "contact":
-            s, clr, rad = np.append(s, sup.position), np.append(clr, sup.clearance), np.append(rad, 0.5 * hole - sup.clearance)
+            s, clr, rad = (
+                np.append(s, sup.position),
+                np.append(clr, sup.clearance),
+                np.append(rad, 0.5 * hole - sup.clearance),
+            )
     own = np.array([sec.contact_stiffness for sec in cfg.string.sections])[component(s)]
     khz = np.where(own > 0.0, own, float(cfg.contact.hertz_stiffness))
     order = np.argsort(s, kind="stable")
@@ -494,8 +519,16 @@ def assemble_bha(cfg: Config) -> Model:
 
     jt, jc, kdp = torsional_properties(cfg)
     jc_total = jc + float(np.sum(w * mass)) * e0**2
-    params = kernel_params(cfg, table_inertia=jt, bha_inertia=jc_total, pipe_stiffness=kdp, collar_radius=float(rad.min()) if rad.size else 0.0)
-    params = params._replace(clearance=float(clr.min()) if clr.size else math.inf)  # the integrators' scalar: the smallest
+    params = kernel_params(
+        cfg,
+        table_inertia=jt,
+        bha_inertia=jc_total,
+        pipe_stiffness=kdp,
+        collar_radius=float(rad.min()) if rad.size else 0.0,
+    )
+    params = params._replace(
+        clearance=float(clr.min()) if clr.size else math.inf
+    )  # the integrators' scalar: the smallest
     flex = float(np.sum(w / EA))  # int_0^top ds / EA [1/N]
     # the mud drag, the one term that stays a loop, on the elements' midpoints (the middle Gauss point):
     # one point per element instead of three; on land-12in at 30 deg, 6 modes, its generalised force
@@ -503,9 +536,28 @@ def assemble_bha(cfg: Config) -> Model:
     mid = slice(GAUSS_PER_ELEMENT // 2, None, GAUSS_PER_ELEMENT)
     w_mid = w.reshape(-1, GAUSS_PER_ELEMENT).sum(axis=1)
     data = _kernel_data(
-        params, ma, ml, Ka=ka, Ca=ca, bphi=bphi, Kl=kl, Gl=gl, Gr=gr, Cl=cl, eR=eR, Zq=Z[mid], Zsq=Zs, Fsq=Fs,
-        wEA=w * EA, wdrag=w_mid * cfg.mud.density * cfg.mud.drag_coefficient * radius[mid], Zc=Zc, clr=clr, rad=rad,
-        khz=khz, gX=gX, tensors=True,  # hundreds of quadrature points along the BHA: the strain terms as tensors
+        params,
+        ma,
+        ml,
+        Ka=ka,
+        Ca=ca,
+        bphi=bphi,
+        Kl=kl,
+        Gl=gl,
+        Gr=gr,
+        Cl=cl,
+        eR=eR,
+        Zq=Z[mid],
+        Zsq=Zs,
+        Fsq=Fs,
+        wEA=w * EA,
+        wdrag=w_mid * cfg.mud.density * cfg.mud.drag_coefficient * radius[mid],
+        Zc=Zc,
+        clr=clr,
+        rad=rad,
+        khz=khz,
+        gX=gX,
+        tensors=True,  # hundreds of quadrature points along the BHA: the strain terms as tensors
     )
     i_mon = min(int(np.searchsorted(tops, monitor)), len(tops) - 1)
     mon = secs[i_mon]

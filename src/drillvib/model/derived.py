@@ -119,7 +119,9 @@ def bit_torque(model: Model, t: np.ndarray, Y: np.ndarray) -> np.ndarray:
     """
     p = model.data.p
     if model.layout.coupled and p.stick_model == KARNOPP:
-        return bit_torque_series_numba(np.ascontiguousarray(t, dtype=float), np.ascontiguousarray(Y, dtype=float), model.data)
+        return bit_torque_series_numba(
+            np.ascontiguousarray(t, dtype=float), np.ascontiguousarray(Y, dtype=float), model.data
+        )
     _, spin, _ = rotation(model, t, Y)
     P = axial_bit_force(model, t, Y)
     return forces.bit_torque(

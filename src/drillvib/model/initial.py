@@ -94,7 +94,9 @@ def modal_static_state(model: Model) -> tuple[np.ndarray, np.ndarray]:
     d0 = d._replace(p=d.p._replace(kind=AXIAL_LATERAL, rotary_speed=0.0, wob_fluctuation=0.0))
     at_rest = dataclasses.replace(model, layout=al, data=d0)
     idx = np.r_[al.alpha, al.beta]
-    scale = np.concatenate([np.maximum(np.abs(alpha0), 1e-6), np.full(lay.n_lateral, max(float(np.max(np.abs(beta0))), 1e-6))])
+    scale = np.concatenate(
+        [np.maximum(np.abs(alpha0), 1e-6), np.full(lay.n_lateral, max(float(np.max(np.abs(beta0))), 1e-6))]
+    )
     load = float(np.max(np.abs(d.gX)))
 
     def state(x):
@@ -104,7 +106,9 @@ def modal_static_state(model: Model) -> tuple[np.ndarray, np.ndarray]:
 
     def force(x):  # the generalised forces M a [N] at rest
         f = rhs_numba(0.0, state(x), d0)[al.nq + idx]
-        return np.concatenate([np.linalg.solve(d.Ma_inv, f[: lay.n_axial]), np.linalg.solve(d.Ml_inv, f[lay.n_axial :])])
+        return np.concatenate(
+            [np.linalg.solve(d.Ma_inv, f[: lay.n_axial]), np.linalg.solve(d.Ml_inv, f[lay.n_axial :])]
+        )
 
     def residual(x):  # scaled by the lateral load
         return force(x) / load

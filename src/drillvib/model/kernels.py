@@ -33,7 +33,15 @@ from drillvib.model.assembly import KernelData
 from drillvib.model.record import COUPLED, DYNAMIC_WEIGHT, KARNOPP, VELOCITY_WEAKENING
 from drillvib.physics import forces
 
-__all__ = ["rhs_numba", "rhs_into", "work_size", "rhs_python", "contact_state_numba", "bit_torque_series_numba", "bit_torque_of_state"]
+__all__ = [
+    "rhs_numba",
+    "rhs_into",
+    "work_size",
+    "rhs_python",
+    "contact_state_numba",
+    "bit_torque_series_numba",
+    "bit_torque_of_state",
+]
 
 
 @numba.njit(cache=True, fastmath=False)
@@ -170,9 +178,11 @@ def rhs_into(t, y, d, out, work):
         fg[k] = acc_g + thd * thd * sth * d.eR[k]
 
     # ---- span quadrature: axial-lateral strain coupling and mud drag
-    quart = (1.0 if p.cubic_stiffening else 0.0)
+    quart = 1.0 if p.cubic_stiffening else 0.0
     if d.Bq.shape[0] > 0:
-        _strain_tensor_forces(y, d, M, N, b0, g0, quart, fa, fb, fg, work[M + 8 * N : M + 8 * N + N * N].reshape((N, N)))
+        _strain_tensor_forces(
+            y, d, M, N, b0, g0, quart, fa, fb, fg, work[M + 8 * N : M + 8 * N + N * N].reshape((N, N))
+        )
         _drag_forces(y, d, N, nq, b0, g0, fb, fg)
     for q in range(d.Zq.shape[0] if d.Bq.shape[0] == 0 else 0):
         vs = 0.0
@@ -442,7 +452,9 @@ def applied_bit_torque(t, speed, P, d: KernelData, Mm: np.ndarray, f: np.ndarray
     pw = forces.bit_weight_force(P, p.wob_static, p.bit_weight)
     if p.stick_model != KARNOPP:
         return float(
-            forces.bit_torque(speed, t, pw, f0=p.f0, ft=p.ft, decay=p.decay, law=p.bit_law, speed_scale=p.regularisation_speed)
+            forces.bit_torque(
+                speed, t, pw, f0=p.f0, ft=p.ft, decay=p.decay, law=p.bit_law, speed_scale=p.regularisation_speed
+            )
         )
     acc0 = np.linalg.solve(Mm, f)[-1]
     unit = np.zeros(f.size)

@@ -106,7 +106,9 @@ class Sensor:
             if not math.isfinite(getattr(self, f)):
                 raise ValueError(f"Sensor.{f} = {getattr(self, f)!r}: must be finite")
         if self.distance_from_bit < 0.0 or self.radius < 0.0:
-            raise ValueError(f"Sensor: distance_from_bit = {self.distance_from_bit:g} m and radius = {self.radius:g} m must be >= 0")
+            raise ValueError(
+                f"Sensor: distance_from_bit = {self.distance_from_bit:g} m and radius = {self.radius:g} m must be >= 0"
+            )
 
 
 def parse_sensor(text: str, index: int = 0) -> Sensor:
@@ -164,7 +166,9 @@ def _check(model: Model, sensors: Sequence[Sensor]) -> list[str]:
             )
         sec = _section_at(model, sn.distance_from_bit)
         if sn.radius > sec.outer_radius:
-            raise ValueError(f"sensor {nm!r}: radius {sn.radius:g} m outside its component (outer radius {sec.outer_radius:g} m)")
+            raise ValueError(
+                f"sensor {nm!r}: radius {sn.radius:g} m outside its component (outer radius {sec.outer_radius:g} m)"
+            )
     return names
 
 

@@ -143,7 +143,9 @@ def attractor_study(
     if source is not None and source_model is not None:
         raise ValueError("attractor_study: give source or source_model, not both")
     if members < 1 or duration <= tail:
-        raise ValueError(f"members = {members}, duration = {duration:g} s: need members >= 1 and duration > tail {tail:g} s")
+        raise ValueError(
+            f"members = {members}, duration = {duration:g} s: need members >= 1 and duration > tail {tail:g} s"
+        )
     if source is not None:
         _check_source(source, "the source run")
     say = progress or (lambda msg: None)
@@ -167,7 +169,11 @@ def attractor_study(
                 how = "default start and starts spread over the clearance"
             else:
                 om_src = float(src.attrs["rotary_speed"])
-                angles = (float(y0[names.index("phi_T")]), float(y0[names.index("lambda")])) if "lambda" in names else (0.0, 0.0)
+                angles = (
+                    (float(y0[names.index("phi_T")]), float(y0[names.index("lambda")]))
+                    if "lambda" in names
+                    else (0.0, 0.0)
+                )
                 y = transfer_state(final_state(src), list(src["dof"].values), names, time=float(src["time"].values[-1]),
                                    rotary_speed=om_src, start_angles=angles)  # fmt: skip
                 starts = perturbed_states(y, names, members, spread=spread, seed=seed)

@@ -145,7 +145,6 @@ def bit_friction(speed, time, *, f0: float, ft: float, decay: float, law: int | 
     return f0 + ft * np.exp(-decay * arg)
 
 
-
 def bit_friction_slope(speed, *, ft: float, decay: float, law: int | str = BitLaw.VELOCITY_WEAKENING):
     """d mu_b / d omega of :func:`bit_friction` [m s/rad].
 

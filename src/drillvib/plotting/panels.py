@@ -97,7 +97,9 @@ def draw_orbit(ax: Axes, ds: xr.Dataset, *, last_revolutions: float = 2.0, units
     ax.set_xlabel(label("X deflection", "deflection", units))
     ax.set_ylabel(label("Y deflection", "deflection", units))
     ax.legend(loc="upper right")
-    ax.set_title("Orbit at the monitor station")  # mid-span on the paper's span; the longest free span's middle on a BHA
+    ax.set_title(
+        "Orbit at the monitor station"
+    )  # mid-span on the paper's span; the longest free span's middle on a BHA
 
 
 def draw_deflection(ax: Axes, ds: xr.Dataset, *, units: str = "si") -> None:

@@ -81,7 +81,9 @@ def metric_label(metric: str, units: str) -> tuple[float, str]:
                 (1.0, metric))  # fmt: skip
 
 
-def drawn_panels(summary: xr.Dataset, panels: Sequence[tuple[str, str, str | float]]) -> list[tuple[str, str, str | float]]:
+def drawn_panels(
+    summary: xr.Dataset, panels: Sequence[tuple[str, str, str | float]]
+) -> list[tuple[str, str, str | float]]:
     """The ``panels`` (metric, label, quantity) whose metric ``summary`` has, with at least one finite value."""
     return [p for p in panels if p[0] in summary and np.isfinite(summary[p[0]].values).any()]
 
@@ -108,7 +110,9 @@ def speed_axis(values: np.ndarray, units: str) -> tuple[np.ndarray, str]:
     return np.asarray(values) * k, f"rotary speed [{u}]"
 
 
-def axis_values(summary: xr.Dataset, name: str, units: str, *, speed_units: str | None = None) -> tuple[np.ndarray, str, str]:
+def axis_values(
+    summary: xr.Dataset, name: str, units: str, *, speed_units: str | None = None
+) -> tuple[np.ndarray, str, str]:
     """(values shown, what they are, unit) of the sweep axis ``name`` in ``units``.
 
     The rotary speed in rad/s or rpm (in ``speed_units`` if given: the maps'
@@ -358,7 +362,9 @@ def plot_compare(
         raise ValueError("plot_compare: no finished case has any of the metrics to plot")
     styles = ("-", "--", ":", "-.")
     with plt.rc_context(STYLE):
-        fig, axs = plt.subplots(len(panels), 1, figsize=(8.5, 1.9 * len(panels) + 0.9), sharex=True, layout="constrained")
+        fig, axs = plt.subplots(
+            len(panels), 1, figsize=(8.5, 1.9 * len(panels) + 0.9), sharex=True, layout="constrained"
+        )
         axs = np.atleast_1d(axs)
         for j, (name, summary) in enumerate(summaries.items()):
             c = COLOURS[j % len(COLOURS)]

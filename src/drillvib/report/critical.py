@@ -25,7 +25,13 @@ from drillvib.config.schema import Config
 
 __all__ = ["critical_speed_summary", "critical_bands"]
 
-_DIRECTION = {"unbalance": "lateral", "bit": "lateral", "parametric": "lateral", "axial": "axial", "torsional": "torsional"}
+_DIRECTION = {
+    "unbalance": "lateral",
+    "bit": "lateral",
+    "parametric": "lateral",
+    "axial": "axial",
+    "torsional": "torsional",
+}
 
 
 def _window(omega: float) -> tuple[float, float]:
@@ -42,7 +48,9 @@ def _paper(cfg: Config) -> dict:
         direction = _DIRECTION[r.kind]
         source = f"{r.kind} {r.branch}: {r.condition}" if r.branch else f"{r.kind}: {r.condition}"
         order = r.natural_frequency / r.rotary_speed
-        (c,) = critical_speeds({direction: [r.natural_frequency]}, {direction: [(order, source, "string")]}, margin=margin)
+        (c,) = critical_speeds(
+            {direction: [r.natural_frequency]}, {direction: [(order, source, "string")]}, margin=margin
+        )
         c = dataclasses.replace(c, mode=r.mode)
         crit.append(c)
         rows.append(_row(c, omega))
@@ -72,7 +80,10 @@ def _bha(cfg: Config) -> dict:
          "contains_operating_speed": bool(c.get("contains_operating_speed"))}
         for c in s["critical_speeds"]
     ]  # fmt: skip
-    bands = [(b["low_rpm"] * RPM, b["high_rpm"] * RPM, b["sources"], b["contains_operating_speed"]) for b in s["bands_to_avoid_rpm"]]
+    bands = [
+        (b["low_rpm"] * RPM, b["high_rpm"] * RPM, b["sources"], b["contains_operating_speed"])
+        for b in s["bands_to_avoid_rpm"]
+    ]
     return {
         "model": f"the whole BHA (finite elements, bit to {s['model_top_m']:.4g} m, {s['n_modes']} modes per direction)",
         "operating_speed": s["operating_speed_rad_s"],

@@ -89,7 +89,9 @@ def _sensor_note(ds: xr.Dataset, chosen: bool, units: str) -> str:
     for j, s in enumerate(ds["sensor"].values):
         d = float(ds["sensor_distance"].values[j])
         r = float(ds["sensor_radius"].values[j])
-        items.append(f"{s} at {quantity(d, 'm', units, 'distance')} above the bit, radius {quantity(r, 'm', units, 'radius')}")
+        items.append(
+            f"{s} at {quantity(d, 'm', units, 'distance')} above the bit, radius {quantity(r, 'm', units, 'radius')}"
+        )
     how = "asked for (--sensor)" if chosen else (
         "the default: at the middle of the MWD component if the string has one on the lateral model, else at mid-span; "
         f"radius = the component's outer radius less {quantity(SENSOR_WALL, 'm', units, 'radius')} (chosen), "
@@ -111,17 +113,35 @@ def _run_page(src: Source, units: str, sensors: Sequence[Sensor]) -> str:
     crit = critical_speed_summary(cfg)
     body = [
         section("summary", "Run", run_header(ds, src.name, units)),
-        section("configuration", "Configuration", config_tables(cfg, dict(ds.attrs), units, toml_text=ds.attrs.get("config_toml"))),
+        section(
+            "configuration",
+            "Configuration",
+            config_tables(cfg, dict(ds.attrs), units, toml_text=ds.attrs.get("config_toml")),
+        ),
         section("critical-speeds", "Critical speeds", critical_tables(crit, units)),
-        section("tracks", "Tracks", _sensor_note(run, chosen, units),
-                note("Drag to zoom, double-click to reset; the panels share the time axis. Long series are drawn by "
-                     f"their minimum and maximum per bucket (at most {MAX_POINTS} points a line), so no peak is lost."),
-                plotly_div(run_tracks(run, units), "fig-tracks")),  # fmt: skip
-        section("orbit", "Orbit and spectrum",
-                png_img(orbit_png(ds, units), "orbit of the monitor station"),
-                png_img(spectrum_png(ds, units), "spectra of radial deflection and bit speed")),  # fmt: skip
-        section("severity", "Severity", severity_tables(whole, logs, units) if whole is not None
-                else note("The run has a single sample: no statistics.")),  # fmt: skip
+        section(
+            "tracks",
+            "Tracks",
+            _sensor_note(run, chosen, units),
+            note(
+                "Drag to zoom, double-click to reset; the panels share the time axis. Long series are drawn by "
+                f"their minimum and maximum per bucket (at most {MAX_POINTS} points a line), so no peak is lost."
+            ),
+            plotly_div(run_tracks(run, units), "fig-tracks"),
+        ),  # fmt: skip
+        section(
+            "orbit",
+            "Orbit and spectrum",
+            png_img(orbit_png(ds, units), "orbit of the monitor station"),
+            png_img(spectrum_png(ds, units), "spectra of radial deflection and bit speed"),
+        ),  # fmt: skip
+        section(
+            "severity",
+            "Severity",
+            severity_tables(whole, logs, units)
+            if whole is not None
+            else note("The run has a single sample: no statistics."),
+        ),  # fmt: skip
     ]
     nav = [("summary", "Run"), ("configuration", "Configuration"), ("critical-speeds", "Critical speeds"),
            ("tracks", "Tracks"), ("orbit", "Orbit and spectrum"), ("severity", "Severity")]  # fmt: skip
@@ -138,13 +158,25 @@ def _sweep_page(src: Source, units: str) -> str:
     body = [section("summary", "Sweep", sweep_tables(summary, units))]
     if cfg is not None:
         body.append(section("configuration", "Base configuration", config_tables(cfg, {}, units, toml_text=toml_text)))
-        body.append(section("critical-speeds", "Critical speeds of the base configuration", critical_tables(crit, units)))
+        body.append(
+            section("critical-speeds", "Critical speeds of the base configuration", critical_tables(crit, units))
+        )
     figs = [f"<h3>{esc(t)}</h3>" + plotly_div(f, f"fig-map-{k}") for k, (t, f) in enumerate(maps)]
     band_note = note("Shaded (or boxed on the heat maps): the RPM bands to avoid of the base configuration; "
                      "a sweep over other parameters (WOB, geometry) moves them.") if crit and crit["bands"] else ""  # fmt: skip
-    body.append(section("maps", "Maps", band_note, *figs) if figs else section(
-        "maps", "Maps", note("No map: the sweep has no finished case with metrics, or not one or two numeric axes.")))
-    nav = [("summary", "Sweep"), ("configuration", "Configuration"), ("critical-speeds", "Critical speeds"), ("maps", "Maps")]
+    body.append(
+        section("maps", "Maps", band_note, *figs)
+        if figs
+        else section(
+            "maps", "Maps", note("No map: the sweep has no finished case with metrics, or not one or two numeric axes.")
+        )
+    )
+    nav = [
+        ("summary", "Sweep"),
+        ("configuration", "Configuration"),
+        ("critical-speeds", "Critical speeds"),
+        ("maps", "Maps"),
+    ]
     return _page(f"drillvib sweep report: {src.name}", nav, body)
 
 

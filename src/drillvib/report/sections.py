@@ -23,7 +23,16 @@ from drillvib.plotting.sweep import axis_values
 from drillvib.report.markup import details, esc, key_values, note, table
 from drillvib.results.units import quantity, unit_in
 
-__all__ = ["speed_text", "run_header", "config_tables", "critical_tables", "severity_tables", "sweep_tables", "RUN_OPTIONS", "OPERATING"]
+__all__ = [
+    "speed_text",
+    "run_header",
+    "config_tables",
+    "critical_tables",
+    "severity_tables",
+    "sweep_tables",
+    "RUN_OPTIONS",
+    "OPERATING",
+]
 
 #: attributes of a result that name the model and the solver options (shown as the model options)
 RUN_OPTIONS = ("model_kind", "axial_modes", "lateral_modes", "cubic_stiffening", "static_axial_equilibrium", "bit_torque_law",
@@ -31,7 +40,17 @@ RUN_OPTIONS = ("model_kind", "axial_modes", "lateral_modes", "cubic_stiffening",
 #: the parameters shown first, as the operating point (all of them are in the collapsed table below it)
 OPERATING = ("operation.rotary_speed", "wob.static", "wob.fluctuation", "hole.diameter", "contact.clearance", "hole.inclination",
              "mud.density", "contact.friction_coefficient", "model.kind", "solver.duration", "solver.sample_rate")  # fmt: skip
-_RUN_STATUS = ("status", "result", "message", "t_reached", "n_steps", "n_rejected_steps", "nfev", "wall_time_s", "n_impacts")
+_RUN_STATUS = (
+    "status",
+    "result",
+    "message",
+    "t_reached",
+    "n_steps",
+    "n_rejected_steps",
+    "nfev",
+    "wall_time_s",
+    "n_impacts",
+)
 
 
 def speed_text(omega: float, units: str, fmt: str = ".4g") -> str:
@@ -61,7 +80,10 @@ def run_header(ds: xr.Dataset, source_name: str, units: str) -> str:
         ("model", f"{ds.attrs.get('model_kind', '')}"),
         ("rotary speed", speed_text(float(ds.attrs.get("rotary_speed", math.nan)), units)),
         ("simulated", f"{float(ds['time'].values[-1] - ds['time'].values[0]):.4g} s, {ds.sizes['time']} samples"),
-        ("units shown", "field (rpm, klbf, kft lbf, g, in, ft along hole)" if units == "field" else "SI (rad/s with rpm beside it)"),
+        (
+            "units shown",
+            "field (rpm, klbf, kft lbf, g, in, ft along hole)" if units == "field" else "SI (rad/s with rpm beside it)",
+        ),
     ]
     return key_values(rows)
 
@@ -76,7 +98,9 @@ def _group_rows(cfg: Config, units: str) -> list[tuple[str, str, str]]:
             v = getattr(group, g.name)
             if isinstance(v, (list, tuple)):
                 v = ", ".join(str(x) for x in v) if v else "(none)"
-            name = f"{f.name}.{g.name}"  # the dotted name: bha.top is a length along the hole (ft), hole.diameter not (in)
+            name = (
+                f"{f.name}.{g.name}"  # the dotted name: bha.top is a length along the hole (ft), hole.diameter not (in)
+            )
             rows.append((name, _value(v, g.metadata.get("unit", ""), units, name), g.metadata.get("doc", "")))
     return rows
 
@@ -101,10 +125,19 @@ def config_tables(cfg: Config, attrs: dict, units: str, *, toml_text: str | None
         parts.append(details("solver statistics", key_values(status)))
     params = _group_rows(cfg, units)
     by_name = {r[0]: r for r in params}
-    parts.insert(0, "<h3>Operating point</h3>" + table(("parameter", "value", "meaning"), [by_name[k] for k in OPERATING if k in by_name], css="params"))
+    parts.insert(
+        0,
+        "<h3>Operating point</h3>"
+        + table(("parameter", "value", "meaning"), [by_name[k] for k in OPERATING if k in by_name], css="params"),
+    )
     parts.append("<h3>String, from the bit up</h3>")
     parts.append(table(("component", "kind", "from", "to", "length", "OD", "ID"), _string_rows(cfg, units)))
-    parts.append(details(f"every parameter ({len(params)}, with its meaning)", table(("parameter", "value", "meaning"), params, css="params")))
+    parts.append(
+        details(
+            f"every parameter ({len(params)}, with its meaning)",
+            table(("parameter", "value", "meaning"), params, css="params"),
+        )
+    )
     if toml_text:
         parts.append(details("configuration file (TOML, SI)", f"<pre>{esc(toml_text)}</pre>"))
     return "".join(parts)
@@ -230,12 +263,16 @@ def sweep_tables(summary: xr.Dataset, units: str) -> str:
         if vals.dtype.kind in "fi":
             shown, what, unit = axis_values(summary, str(d), units)
             text = f"{vals.size} values, {np.min(shown):.4g} .. {np.max(shown):.4g} {unit}".rstrip()
-            text += f" ({what})" if what.replace(" ", "_") != str(d).split(".")[-1] and what != d else ""  # wob.static: the WOB
+            text += (
+                f" ({what})" if what.replace(" ", "_") != str(d).split(".")[-1] and what != d else ""
+            )  # wob.static: the WOB
         else:
             text = ", ".join(str(v) for v in vals)
         rows.append((d, text))
     out = summary["outcome"].values.ravel()
-    counts = ", ".join(f"{k}: {int(np.sum(out == k))}" for k in ("finished", "failed", "error", "pending") if np.any(out == k))
+    counts = ", ".join(
+        f"{k}: {int(np.sum(out == k))}" for k in ("finished", "failed", "error", "pending") if np.any(out == k)
+    )
     info = [("sweep", str(summary.attrs.get("sweep_id", ""))), ("computed by", f"drillvib {summary.attrs.get('drillvib_version', '?')}"),
             ("report written by", f"drillvib {__version__}"), ("cases", f"{out.size} ({counts})")]  # fmt: skip
     return key_values(info) + "<h3>Axes</h3>" + table(("axis", "values"), rows)

@@ -97,19 +97,28 @@ def run_tracks(ds: xr.Dataset, units: str = "si") -> go.Figure:
     speed = [_line(t, v["table_speed"].values, "surface (rotary table)", _COLOURS[0]),
              _line(t, v["bit_speed"].values, "bit", _COLOURS[1])]  # fmt: skip
     for j, s in enumerate(sensors):
-        speed.append(_line(t, v["sensor_rotation_speed"].isel(sensor=j).values, f"sensor {s}", _COLOURS[2 + j % 4], dash="dot"))
+        speed.append(
+            _line(t, v["sensor_rotation_speed"].isel(sensor=j).values, f"sensor {s}", _COLOURS[2 + j % 4], dash="dot")
+        )
     panels.append((f"rotary speed [{_unit(v, 'bit_speed')}]", speed))
     torque = [_line(t, v["drive_torque"].values, "surface drive torque", _COLOURS[0])] if "drive_torque" in v else []
     wob_name = "downhole_weight_on_bit" if "downhole_weight_on_bit" in v else "weight_on_bit"
     down = "downhole_torque" if "downhole_torque" in v else "bit_torque"
-    torque.append(_line(t, v[down].values, "downhole torque (bit)" if down == "downhole_torque" else "bit torque", _COLOURS[1]))
+    torque.append(
+        _line(t, v[down].values, "downhole torque (bit)" if down == "downhole_torque" else "bit torque", _COLOURS[1])
+    )
     panels.append((f"torque [{_unit(v, down)}]", torque))
     panels.append((f"WOB [{_unit(v, wob_name)}]", [_line(t, v[wob_name].values, "downhole WOB", _COLOURS[1])]))
     if sensors:
         lat = [_line(t, v["sensor_acc_lateral_g"].isel(sensor=j).values, f"lateral g, {s}", _COLOURS[2 + j % 4])
                for j, s in enumerate(sensors)]  # fmt: skip
         panels.append(("lateral acceleration [g]", lat))
-    panels.append((f"contact force [{_unit(v, 'contact_force')}]", [_line(t, v["contact_force"].values, "wall contact force", _COLOURS[0])]))
+    panels.append(
+        (
+            f"contact force [{_unit(v, 'contact_force')}]",
+            [_line(t, v["contact_force"].values, "wall contact force", _COLOURS[0])],
+        )
+    )
     fig = make_subplots(rows=len(panels), cols=1, shared_xaxes=True, vertical_spacing=0.025)
     for row, (label, traces) in enumerate(panels, start=1):
         for tr in traces:
@@ -121,10 +130,14 @@ def run_tracks(ds: xr.Dataset, units: str = "si") -> go.Figure:
     return fig
 
 
-def _shade(fig: go.Figure, bands: Sequence[tuple[float, float]], factor: float, rows: Sequence[tuple[int, int]]) -> None:
+def _shade(
+    fig: go.Figure, bands: Sequence[tuple[float, float]], factor: float, rows: Sequence[tuple[int, int]]
+) -> None:
     for lo, hi in bands:
         for row, col in rows:
-            fig.add_vrect(x0=lo * factor, x1=hi * factor, fillcolor=_BAND, line_width=0, layer="below", row=row, col=col)
+            fig.add_vrect(
+                x0=lo * factor, x1=hi * factor, fillcolor=_BAND, line_width=0, layer="below", row=row, col=col
+            )
     if bands:
         fig.add_trace(go.Scatter(x=[None], y=[None], mode="markers", marker={"size": 12, "color": _BAND, "symbol": "square"},
                                  name="RPM bands to avoid"), row=rows[0][0], col=rows[0][1])  # fmt: skip
@@ -167,11 +180,15 @@ def sweep_maps(summary: xr.Dataset, bands: Sequence[tuple] = (), units: str = "s
         if len(axes) == 1:
             panels = drawn_panels(sub, SPEED_PANELS)
             if panels:
-                out.append((f"metrics against {x}" + (f" ({tag})" if tag else ""), _lines(sub, x, panels, shade, units)))
+                out.append(
+                    (f"metrics against {x}" + (f" ({tag})" if tag else ""), _lines(sub, x, panels, shade, units))
+                )
         else:
             y = axes[1]
             for m, _, _ in drawn_panels(sub, MAP_METRICS):
-                out.append((f"{m} over {x} and {y}" + (f" ({tag})" if tag else ""), _heatmap(sub, m, x, y, shade, units)))
+                out.append(
+                    (f"{m} over {x} and {y}" + (f" ({tag})" if tag else ""), _heatmap(sub, m, x, y, shade, units))
+                )
     return out
 
 
@@ -207,11 +224,15 @@ def _range(x: np.ndarray) -> list[float]:
     return [float(x[0]) - pad, float(x[-1]) + pad]
 
 
-def _heatmap(summary: xr.Dataset, metric: str, x: str, y: str, bands: Sequence[tuple[float, float]], units: str) -> go.Figure:
+def _heatmap(
+    summary: xr.Dataset, metric: str, x: str, y: str, bands: Sequence[tuple[float, float]], units: str
+) -> go.Figure:
     groups = model_groups(summary, MODEL)
-    fig = make_subplots(rows=1, cols=len(groups), shared_yaxes=True, subplot_titles=[g for g, _ in groups], horizontal_spacing=0.06)
+    fig = make_subplots(
+        rows=1, cols=len(groups), shared_yaxes=True, subplot_titles=[g for g, _ in groups], horizontal_spacing=0.06
+    )
     k, label = metric_label(metric, units)
-    unit = label[label.rfind("["):] if label.endswith("]") else ""
+    unit = label[label.rfind("[") :] if label.endswith("]") else ""
     vals = summary[metric].values * k
     lo, hi = (float(np.nanmin(vals)), float(np.nanmax(vals))) if np.isfinite(vals).any() else (0.0, 1.0)
     for col, (_, sub) in enumerate(groups, start=1):

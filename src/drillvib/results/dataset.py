@@ -167,7 +167,11 @@ def build_dataset(
         coords={
             "time": ("time", t, {"units": "s", "long_name": "time"}),
             "dof": ("dof", np.array(lay.names(), dtype=object)),
-            "station": ("station", model.station_positions, {"units": "m", "long_name": "contact station above the bit"}),
+            "station": (
+                "station",
+                model.station_positions,
+                {"units": "m", "long_name": "contact station above the bit"},
+            ),
         },
     )
     n_imp = int(ds.sizes.get("impact", 0))

@@ -107,7 +107,11 @@ def _columns(ds: xr.Dataset, names) -> list[tuple[str, str, np.ndarray]]:
 
 def _table(ds: xr.Dataset, names) -> tuple[list[str], list[str], np.ndarray]:
     cols = _columns(ds, names)
-    data = np.column_stack([ds["time"].values] + [np.asarray(c[2], dtype=float) for c in cols]) if cols else ds["time"].values[:, None]
+    data = (
+        np.column_stack([ds["time"].values] + [np.asarray(c[2], dtype=float) for c in cols])
+        if cols
+        else ds["time"].values[:, None]
+    )
     return ["time"] + [c[0] for c in cols], [str(ds["time"].attrs.get("units", "s"))] + [c[1] for c in cols], data
 
 
@@ -201,11 +205,17 @@ def read_csv(path: str | os.PathLike) -> tuple[pd.DataFrame, dict]:
     """A CSV of :func:`write_csv` back: (frame indexed by time, with ``attrs["units"]``; the JSON header)."""
     with open(path, encoding="utf-8") as f:
         first = f.readline()
-    meta = json.loads(first.split("config (JSON): ", 1)[1].rsplit("; window", 1)[0]) if "config (JSON): " in first else {}
+    meta = (
+        json.loads(first.split("config (JSON): ", 1)[1].rsplit("; window", 1)[0]) if "config (JSON): " in first else {}
+    )
     raw = pd.read_csv(path, comment=None, skiprows=1, header=[0, 1])
     names = [c[0] for c in raw.columns]
     units = ["" if str(c[1]).startswith("Unnamed") else c[1] for c in raw.columns]
-    df = pd.DataFrame(raw.values[:, 1:].astype(float), index=pd.Index(raw.values[:, 0].astype(float), name=names[0]), columns=names[1:])
+    df = pd.DataFrame(
+        raw.values[:, 1:].astype(float),
+        index=pd.Index(raw.values[:, 0].astype(float), name=names[0]),
+        columns=names[1:],
+    )
     df.attrs["units"] = dict(zip(names, units))
     return df, meta
 
@@ -262,7 +272,9 @@ def _las_text(ds: xr.Dataset, names: list[str], units: list[str], data: np.ndarr
     mn = las_mnemonics(names)
     mn[0] = "TIME"
     for m, n, u, col in zip(mn, names, units, data.T):
-        las.append_curve(m, np.where(np.isfinite(col), col, -999.25), unit=_las_unit(u) if m != "TIME" else "S", descr=n)
+        las.append_curve(
+            m, np.where(np.isfinite(col), col, -999.25), unit=_las_unit(u) if m != "TIME" else "S", descr=n
+        )
     prov = _provenance(ds)
     items = [("DVVERS", "", __version__, "drillvib version")]
     items += [(k, "", v, f"run {k}") for k, v in prov["run"].items()]
@@ -298,7 +310,9 @@ def _cell(v):
     return v
 
 
-def write_xlsx(ds: xr.Dataset, path: str | os.PathLike, windows: Mapping[float, xr.Dataset] | None = None) -> list[Path]:
+def write_xlsx(
+    ds: xr.Dataset, path: str | os.PathLike, windows: Mapping[float, xr.Dataset] | None = None
+) -> list[Path]:
     """One Excel workbook of a run (module docstring); NaN cells are left empty."""
     from openpyxl import Workbook
 
@@ -327,7 +341,9 @@ def write_xlsx(ds: xr.Dataset, path: str | os.PathLike, windows: Mapping[float, 
     return [atomic_write(path, buf.getvalue())]
 
 
-def write_netcdf_export(ds: xr.Dataset, path: str | os.PathLike, windows: Mapping[float, xr.Dataset] | None = None) -> list[Path]:
+def write_netcdf_export(
+    ds: xr.Dataset, path: str | os.PathLike, windows: Mapping[float, xr.Dataset] | None = None
+) -> list[Path]:
     """One netCDF-4 file: the result with its sensor logs and the window tables (module docstring)."""
     parts = [ds]
     for w, log in sorted((windows or {}).items()):
@@ -378,7 +394,9 @@ def export(
     if fmt not in _WRITERS:
         raise ValueError(f"format {fmt!r}: expected one of {', '.join(FORMATS)}")
     if check_system(units) != "si" and fmt == "netcdf":
-        raise ValueError("units 'field': the netCDF export is the re-readable result and stays SI; use csv, las or xlsx")
+        raise ValueError(
+            "units 'field': the netCDF export is the re-readable result and stays SI; use csv, las or xlsx"
+        )
     check_target(path)
     for w in windows or {}:
         if fmt in ("csv", "las"):

@@ -41,9 +41,21 @@ def sensor_dataset(model: Model, ds: xr.Dataset, sensors: Sequence[Sensor]) -> x
         coords={
             "time": ds["time"],
             "sensor": ("sensor", np.array(names, dtype=object)),
-            "sensor_distance": ("sensor", [sn.distance_from_bit for sn in sensors], {"units": "m", "long_name": "sensor distance above the bit"}),
-            "sensor_radius": ("sensor", [sn.radius for sn in sensors], {"units": "m", "long_name": "sensor radius in the collar"}),
-            "sensor_angle": ("sensor", [sn.angle for sn in sensors], {"units": "rad", "long_name": "sensor angle from the collar's reference line"}),
+            "sensor_distance": (
+                "sensor",
+                [sn.distance_from_bit for sn in sensors],
+                {"units": "m", "long_name": "sensor distance above the bit"},
+            ),
+            "sensor_radius": (
+                "sensor",
+                [sn.radius for sn in sensors],
+                {"units": "m", "long_name": "sensor radius in the collar"},
+            ),
+            "sensor_angle": (
+                "sensor",
+                [sn.angle for sn in sensors],
+                {"units": "rad", "long_name": "sensor angle from the collar's reference line"},
+            ),
         },
     )
     for k, (u, ln) in (PER_SENSOR | DOWNHOLE).items():

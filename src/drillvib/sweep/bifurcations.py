@@ -115,7 +115,11 @@ def _diagram(
         data[v] = (("rotary_speed", "section"), arr, attrs)
     data["status"] = (("rotary_speed",), status, {"long_name": "run status (0 finished)"})
     data["n_impacts"] = (("rotary_speed",), n_imp, {"units": "1", "long_name": "located impacts after the discard"})
-    data["max_radial_deflection"] = (("rotary_speed",), rmax, {"units": "m", "long_name": "largest radial deflection after the discard"})
+    data["max_radial_deflection"] = (
+        ("rotary_speed",),
+        rmax,
+        {"units": "m", "long_name": "largest radial deflection after the discard"},
+    )
     return xr.Dataset(
         data,
         coords={"rotary_speed": ("rotary_speed", speeds, {"units": "rad/s", "long_name": "rotary speed Omega"})},

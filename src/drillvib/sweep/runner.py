@@ -98,9 +98,13 @@ class SweepResult:
         try:
             return case_dataset(self.folder, key)
         except SweepError:
-            raise SweepError(f"dataset: the case at {where} kept its metrics only (run it with keep='series')") from None
+            raise SweepError(
+                f"dataset: the case at {where} kept its metrics only (run it with keep='series')"
+            ) from None
         except FileNotFoundError:
-            raise SweepError(f"dataset: the case at {where} kept its metrics only (run it with keep='series')") from None
+            raise SweepError(
+                f"dataset: the case at {where} kept its metrics only (run it with keep='series')"
+            ) from None
 
 
 def run(
