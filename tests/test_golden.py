@@ -23,16 +23,35 @@ Two checks per case:
   the comparison is at 1e-9 of each column's scale with exact counts: it holds
   exactly when the refactored code performs the same floating-point operations,
   which is what a refactor promises, and fails when it does not.
+
+**Platforms.** The comparison holds exactly only where the kernels call the same
+libm as the platform that pinned the trajectory (``tests/_golden_platform.py``:
+glibc picks an FMA or an SSE2 variant of ``exp``, ``sin``... by the CPU, and they
+differ in the last bit).  The four paper and axial-lateral cases give the same
+counts with either variant; the three coupled contact cases do not.  So a
+trajectory pinned on another libm is kept beside the original as
+``golden_<case>@<fingerprint>.npz`` (the trajectory keys only), generated from
+the same code as the original, and the test compares with the one of this
+platform's libm (:func:`~_golden_platform.libm_fingerprint`) where there is
+one.  ``tests/data/golden_platforms.json`` records each variant's commit and
+platform.  Add a variant for a new platform only from code whose results are the
+pinned ones (a commit before the change under test)::
+
+    .venv/bin/python tests/test_golden.py --platform-variant
 """
 
 from __future__ import annotations
 
+import json
+import platform
+import subprocess
 import sys
 from pathlib import Path
 
 import numpy as np
 import pytest
 
+from _golden_platform import libm_fingerprint
 from drillvib.config.toml import override, preset
 
 DATA = Path(__file__).parent / "data"
@@ -54,6 +73,9 @@ CASES = {
     "contact-coupled-dop853": ({"model.kind": "coupled", "solver.method": "DOP853", **_CONTACT}, "compiled"),
 }
 DURATION = 2.0  # [s]
+#: the keys of a pinned trajectory (what a platform variant holds)
+TRAJECTORY = ("t", "y", "impacts", "sticks", "counts", "status")
+PLATFORMS = DATA / "golden_platforms.json"
 #: the modal arrays of the kernel data (the scalars come straight from the config)
 ARRAYS = (
     "Ma_inv",
@@ -118,6 +140,18 @@ def trajectory(name: str, pinned) -> dict[str, np.ndarray]:
     }
 
 
+def pinned_trajectory(name: str) -> tuple[dict[str, np.ndarray], str]:
+    """The pinned trajectory of ``name`` for this platform's libm, and where it comes from."""
+    fp = libm_fingerprint()
+    variant = DATA / f"golden_{name}@{fp}.npz"
+    if variant.exists():
+        return dict(np.load(variant)), f"{variant.name} (libm {fp})"
+    return dict(np.load(DATA / f"golden_{name}.npz")), (
+        f"golden_{name}.npz (the original platform; this platform's libm {fp} has no variant: see the module "
+        "docstring, 'Platforms')"
+    )
+
+
 def _close(got: np.ndarray, want: np.ndarray, what: str) -> None:
     assert got.shape == want.shape, f"{what}: shape {got.shape} != {want.shape}"
     if want.size == 0:
@@ -143,18 +177,49 @@ def test_assembly_matches_golden(name):
 @pytest.mark.golden
 @pytest.mark.parametrize("name", list(CASES))
 def test_trajectory_matches_golden(name):
-    want = np.load(DATA / f"golden_{name}.npz")
-    got = trajectory(name, want)
-    np.testing.assert_array_equal(got["t"], want["t"])
-    np.testing.assert_array_equal(got["status"], want["status"])
-    np.testing.assert_array_equal(got["counts"], want["counts"], err_msg="nfev, accepted and rejected steps")
+    got = trajectory(name, np.load(DATA / f"golden_{name}.npz"))
+    want, source = pinned_trajectory(name)
+    _compare(got, want, source)
+
+
+def _compare(got, want, source: str) -> None:
+    np.testing.assert_array_equal(got["t"], want["t"], err_msg=source)
+    np.testing.assert_array_equal(got["status"], want["status"], err_msg=source)
+    np.testing.assert_array_equal(got["counts"], want["counts"], err_msg=f"nfev, accepted, rejected steps; {source}")
     for key in ("y", "impacts", "sticks"):
-        _close(got[key], want[key], key)
+        _close(got[key], want[key], f"{key}; {source}")
+
+
+def _write_variants() -> None:
+    """Pin this platform's trajectories where they differ from the original's (module docstring)."""
+    fp = libm_fingerprint()
+    commit = subprocess.run(["git", "rev-parse", "HEAD"], capture_output=True, text=True, cwd=DATA).stdout.strip()
+    record = json.loads(PLATFORMS.read_text()) if PLATFORMS.exists() else {}
+    for case in CASES:
+        original = np.load(DATA / f"golden_{case}.npz")
+        got = trajectory(case, original)
+        try:
+            _compare(got, original, "original")
+            same = True
+        except AssertionError:
+            same = False
+        target = DATA / f"golden_{case}@{fp}.npz"
+        if same:
+            print(f"{case}: this platform reproduces the original (the test's comparison); no variant")
+            continue
+        np.savez_compressed(target, **{k: got[k] for k in TRAJECTORY})
+        record[target.name] = {"commit": commit, "libm": fp, "machine": platform.machine(),
+                               "processor": platform.processor() or platform.platform()}  # fmt: skip
+        print("wrote", target)
+    PLATFORMS.write_text(json.dumps(record, indent=1, sort_keys=True) + "\n")
 
 
 if __name__ == "__main__":
+    if sys.argv[1:] == ["--platform-variant"]:
+        _write_variants()
+        sys.exit(0)
     if sys.argv[1:] != ["--regenerate"]:
-        sys.exit("usage: python tests/test_golden.py --regenerate")
+        sys.exit("usage: python tests/test_golden.py --regenerate | --platform-variant")
     DATA.mkdir(exist_ok=True)
     for case in CASES:
         pinned = assembled(case)
