@@ -67,7 +67,7 @@ def _row(m, y0, setup, duration, repeats) -> dict:
         "wall_s": wall,
         "setup_s": setup,
         "nfev": int(res.nfev),
-        "steps": int(res.n_steps),
+        "steps": int(res.n_accepted),
         "us_per_rhs": 1e6 * wall / max(int(res.nfev), 1),
         "impacts": int(len(res.impacts)) if hasattr(res, "impacts") else None,
         "status": int(res.status),

@@ -144,7 +144,7 @@ def test_scipy_step_counts_are_scipys_own():
     assert integ.nfev == s.nfev == 2 + 6 * (integ.n_accepted + integ.n_rejected_steps)
     plain = ivp_scipy.integrate(m, y0, 1.0, 10.0, chunk=1.0, count_steps=False)  # as the golden master runs it
     np.testing.assert_array_equal(plain.y, integ.y)
-    assert plain.nfev == integ.nfev and math.isnan(plain.n_accepted) and plain.n_steps == -1
+    assert plain.nfev == integ.nfev and math.isnan(plain.n_accepted) and math.isnan(plain.n_rejected_steps)
 
 
 def test_statistics_a_path_cannot_count_are_nan():

@@ -135,7 +135,8 @@ def trajectory(name: str, pinned) -> dict[str, np.ndarray]:
         "y": integ.y,
         "impacts": integ.impacts.reshape(-1, 5),
         "sticks": integ.sticks.reshape(-1, 2),
-        "counts": np.array([integ.nfev, integ.n_steps, integ.n_rejected], dtype=float),
+        # -1 where a path does not count (the pinned files' convention)
+        "counts": np.nan_to_num(np.array([integ.nfev, integ.n_accepted, integ.n_rejected_steps]), nan=-1.0),
         "status": np.array([integ.status]),
     }
 

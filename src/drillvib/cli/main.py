@@ -164,15 +164,13 @@ def _run(config, preset, sets, model, omega, duration, sample_rate, output, plot
         output = check_output(output, "--output", NETCDF_SUFFIXES, ".nc")
     if plot is not None:
         plot = check_output(plot, "--plot", figure_suffixes(), ".png")
-    from drillvib.integrate.solvers import COMPILED_METHODS, solver_of
+    from drillvib.integrate import check_compiled_method
 
-    try:  # the integrator's own check, worded for the command line
-        solver_of(solver).check(cfg.solver.method)
-    except ValueError:
-        raise BadInput(
-            f"solver.method = {cfg.solver.method!r}: the compiled path offers {', '.join(COMPILED_METHODS)}; "
-            "use --solver scipy for the others"
-        ) from None
+    if solver == "compiled":  # the integrator's own check, worded for the command line
+        try:
+            check_compiled_method(cfg.solver.method, others="use --solver scipy for the others")
+        except ValueError as exc:
+            raise BadInput(str(exc)) from None
     check_memory(cfg)
     if output is not None:  # a full disk is said before the run, not after it
         need = 1.2 * result_size(cfg)[1]  # the samples, plus 20 % for the netCDF layout and the attributes

@@ -7,9 +7,13 @@ status        :class:`Status` (how a run ended, with its message) and
               :class:`SimulationError`
 result        the raw result :class:`Integration` and :func:`result_attrs`
 common        the step bound and budget, the contact bound, event pairing
+driver        the one driver of both paths: chunk loop, interruption,
+              budget, status, messages, event tables (:func:`drive`)
 solvers       the strategies :class:`Compiled` and :class:`Scipy`
-compiled      the default path: chunked compiled loop with located events
+compiled      the default path (:class:`CompiledPath`): the compiled loop
+              with located events, one call per chunk
 reference     the :func:`scipy.integrate.solve_ivp` reference path
+              (:class:`ScipyPath`)
 dopri5        the compiled chunk loop: step, event scans, sampling
 steps         compiled Dormand-Prince 5(4) and 8(5,3) steps, dense output
 event_scan    compiled event scans (contacts, stick phases) of one step
@@ -21,6 +25,7 @@ initial_step  the initial step rule (Hairer, Norsett & Wanner II.4)
 Imports the layers below (config, physics, model).
 """
 
+from drillvib.integrate.compiled import check_method as check_compiled_method
 from drillvib.integrate.initial_step import initial_step as initial_step
 from drillvib.integrate.result import Integration as Integration
 from drillvib.integrate.result import result_attrs as result_attrs
@@ -39,6 +44,7 @@ __all__ = [
     "Scipy",
     "SimulationError",
     "Status",
+    "check_compiled_method",
     "initial_step",
     "result_attrs",
 ]

@@ -24,15 +24,15 @@ import threading
 
 import numpy as np
 
-from drillvib.integrate.result import Integration
 from drillvib.model.assembly import Model
+from drillvib.model.record import COUPLED, KARNOPP
 
 __all__ = [
     "DeferredInterrupt",
     "APPROACH_SPEED_BOUND",
     "MIN_STEP_BUDGET",
-    "Integration",
     "auto_max_step",
+    "locates_sticks",
     "hertz_contact_duration",
     "pair_events",
     "pair_sticks",
@@ -71,6 +71,12 @@ def auto_max_step(model: Model) -> float:
     bounds = [hertz_contact_duration(1.0 / float(z @ d.Ml_inv @ z), kh, APPROACH_SPEED_BOUND)
               for z, kh in zip(d.Zc, d.khz) if kh > 0.0]  # fmt: skip
     return min(bounds) if bounds else math.inf
+
+
+def locates_sticks(model: Model) -> bool:
+    """Whether a path locates stick phases: the Karnopp stick band of the coupled model (both paths)."""
+    p = model.data.p
+    return p.kind == COUPLED and p.stick_model == KARNOPP
 
 
 def step_bound(max_step: float, contact_bound: float = math.inf) -> float:

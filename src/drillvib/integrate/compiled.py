@@ -36,18 +36,20 @@ of the bit with the Karnopp model of the coupled equations.
 from __future__ import annotations
 
 import math
-import time
 
 import numpy as np
 
 import drillvib.integrate.dopri5 as dopri5
-from drillvib.integrate.common import DeferredInterrupt, auto_max_step, step_bound, step_budget
+from drillvib.integrate.common import auto_max_step, locates_sticks, step_bound, step_budget
+from drillvib.integrate.driver import DONE, Chunk, Finish, drive
 from drillvib.integrate.initial_step import initial_step
 from drillvib.integrate.result import Integration
 from drillvib.integrate.status import Status
 from drillvib.model.assembly import Model
 from drillvib.model.kernels import rhs_numba
-from drillvib.model.record import COUPLED, KARNOPP
+
+#: the methods of the compiled loop
+COMPILED_METHODS = tuple(dopri5.METHODS)
 
 #: chunk status -> how the run ended
 _FAILURES = {
@@ -99,10 +101,179 @@ def check_interval(model: Model) -> float:
     return 0.5 * auto_max_step(model)
 
 
-def locates_sticks(model: Model) -> bool:
-    """Whether stick phases are located: the Karnopp stick band of the coupled model."""
-    p = model.data.p
-    return p.kind == COUPLED and p.stick_model == KARNOPP
+def check_method(method: str, *, what: str = "", others: str = "use solver='scipy' for the others") -> None:
+    """Raise ``ValueError`` (one line) for a method the compiled path does not offer.
+
+    The one check of a compiled method: the strategy :class:`~drillvib.integrate.solvers.Compiled`,
+    :func:`integrate`, the sweep's axes and the CLI all call it; ``what`` and ``others`` word it
+    for the caller (``"solver.method = 'Radau': {what}the compiled path offers RK45, DOP853; {others}"``).
+    """
+    if method not in dopri5.METHODS:
+        raise ValueError(
+            f"solver.method = {method!r}: {what}the compiled path offers {', '.join(COMPILED_METHODS)}; {others}"
+        )
+
+
+class CompiledPath:
+    """The compiled loop as an :class:`~drillvib.integrate.driver.IntegrationPath`.
+
+    Holds the state of a run between chunks: the solution ``y`` and its slope
+    ``f``, the loop's counters ``st``, the contact state of each station, the
+    stick state, the output samples and the event buffers.  :meth:`advance` is
+    one call into compiled code (re-run with larger event buffers when they fill,
+    from the snapshot of :meth:`carried`), then the budget check of the contact
+    scan's work.
+    """
+
+    locates_contacts = True
+
+    def __init__(self, model, y0, duration, sample_rate, *, method, rtol, atol, max_step, max_steps, chunk):
+        check_method(method)
+        self.code_m = dopri5.METHODS[method]
+        self.method = method
+        self.model, d = model, model.data
+        self.rtol, self.atol = float(rtol), float(atol)
+        self.duration = float(duration)
+        self.y = np.array(y0, dtype=float)
+        self.hmax = step_bound(max_step)
+        self.budget = float(max_steps)
+        self.opts = dopri5.LoopOptions(
+            self.duration, self.rtol, self.atol, self.hmax, check_interval(model), self.budget
+        )
+        n_samples = int(math.floor(duration * sample_rate + 1e-9)) + 1
+        self.samples = dopri5.Samples(np.arange(n_samples) / sample_rate, np.empty((n_samples, self.y.size)))
+        self.samples.out[0] = self.y
+        self.i_s = 1
+        nst = d.Zc.shape[0]
+        lay = model.layout
+        # contact state at t = 0: a station beyond its own clearance starts in contact
+        self.in_contact = np.zeros(nst)
+        self.open_imp = np.full((nst, 3), np.nan)
+        for j, z in enumerate(d.Zc):
+            if math.hypot(z @ self.y[lay.beta], z @ self.y[lay.gamma]) > d.clr[j]:
+                self.in_contact[j] = 1.0
+                self.open_imp[j] = (0.0, math.nan, -math.inf)
+        self.contact_work = dopri5.contact_work(d)
+        self.cap = 4096
+        self.stick = np.zeros(3)
+        self.locates_sticks = locates_sticks(model)
+        if self.locates_sticks and abs(self.y[2 * lay.nq - 1]) < d.p.stick_band:
+            self.stick[:2] = (1.0, 0.0)
+        self.stk = np.empty((4096, 2))
+        self.loop_work = dopri5.work_arrays(self.code_m, d)
+        self.rows: list[np.ndarray] = []
+        self.t = 0.0
+        self.checks = 0.0  # interpolant checks so far (chunk_work)
+        check_dt = self.opts.check_dt
+        self.length = min(chunk, CHUNK_WORK * check_dt) if check_dt > 0.0 else chunk
+        self.longest = chunk
+
+    def carried(self) -> tuple[np.ndarray, ...]:
+        """The state a chunk changes, to snapshot and restore when it must be re-run: the solution,
+        its slope, the counters, the contact and stick state (state updated on accepted steps
+        belongs here)."""
+        return (self.y, self.f, self.st, self.in_contact, self.open_imp, self.stick)
+
+    def _restore(self, snap) -> None:
+        for a, b in zip(self.carried(), snap):
+            a[...] = b
+
+    def begin(self, interrupt) -> Chunk:
+        d = self.model.data
+        self.f = rhs_numba(0.0, self.y, d)
+        self.st = np.zeros(dopri5.N_ST)
+        self.st[dopri5.ST_NFEV] = 1.0
+        # the first-step rule of Hairer, Norsett & Wanner II.4, as solve_ivp uses it
+        with np.errstate(over="ignore", invalid="ignore"):  # a non-finite start fails in the loop, with a message
+            self.st[dopri5.ST_H] = initial_step(
+                lambda t, yy: rhs_numba(t, yy, d), 0.0, self.y, self.duration, self.hmax, self.f, 1.0,
+                dopri5.ORDER[self.code_m], self.rtol, self.atol,
+            )  # fmt: skip
+        self.st[dopri5.ST_NFEV] += 1.0
+        return DONE
+
+    def chunk_end(self, duration: float) -> float:
+        return min(duration, self.t + self.length)
+
+    def advance(self, t_end: float) -> Chunk:
+        d, st = self.model.data, self.st
+        steps_before = st[dopri5.ST_NACC] + st[dopri5.ST_NREJ]
+        snap = tuple(a.copy() for a in self.carried())
+        while True:
+            contacts = dopri5.ContactState(self.in_contact, self.open_imp, np.empty((self.cap, 5)), *self.contact_work)
+            code, n_imp, i_new = dopri5.RUNNERS[self.code_m](
+                d, self.opts, self.y, self.f, st, t_end, self.samples, self.i_s, contacts, 0,
+                dopri5.StickState(self.stick, self.stk), self.loop_work,
+            )  # fmt: skip
+            if code != dopri5.FULL:
+                break
+            # more impacts or stick phases in this chunk than room: redo it with larger buffers
+            self.cap *= 4
+            if self.stick[2] >= self.stk.shape[0]:
+                self.stk = np.concatenate([self.stk, np.empty((3 * self.stk.shape[0], 2))])
+            self._restore(snap)
+        self.i_s = i_new
+        self.rows.append(contacts.imp[:n_imp].copy())
+        t_prev, self.t = self.t, float(st[dopri5.ST_T])
+        steps = st[dopri5.ST_NACC] + st[dopri5.ST_NREJ]
+        check_dt = self.opts.check_dt
+        self.checks += max((self.t - t_prev) / check_dt if check_dt > 0.0 else 0.0, steps - steps_before)
+        if code == dopri5.OK and self.t < self.duration and self.checks / CHECKS_PER_STEP >= self.budget:
+            code = dopri5.FAIL_BUDGET  # the contact scan spent the budget (module docstring)
+        if code != dopri5.OK:
+            return self._failure(code)
+        self.length = next_chunk(self.length, chunk_work(steps - steps_before, self.t - t_prev, check_dt), self.longest)
+        return DONE
+
+    def _failure(self, code: int) -> Chunk:
+        st = self.st
+        result = _FAILURES[code]
+        if result is Status.STEP_TOO_SMALL and not (
+            math.isfinite(st[dopri5.ST_H]) and np.all(np.isfinite(self.f)) and np.all(np.isfinite(self.y))
+        ):
+            result = Status.NONFINITE_STATE  # a NaN/inf step comes from a non-finite f or state
+        detail = f"{self.budget:.3g}" if result is Status.STEP_BUDGET_SPENT else ""
+        if result is Status.STEP_BUDGET_SPENT and self.checks / CHECKS_PER_STEP >= self.budget:
+            check_dt = self.opts.check_dt
+            detail += (
+                f" (the contact scan's {self.checks:.3g} interpolant checks, one every {check_dt:.3g} s, "
+                f"count {1 / CHECKS_PER_STEP:.3g} step each: a stiff contact)"
+            )
+        return Chunk(result, detail)
+
+    def finish(self, result: Status) -> Finish:
+        st = self.st
+        impacts = np.concatenate(self.rows) if self.rows else np.zeros((0, 5))
+        # impacts still open at the end
+        open_rows = [
+            [j, o[0], math.nan, o[1], o[2] if np.isfinite(o[2]) else math.nan]
+            for j, o in enumerate(self.open_imp)
+            if self.in_contact[j] == 1.0
+        ]
+        if open_rows:
+            impacts = np.vstack([impacts, open_rows])
+        sticks = self.stk[: int(self.stick[2])].copy()
+        if self.stick[0] == 1.0:
+            sticks = np.vstack([sticks, [self.stick[1], math.nan]])
+        t_out = self.samples.t[: self.i_s]
+        y_out = self.samples.out[: self.i_s]
+        ok = result is Status.SUCCESS
+        return Finish(
+            t=t_out,
+            y=y_out,
+            impacts=impacts,
+            n_entries=int(np.sum(impacts[:, 1] > 0.0)) if impacts.size else 0,
+            sticks=sticks,
+            t_reached=self.duration if ok else float(t_out[-1]),
+            y_reached=self.y.copy() if ok else y_out[-1].copy(),
+            t_failed=float(st[dopri5.ST_T]),
+            nfev=float(st[dopri5.ST_NFEV]),
+            n_accepted=float(st[dopri5.ST_NACC]),
+            n_rejected_steps=float(st[dopri5.ST_NREJ]),
+            max_step=self.hmax,
+            max_steps=self.budget,
+            method=f"drillvib.integrate.dopri5 compiled {self.method}",
+        )
 
 
 def integrate(
@@ -122,6 +293,8 @@ def integrate(
 ) -> Integration:
     """Integrate ``model`` from ``y0`` over [0, duration]; samples at k / sample_rate.
 
+    :class:`CompiledPath` run by :func:`drillvib.integrate.driver.drive`.
+
     Parameters
     ----------
     model : the assembled model; y0 : initial state [SI]
@@ -140,144 +313,9 @@ def integrate(
         and after each chunk; a ``KeyboardInterrupt`` raised in it stops the run
         (:attr:`Status.INTERRUPTED`) keeping everything integrated so far
     """
-    if method not in dopri5.METHODS:
-        raise ValueError(f"method = {method!r}: the compiled path offers {', '.join(dopri5.METHODS)}")
-    code_m = dopri5.METHODS[method]
-    d = model.data
-    nst = d.Zc.shape[0]
-    y = np.array(y0, dtype=float)
-    n = y.size
-    hmax = step_bound(max_step)
     budget = step_budget(max_steps_per_second, duration) if max_steps is None else float(max_steps)
-    opts = dopri5.LoopOptions(float(duration), float(rtol), float(atol), hmax, check_interval(model), budget)
-    n_samples = int(math.floor(duration * sample_rate + 1e-9)) + 1
-    samples = dopri5.Samples(np.arange(n_samples) / sample_rate, np.empty((n_samples, n)))
-    samples.out[0] = y
-    i_s = 1
-
-    # contact state at t = 0
-    lay = model.layout
-    in_contact = np.zeros(nst)
-    open_imp = np.full((nst, 3), np.nan)
-    for j, z in enumerate(d.Zc):
-        if math.hypot(z @ y[lay.beta], z @ y[lay.gamma]) > d.clr[j]:  # the station's own clearance
-            in_contact[j] = 1.0
-            open_imp[j] = (0.0, math.nan, -math.inf)
-    work = dopri5.contact_work(d)
-
-    f = rhs_numba(0.0, y, d)
-    st = np.zeros(dopri5.N_ST)
-    st[dopri5.ST_NFEV] = 1.0
-    # the first-step rule of Hairer, Norsett & Wanner II.4, as solve_ivp uses it
-    with np.errstate(over="ignore", invalid="ignore"):  # a non-finite start fails in the loop, with a message
-        st[dopri5.ST_H] = initial_step(
-            lambda t, yy: rhs_numba(t, yy, d), 0.0, y, duration, hmax, f, 1.0, dopri5.ORDER[code_m], rtol, atol
-        )
-    st[dopri5.ST_NFEV] += 1.0
-    rows = []
-    cap = 4096
-    stick = np.zeros(3)
-    sticky = locates_sticks(model)
-    if sticky and abs(y[2 * lay.nq - 1]) < d.p.stick_band:
-        stick[:2] = (1.0, 0.0)
-    stk = np.empty((4096, 2))
-    loop_work = dopri5.work_arrays(code_m, d)
-    result, detail = Status.SUCCESS, ""
-    t0 = 0.0
-    check_dt = opts.check_dt
-    length = min(chunk, CHUNK_WORK * check_dt) if check_dt > 0.0 else chunk
-    start = time.perf_counter()
-    checks = 0.0  # interpolant checks so far (chunk_work)
-    deferred = DeferredInterrupt().__enter__()
-    try:
-        if progress is not None:
-            progress(0.0)
-        while t0 < duration:
-            t_soft = min(duration, t0 + length)
-            steps_before = st[dopri5.ST_NACC] + st[dopri5.ST_NREJ]
-            snap = (y.copy(), f.copy(), st.copy(), in_contact.copy(), open_imp.copy(), stick.copy())
-            while True:
-                contacts = dopri5.ContactState(in_contact, open_imp, np.empty((cap, 5)), *work)
-                code, n_imp, i_new = dopri5.RUNNERS[code_m](
-                    d, opts, y, f, st, t_soft, samples, i_s, contacts, 0, dopri5.StickState(stick, stk), loop_work
-                )
-                if code != dopri5.FULL:
-                    break
-                # more impacts or stick phases in this chunk than room: redo it with larger buffers
-                cap *= 4
-                if stick[2] >= stk.shape[0]:
-                    stk = np.concatenate([stk, np.empty((3 * stk.shape[0], 2))])
-                y, f, st, in_contact, open_imp, stick = (a.copy() for a in snap)
-            i_s = i_new
-            rows.append(contacts.imp[:n_imp].copy())
-            t_prev, t0 = t0, float(st[dopri5.ST_T])
-            steps = st[dopri5.ST_NACC] + st[dopri5.ST_NREJ]
-            checks += max((t0 - t_prev) / check_dt if check_dt > 0.0 else 0.0, steps - steps_before)
-            if code == dopri5.OK and t0 < duration and checks / CHECKS_PER_STEP >= budget:
-                code = dopri5.FAIL_BUDGET  # the contact scan spent the budget (module docstring)
-            if code != dopri5.OK:
-                result = _FAILURES[code]
-                if result is Status.STEP_TOO_SMALL and not (
-                    math.isfinite(st[dopri5.ST_H]) and np.all(np.isfinite(f)) and np.all(np.isfinite(y))
-                ):
-                    result = Status.NONFINITE_STATE  # a NaN/inf step comes from a non-finite f or state
-                detail = f"{budget:.3g}" if result is Status.STEP_BUDGET_SPENT else ""
-                if result is Status.STEP_BUDGET_SPENT and checks / CHECKS_PER_STEP >= budget:
-                    detail += (
-                        f" (the contact scan's {checks:.3g} interpolant checks, one every {check_dt:.3g} s, "
-                        f"count {1 / CHECKS_PER_STEP:.3g} step each: a stiff contact)"
-                    )
-                break
-            if deferred.hit and t0 < duration:
-                raise KeyboardInterrupt
-            if progress is not None:
-                progress(min(t0, duration))
-            length = next_chunk(length, chunk_work(steps - steps_before, t0 - t_prev, check_dt), chunk)
-    except KeyboardInterrupt:
-        result = Status.INTERRUPTED
-    finally:
-        deferred.__exit__(None, None, None)
-    wall = time.perf_counter() - start
-    if result is Status.SUCCESS:
-        message = result.message()
-    elif result is Status.INTERRUPTED:
-        message = f"interrupted at t = {t0:.6g} s; the finished part is kept"
-    else:
-        message = f"solver failed at t = {t0:.6g} s: {result.message(detail)}"
-    impacts = np.concatenate(rows) if rows else np.zeros((0, 5))
-    # impacts still open at the end
-    for j in range(nst):
-        if in_contact[j] == 1.0:
-            o = open_imp[j]
-            impacts = np.vstack([impacts, [j, o[0], math.nan, o[1], o[2] if np.isfinite(o[2]) else math.nan]])
-    impacts[~np.isfinite(impacts[:, 4]), 3] = math.nan
-    sticks = stk[: int(stick[2])].copy()
-    if stick[0] == 1.0:
-        sticks = np.vstack([sticks, [stick[1], math.nan]])
-    order = np.argsort(impacts[:, 1], kind="stable")
-    t_out = samples.t[:i_s]
-    y_out = samples.out[:i_s]
-    ok = result is Status.SUCCESS
-    return Integration(
-        t=t_out,
-        y=y_out,
-        impacts=impacts[order],
-        sticks=sticks,
-        n_entries=int(np.sum(impacts[:, 1] > 0.0)) if impacts.size else 0,
-        result=result,
-        message=message,
-        t_reached=duration if ok else float(t_out[-1]),
-        y_reached=y.copy() if ok else y_out[-1].copy(),
-        t_failed=float(st[dopri5.ST_T]) if result.failed else math.nan,
-        nfev=float(st[dopri5.ST_NFEV]),
-        n_accepted=float(st[dopri5.ST_NACC]),
-        n_rejected_steps=float(st[dopri5.ST_NREJ]),
-        wall_time=wall,
-        locates_contacts=True,
-        locates_sticks=sticky,
-        max_step=hmax,
-        max_steps=budget,
-        rtol=rtol,
-        atol=atol,
-        method=f"drillvib.integrate.dopri5 compiled {method}",
-    )
+    path = CompiledPath(
+        model, y0, duration, sample_rate, method=method, rtol=rtol, atol=atol, max_step=max_step,
+        max_steps=budget, chunk=chunk,
+    )  # fmt: skip
+    return drive(path, float(duration), progress)

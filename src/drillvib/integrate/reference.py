@@ -27,26 +27,18 @@ budget counts their accepted steps only.
 from __future__ import annotations
 
 import math
-import time
 from dataclasses import dataclass
 
 import numpy as np
 import scipy.integrate
 from scipy.integrate import DOP853, RK23, RK45, OdeSolver, solve_ivp
 
-from drillvib.integrate.common import (
-    DeferredInterrupt,
-    auto_max_step,
-    pair_events,
-    pair_sticks,
-    step_bound,
-    step_budget,
-)
+from drillvib.integrate.common import auto_max_step, locates_sticks, pair_events, pair_sticks, step_bound, step_budget
+from drillvib.integrate.driver import DONE, Chunk, Finish, drive
 from drillvib.integrate.result import Integration
 from drillvib.integrate.status import Status
 from drillvib.model.assembly import Model
 from drillvib.model.kernels import contact_state_numba, rhs_numba, rhs_python
-from drillvib.model.record import COUPLED, KARNOPP
 
 #: methods whose rejected steps are counted from their evaluations (n_stages per attempt)
 _EXPLICIT_RK = (RK23, RK45, DOP853)
@@ -99,12 +91,6 @@ def counting(method: str | type[OdeSolver]) -> type[OdeSolver]:
     return Counted
 
 
-def locates_sticks(model: Model) -> bool:
-    """Whether stick phases are located: the Karnopp stick band of the coupled model."""
-    p = model.data.p
-    return p.kind == COUPLED and p.stick_model == KARNOPP
-
-
 def _events(model: Model, sticks: bool):
     d = model.data
     nst = d.Zc.shape[0]
@@ -149,6 +135,166 @@ def _classify(sol, counter: _StepCount, finite: bool) -> tuple[Status, str]:
     return Status.SOLVER_FAILED, f"scipy: {sol.message}"
 
 
+class ScipyPath:
+    """``solve_ivp`` as an :class:`~drillvib.integrate.driver.IntegrationPath`: one call per chunk.
+
+    Holds the state between chunks (the solution, the samples and the located
+    events so far); :meth:`advance` is one ``solve_ivp`` call over the chunk, with
+    the events of every station and the terminal event of a deferred SIGINT.
+    """
+
+    locates_contacts = True
+
+    def __init__(
+        self, model, y0, duration, sample_rate, *, method, rtol, atol, max_step, max_steps, count_steps, compiled, chunk
+    ):
+        d = model.data
+        self.model = model
+        self.method, self.compiled = method, compiled
+        self.rtol, self.atol = rtol, atol
+        self.f = rhs_numba if compiled else rhs_python  # looked up now: tests patch the module's names
+        self.hmax = step_bound(max_step, auto_max_step(model))
+        self.count_steps = count_steps
+        self.counter = _StepCount(float(max_steps) if count_steps else math.inf)
+        self.solver_class = counting(method) if count_steps else method
+        self.options = {"counter": self.counter} if count_steps else {}
+        n_samples = int(math.floor(duration * sample_rate + 1e-9)) + 1
+        self.t_all = np.arange(n_samples) / sample_rate
+        self.chunk = chunk
+        self.locates_sticks = locates_sticks(model)
+        self.y0 = np.asarray(y0, dtype=float)
+        self.t, self.y = 0.0, self.y0.copy()
+        nst = d.Zc.shape[0]
+        self.ts, self.ys = [], []
+        self.ent = [[] for _ in range(nst)]
+        self.ext = [[] for _ in range(nst)]
+        self.pkt = [[] for _ in range(nst)]
+        self.pky = [[] for _ in range(nst)]
+        self.band_in, self.band_out = [], []
+        self.nfev = 0
+        self.k = 0
+        self.last = [0.0, None]  # last (t, y) the solver evaluated: where a failure happened
+
+    def _fun(self, t, yy):
+        self.last[0], self.last[1] = t, yy
+        return self.f(t, yy, self.model.data)
+
+    def begin(self, interrupt) -> Chunk:
+        noticed = [math.nan]  # the step end at which the stop event first saw the SIGINT
+
+        def stop(t, yy):
+            """Terminal event of a deferred SIGINT: -1 before it; after it, t - t_noticed + 4 ulp, so that
+            the root lies just before the step end where it was noticed (the step is kept), and brentq
+            sees a sign change on the step (-1 at its start would not be evaluated again)."""
+            if not interrupt.hit:
+                return -1.0
+            if math.isnan(noticed[0]):
+                noticed[0] = t
+            return t - noticed[0] + 4.0 * np.spacing(max(abs(noticed[0]), 1.0))
+
+        stop.terminal = True
+        stop.direction = 1.0
+        self.interrupt = interrupt
+        self.events = [
+            *_events(self.model, self.locates_sticks),
+            stop,
+        ]  # the stop event last: the others keep their indices
+        # scipy's initial-step rule turns a non-finite f(0, y0) into a NaN step, with which its
+        # step loop never ends: check it first.  Not counted in nfev on success (solve_ivp
+        # evaluates the same f(0, y0) itself, and nfev stays solve_ivp's count)
+        with np.errstate(all="ignore"):
+            finite = bool(np.all(np.isfinite(self.f(0.0, self.y, self.model.data))))
+        if finite:
+            return DONE
+        self.nfev, self.last[0] = 1, 0.0
+        if np.all(np.isfinite(self.y)):  # the start state is a good sample
+            self.ts, self.ys = [self.t_all[:1]], [self.y[None, :].copy()]
+        return Chunk(Status.NONFINITE_STATE)
+
+    def chunk_end(self, duration: float) -> float:
+        return min(duration, self.t + self.chunk)
+
+    def advance(self, t1: float) -> Chunk:
+        t0, t_all, nst = self.t, self.t_all, self.model.data.Zc.shape[0]
+        lo = t0 if self.k == 0 else np.nextafter(t0, np.inf)
+        sel = t_all[(t_all >= lo) & (t_all <= t1)]
+        is_sample = np.ones(sel.size, dtype=bool)
+        if sel.size == 0 or sel[-1] != t1:  # also evaluate the chunk's end, to restart from it
+            sel = np.append(sel, t1)
+            is_sample = np.append(is_sample, False)
+        sol = solve_ivp(
+            self._fun, (t0, t1), self.y, method=self.solver_class, t_eval=sel, rtol=self.rtol, atol=self.atol,
+            max_step=self.hmax, events=self.events, **self.options,
+        )  # fmt: skip
+        self.nfev += sol.nfev
+        n_ok = sol.t.size
+        if n_ok:
+            self.ts.append(sol.t[is_sample[:n_ok]])
+            self.ys.append(sol.y.T[is_sample[:n_ok]])
+        for j in range(nst):
+            self.ent[j].append(sol.t_events[3 * j])
+            self.ext[j].append(sol.t_events[3 * j + 1])
+            self.pkt[j].append(sol.t_events[3 * j + 2])
+            self.pky[j].append(sol.y_events[3 * j + 2])
+        if self.locates_sticks:
+            self.band_in.append(sol.t_events[3 * nst])
+            self.band_out.append(sol.t_events[3 * nst + 1])
+        finite = bool(np.all(np.isfinite(sol.y))) if n_ok else True
+        if self.interrupt.hit and finite and sol.status >= 0:  # SIGINT: everything accepted is kept
+            if n_ok:
+                self.t, self.y = float(sol.t[-1]), sol.y[:, -1].copy()
+            return DONE
+        if sol.status < 0 or not finite or n_ok < sel.size:
+            good = np.flatnonzero(np.all(np.isfinite(sol.y), axis=0)) if n_ok else np.zeros(0, int)
+            if good.size:
+                self.t, self.y = float(sol.t[good[-1]]), sol.y[:, good[-1]].copy()
+            finite = finite and (self.last[1] is None or bool(np.all(np.isfinite(self.last[1]))))
+            result, detail = _classify(sol, self.counter, finite)
+            if not finite and self.ys:
+                keep = np.all(np.isfinite(self.ys[-1]), axis=1)
+                self.ts[-1], self.ys[-1] = self.ts[-1][keep], self.ys[-1][keep]
+            return Chunk(result, detail)
+        self.t, self.y = t1, sol.y[:, -1].copy()
+        self.k += 1
+        return DONE
+
+    def finish(self, result: Status) -> Finish:
+        n_state = self.y0.size
+        t_out = np.concatenate(self.ts) if self.ts else np.zeros(0)
+        y_out = np.concatenate(self.ys) if self.ys else np.zeros((0, n_state))
+        entries = [np.concatenate(e) if e else np.zeros(0) for e in self.ent]
+        exits = [np.concatenate(e) if e else np.zeros(0) for e in self.ext]
+        peaks_t = [np.concatenate(e) if e else np.zeros(0) for e in self.pkt]
+        peaks_y = [
+            np.concatenate([a.reshape(-1, n_state) for a in e]) if e else np.zeros((0, n_state)) for e in self.pky
+        ]
+        if self.locates_sticks:
+            stuck0 = abs(float(self.y0[2 * self.model.layout.nq - 1])) < self.model.data.p.stick_band
+            sticks = pair_sticks(
+                stuck0, np.concatenate(self.band_in) if self.band_in else [],
+                np.concatenate(self.band_out) if self.band_out else [],
+            )  # fmt: skip
+        else:
+            sticks = np.zeros((0, 2))
+        c = self.counter
+        return Finish(
+            t=t_out,
+            y=y_out,
+            impacts=pair_events(self.model, self.y0, entries, exits, peaks_t, peaks_y),
+            n_entries=sum(len(e) for e in entries),
+            sticks=sticks,
+            t_reached=self.t,
+            y_reached=self.y,
+            t_failed=self.last[0],
+            nfev=float(self.nfev),
+            n_accepted=c.accepted if self.count_steps else math.nan,
+            n_rejected_steps=c.rejected if self.count_steps else math.nan,
+            max_step=self.hmax,
+            max_steps=c.budget,
+            method=f"scipy.solve_ivp({self.method})" + ("" if self.compiled else " [python rhs]"),
+        )
+
+
 def integrate(
     model: Model,
     y0: np.ndarray,
@@ -168,6 +314,8 @@ def integrate(
 ) -> Integration:
     """Integrate ``model`` from ``y0`` over [0, duration] with ``solve_ivp``.
 
+    :class:`ScipyPath` run by :func:`drillvib.integrate.driver.drive`.
+
     Parameters
     ----------
     duration : simulated time [s]
@@ -181,158 +329,11 @@ def integrate(
         enforced); ``False`` runs the plain class: steps NaN, no budget
     compiled : use the Numba right-hand side (else the NumPy twin)
     chunk : simulated time per solve_ivp call [s]
-    progress : optional callable(t_reached) called after each chunk
+    progress : optional callable(t_reached) called at t = 0 and after each chunk
     """
-    d = model.data
-    nst = d.Zc.shape[0]
-    f = rhs_numba if compiled else rhs_python
-    hmax = step_bound(max_step, auto_max_step(model))
     budget = step_budget(max_steps_per_second, duration) if max_steps is None else float(max_steps)
-    counter = _StepCount(budget if count_steps else math.inf)
-    solver_class = counting(method) if count_steps else method
-    options = {"counter": counter} if count_steps else {}
-    n_samples = int(math.floor(duration * sample_rate + 1e-9)) + 1
-    t_all = np.arange(n_samples) / sample_rate
-    sticky = locates_sticks(model)
-    deferred = DeferredInterrupt().__enter__()
-    noticed = [math.nan]  # the step end at which the stop event first saw the SIGINT
-
-    def stop(t, yy):
-        """Terminal event of a deferred SIGINT: -1 before it; after it, t - t_noticed + 4 ulp, so that
-        the root lies just before the step end where it was noticed (the step is kept), and brentq
-        sees a sign change on the step (-1 at its start would not be evaluated again)."""
-        if not deferred.hit:
-            return -1.0
-        if math.isnan(noticed[0]):
-            noticed[0] = t
-        return t - noticed[0] + 4.0 * np.spacing(max(abs(noticed[0]), 1.0))
-
-    stop.terminal = True
-    stop.direction = 1.0
-    events = [*_events(model, sticky), stop]  # the stop event last: the others keep their indices
-
-    ts, ys = [], []
-    ent = [[] for _ in range(nst)]
-    ext = [[] for _ in range(nst)]
-    pkt = [[] for _ in range(nst)]
-    pky = [[] for _ in range(nst)]
-    band_in, band_out = [], []
-    result, message, nfev = Status.SUCCESS, Status.SUCCESS.message(), 0
-    t0, y = 0.0, np.asarray(y0, dtype=float).copy()
-    start = time.perf_counter()
-    k = 0
-    last = [0.0, None]  # last (t, y) the solver evaluated: where a failure happened
-
-    def fun(t, yy):
-        last[0], last[1] = t, yy
-        return f(t, yy, d)
-
-    # scipy's initial-step rule turns a non-finite f(0, y0) into a NaN step, with which its
-    # step loop never ends: check it first.  Not counted in nfev on success (solve_ivp
-    # evaluates the same f(0, y0) itself, and nfev stays solve_ivp's count)
-    with np.errstate(all="ignore"):
-        f0_finite = bool(np.all(np.isfinite(f(0.0, y, d))))
-    try:
-        if not f0_finite:
-            nfev, last[0] = 1, 0.0
-            result = Status.NONFINITE_STATE
-            message = f"solver failed at t = 0 s: {result.message()}"
-            if np.all(np.isfinite(y)):  # the start state is a good sample
-                ts, ys = [t_all[:1]], [y[None, :].copy()]
-        while f0_finite and t0 < duration - 1e-12:
-            t1 = min(duration, t0 + chunk)
-            lo = t0 if k == 0 else np.nextafter(t0, np.inf)
-            sel = t_all[(t_all >= lo) & (t_all <= t1)]
-            is_sample = np.ones(sel.size, dtype=bool)
-            if sel.size == 0 or sel[-1] != t1:  # also evaluate the chunk's end, to restart from it
-                sel = np.append(sel, t1)
-                is_sample = np.append(is_sample, False)
-            sol = solve_ivp(
-                fun,
-                (t0, t1),
-                y,
-                method=solver_class,
-                t_eval=sel,
-                rtol=rtol,
-                atol=atol,
-                max_step=hmax,
-                events=events,
-                **options,
-            )
-            nfev += sol.nfev
-            n_ok = sol.t.size
-            if n_ok:
-                ts.append(sol.t[is_sample[:n_ok]])
-                ys.append(sol.y.T[is_sample[:n_ok]])
-            for j in range(nst):
-                ent[j].append(sol.t_events[3 * j])
-                ext[j].append(sol.t_events[3 * j + 1])
-                pkt[j].append(sol.t_events[3 * j + 2])
-                pky[j].append(sol.y_events[3 * j + 2])
-            if sticky:
-                band_in.append(sol.t_events[3 * nst])
-                band_out.append(sol.t_events[3 * nst + 1])
-            finite = bool(np.all(np.isfinite(sol.y))) if n_ok else True
-            if deferred.hit and finite and sol.status >= 0:  # SIGINT: everything accepted is kept
-                if n_ok:
-                    t0, y = float(sol.t[-1]), sol.y[:, -1].copy()
-                raise KeyboardInterrupt
-            if sol.status < 0 or not finite or n_ok < sel.size:
-                good = np.flatnonzero(np.all(np.isfinite(sol.y), axis=0)) if n_ok else np.zeros(0, int)
-                if good.size:
-                    t0, y = float(sol.t[good[-1]]), sol.y[:, good[-1]].copy()
-                finite = finite and (last[1] is None or bool(np.all(np.isfinite(last[1]))))
-                result, detail = _classify(sol, counter, finite)
-                if not finite:
-                    keep = np.all(np.isfinite(ys[-1]), axis=1) if ys else None
-                    if keep is not None:
-                        ts[-1], ys[-1] = ts[-1][keep], ys[-1][keep]
-                message = f"solver failed at t = {last[0]:.6g} s: {result.message(detail)}"
-                break
-            y = sol.y[:, -1].copy()
-            t0 = t1
-            k += 1
-            if progress is not None:
-                progress(t0)
-    except KeyboardInterrupt:
-        result, message = Status.INTERRUPTED, f"interrupted at t = {t0:.6g} s; the finished part is kept"
-    finally:
-        deferred.__exit__(None, None, None)
-    wall = time.perf_counter() - start
-    n_state = len(y0)
-    t_out = np.concatenate(ts) if ts else np.zeros(0)
-    y_out = np.concatenate(ys) if ys else np.zeros((0, n_state))
-    entries = [np.concatenate(e) if e else np.zeros(0) for e in ent]
-    exits = [np.concatenate(e) if e else np.zeros(0) for e in ext]
-    peaks_t = [np.concatenate(e) if e else np.zeros(0) for e in pkt]
-    peaks_y = [np.concatenate([a.reshape(-1, n_state) for a in e]) if e else np.zeros((0, n_state)) for e in pky]
-    if sticky:
-        stuck0 = abs(float(y0[2 * model.layout.nq - 1])) < d.p.stick_band
-        sticks = pair_sticks(
-            stuck0, np.concatenate(band_in) if band_in else [], np.concatenate(band_out) if band_out else []
-        )
-    else:
-        sticks = np.zeros((0, 2))
-    return Integration(
-        t=t_out,
-        y=y_out,
-        impacts=pair_events(model, y0, entries, exits, peaks_t, peaks_y),
-        n_entries=sum(len(e) for e in entries),
-        sticks=sticks,
-        result=result,
-        message=message,
-        t_reached=t0,
-        y_reached=y,
-        t_failed=last[0] if result.failed else math.nan,
-        nfev=float(nfev),
-        n_accepted=counter.accepted if count_steps else math.nan,
-        n_rejected_steps=counter.rejected if count_steps else math.nan,
-        wall_time=wall,
-        locates_contacts=True,
-        locates_sticks=sticky,
-        max_step=hmax,
-        max_steps=counter.budget,
-        rtol=rtol,
-        atol=atol,
-        method=f"scipy.solve_ivp({method})" + ("" if compiled else " [python rhs]"),
-    )
+    path = ScipyPath(
+        model, y0, duration, sample_rate, method=method, rtol=rtol, atol=atol, max_step=max_step, max_steps=budget,
+        count_steps=count_steps, compiled=compiled, chunk=chunk,
+    )  # fmt: skip
+    return drive(path, float(duration), progress)

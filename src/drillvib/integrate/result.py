@@ -21,10 +21,6 @@ from drillvib.integrate.status import Status
 __all__ = ["Integration", "result_attrs"]
 
 
-def _legacy_int(x: float) -> int:
-    return int(x) if math.isfinite(x) else -1
-
-
 @dataclass
 class Integration:
     """Raw output of an integration path (before it becomes a Dataset).
@@ -80,18 +76,6 @@ class Integration:
     @property
     def success(self) -> bool:
         return self.result is Status.SUCCESS
-
-    # Deprecated integer views for readers written before the contract (the results builder,
-    # the golden master): -1 where the statistic is NaN.  Read n_accepted / n_rejected_steps.
-    @property
-    def n_steps(self) -> int:
-        """Deprecated: ``n_accepted`` as an int, -1 if not counted."""
-        return _legacy_int(self.n_accepted)
-
-    @property
-    def n_rejected(self) -> int:
-        """Deprecated: ``n_rejected_steps`` as an int, -1 if not counted."""
-        return _legacy_int(self.n_rejected_steps)
 
 
 def result_attrs(integ: Integration) -> dict:

@@ -30,7 +30,8 @@ from drillvib.model.assembly import Model
 
 __all__ = ["Compiled", "Scipy", "SOLVERS", "solver_of", "COMPILED_METHODS"]
 
-COMPILED_METHODS = ("RK45", "DOP853")
+#: the methods of the compiled loop (:data:`drillvib.integrate.compiled.COMPILED_METHODS`)
+COMPILED_METHODS = _compiled.COMPILED_METHODS
 
 
 @dataclass(frozen=True)
@@ -43,12 +44,9 @@ class Compiled:
     name = "compiled"
 
     def check(self, method: str) -> None:
-        """Raise ``ValueError`` for a method this integrator does not offer."""
-        if method not in COMPILED_METHODS:
-            raise ValueError(
-                f"solver.method = {method!r}: the compiled path offers {', '.join(COMPILED_METHODS)}; "
-                "use solver='scipy' for the others"
-            )
+        """Raise ``ValueError`` for a method this integrator does not offer
+        (:func:`drillvib.integrate.compiled.check_method`)."""
+        _compiled.check_method(method)
 
     def integrate(
         self,
@@ -65,10 +63,8 @@ class Compiled:
         progress: Callable[[float], None] | None = None,
     ) -> Integration:
         """Integrate ``model`` over [0, duration]; see :func:`drillvib.integrate.compiled.integrate`."""
-        method = self.method or method
-        self.check(method)
         return _compiled.integrate(
-            model, y0, duration, sample_rate, method=method, rtol=rtol, atol=atol, max_step=max_step,
+            model, y0, duration, sample_rate, method=self.method or method, rtol=rtol, atol=atol, max_step=max_step,
             max_steps=max_steps, chunk=self.chunk, progress=progress,
         )  # fmt: skip
 

@@ -42,7 +42,7 @@ import numpy as np
 import drillvib.sweep.provenance as provenance
 from drillvib.config.schema import MODEL_KINDS, Config, ConfigError
 from drillvib.config.toml import describe, dumps, loads, override
-from drillvib.integrate.solvers import COMPILED_METHODS
+from drillvib.integrate import check_compiled_method
 from drillvib.sweep.errors import SweepError
 
 FORMAT = "drillvib-sweep"
@@ -321,12 +321,11 @@ def define(
             "give max_cases (--max-cases N) to run it"
         )
     methods = [v for _, p, vals in parsed if p == "solver.method" for v in vals] or [base.solver.method]
-    bad = [m for m in methods if m not in COMPILED_METHODS]
-    if bad:
-        raise SweepError(
-            f"solver.method = {bad[0]!r}: sweeps run the compiled integrator, which offers "
-            f"{', '.join(COMPILED_METHODS)}"
-        )
+    for m in methods:
+        try:
+            check_compiled_method(m, what="sweeps run the compiled integrator: ", others="run it on its own")
+        except ValueError as exc:
+            raise SweepError(str(exc)) from None
     built: list[Axis] = []
     for _, path, values in parsed:
         target, sign = ALIASES.get(path, (path, 1.0))
