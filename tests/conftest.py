@@ -59,6 +59,7 @@ TIERS = {
     "test_convergence.py": "system",
     "test_faults.py": "faults",
     "test_bha_dynamics.py": "analytic",
+    "test_bha_start.py": "system",
 }
 TIER_NAMES = ("unit", "analytic", "golden", "validation", "system", "faults")
 
@@ -100,6 +101,9 @@ SLOW = {
     # issue 14: the two slowest of the fast set (quiet machine), to keep make test under 60 s
     "tests/test_bha.py::test_stability_on_a_stabilized_bha": 1.52,
     "tests/test_sweep.py::test_keep_per_case_and_asking_more_later": 1.51,
+    # issue 22's starts, measured alone under the load of three other sessions
+    "tests/test_bha_start.py::test_the_torsional_start_carries_the_wall_friction_torque": 4.1,
+    "tests/test_bha_start.py::test_a_narrowly_missed_static_solve_starts_from_its_root_not_inside_the_wall": 2.0,
 }
 
 

@@ -311,10 +311,11 @@ def test_static_state_of_a_bha_on_the_wall_converges(inclination, recwarn):
     forces M a over the lateral load max|gX| are below STATIC_RESIDUAL (1e-6;
     measured <= 4e-9), and no warning is given.
     """
-    m = assemble(override(_land(6, inclination), {"model.kind": "axial-lateral"}))
+    # the unbalance orbit off (a BHA clear of the wall at 2 deg starts on it): the equilibrium itself
+    m = assemble(override(_land(6, inclination), {"model.kind": "axial-lateral", "initial.unbalance_orbit": False}))
     y = initial_state(m)
     assert not [w for w in recwarn if issubclass(w.category, RuntimeWarning)]
-    y[m.layout.gamma] = 0.0  # the perturbation off: the equilibrium itself
+    y[m.layout.gamma] = 0.0  # the perturbation off
     at_rest = m.data._replace(p=m.data.p._replace(rotary_speed=0.0, wob_fluctuation=0.0))
     assert np.max(np.abs(_generalised_forces(m, y, at_rest))) / np.max(np.abs(m.data.gX)) < STATIC_RESIDUAL
 

@@ -442,7 +442,19 @@ class InitialState(Group):
     )
     steady_twist: bool = field(
         default=True,
-        metadata=flag("start with the static pipe twist and drive wind-up of steady rotation", "docs/model.md §6"),
+        metadata=flag(
+            "start with the static pipe twist and drive wind-up of steady rotation, carrying the bit torque and "
+            "the wall-friction torque of the start state",
+            "docs/model.md §6",
+        ),
+    )
+    unbalance_orbit: bool = field(
+        default=True,
+        metadata=flag(
+            "start a whole BHA on its steady unbalance orbit about the static state where that orbit stays clear "
+            "of the wall (false: the centre at rest, which kicks the lowest modes)",
+            "chosen, docs/model.md §6",
+        ),
     )
     _path = "initial"
 

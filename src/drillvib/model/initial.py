@@ -8,7 +8,10 @@ it as a wind-up of the table behind the motor reference:
     K_dp (lambda - phi_T) = T0,      K_up (0 - phi_T) = -T0     (at t = 0)
 
 so phi_T(0) = T0 / K_up and lambda(0) = phi_T(0) + T0 / K_dp (T0 < 0 resists
-rotation, so both lag).  With K_up = 0 the table starts at 0.  The axial modes
+rotation, so both lag).  With K_up = 0 the table starts at 0.  A whole BHA
+lying on the wall also meets the wall-friction torque of its static contacts
+at full slip: T0 includes it (:func:`drillvib.model.derived.wall_contact` of
+the state before the perturbation), so the bit does not dip at the start.  The axial modes
 start at their static state; the span starts straight but for a small X
 deflection ``initial.lateral_displacement`` of the first lateral mode, at rest.
 
@@ -17,11 +20,14 @@ inclined hole instead of straight: the static state of
 :func:`drillvib.model.bha_statics.static_state` projected on the modal basis
 (``model.static_lateral``), made an exact equilibrium of the modal equations
 by :func:`modal_static_state` (Hertz walls at the stations instead of the
-statics' rigid walls at the nodes, the axial-lateral strain coupling), plus
+statics' rigid walls at the nodes, the axial-lateral strain coupling; the
+closest state found, refused when far from equilibrium: :func:`modal_static_state`),
+then on its steady unbalance orbit (:func:`unbalance_orbit`,
+``initial.unbalance_orbit``) where that orbit stays clear of the wall, plus
 the same perturbation of the first mode, but in an inclined hole in Y, across
 the plane of the inclination: an X perturbation would push a BHA that rests
 on the low-side wall into it (1 mm into the wall is about 21 MN of Hertz force at the
-preset's stiffness).
+preset's stiffness).  A BHA lying on the wall starts at rest on it.
 """
 
 from __future__ import annotations
@@ -33,7 +39,8 @@ import warnings
 import numpy as np
 import scipy.optimize
 
-from drillvib.model import energy, statics
+from drillvib.config.fields import ConfigError
+from drillvib.model import derived, energy, statics
 from drillvib.model.assembly import Layout, Model
 from drillvib.model.kernels import rhs_numba
 from drillvib.model.record import AXIAL_LATERAL
@@ -64,6 +71,11 @@ def mean_bit_torque(model: Model) -> float:
 
 #: largest residual of an accepted static state: |M a| / max|gX| (the generalised forces against the lateral load)
 STATIC_RESIDUAL = 1e-6
+#: largest residual of a state a run may start from at all (with a warning above STATIC_RESIDUAL): an
+#: out-of-balance force of 0.1 % of the lateral load starts a transient of about 0.1 % of the static
+#: deflection; a state that penetrates the wall has a residual of order the Hertz force over the load
+#: (1e4 for the 15 mm of issue 22's failed start), far above it
+STATIC_REFUSAL = 1e-3
 
 
 def modal_static_state(model: Model) -> tuple[np.ndarray, np.ndarray]:
@@ -80,10 +92,13 @@ def modal_static_state(model: Model) -> tuple[np.ndarray, np.ndarray]:
     land-12in at 1-45 deg with 6 modes): then the state is the minimum of the
     potential energy V = V_el + V_P + V_g (:mod:`drillvib.model.energy`,
     whose gradient is minus these generalised forces), found by BFGS, and
-    polished by Powell's method from there.  A state whose residual is above
-    :data:`STATIC_RESIDUAL` warns (RuntimeWarning) and starts from the FE
-    statics' projection.  Returns the start when there is no lateral load
-    (gX = 0, the paper's span).
+    polished by Powell's method from there.  Of the states found and the FE
+    statics' projection, the one with the smallest residual is kept: above
+    :data:`STATIC_RESIDUAL` it warns (RuntimeWarning), above
+    :data:`STATIC_REFUSAL` it is refused (:class:`ConfigError`, one line), so a
+    run never starts from a state far from equilibrium, such as the projection
+    of the rigid-wall statics, which can lie millimetres inside the Hertz wall.
+    Returns the start when there is no lateral load (gX = 0, the paper's span).
     """
     d, lay = model.data, model.layout
     alpha0 = statics.static_axial_state(model)
@@ -120,22 +135,69 @@ def modal_static_state(model: Model) -> tuple[np.ndarray, np.ndarray]:
 
     x0 = np.concatenate([alpha0, beta0]) / scale
     sol = scipy.optimize.root(residual, x0, method="hybr")
+    found = [x0, sol.x]
     if not sol.success:
         low = scipy.optimize.minimize(potential, x0, jac=lambda x: -force(x) * scale, method="BFGS",
                                       options={"gtol": 1e-10 * load * float(np.max(scale)), "maxiter": 5000})  # fmt: skip
-        sol = scipy.optimize.root(residual, low.x, method="hybr")
-        if not sol.success and np.max(np.abs(residual(low.x))) < np.max(np.abs(sol.fun)):
-            sol = scipy.optimize.OptimizeResult(x=low.x, fun=residual(low.x))
-    if np.max(np.abs(sol.fun)) > STATIC_RESIDUAL:
+        found += [low.x, scipy.optimize.root(residual, low.x, method="hybr").x]
+    with np.errstate(all="ignore"):
+        errors = [float(np.max(np.abs(residual(x)))) for x in found]
+    best = int(np.nanargmin(errors)) if np.any(np.isfinite(errors)) else 0
+    err = errors[best]
+    if not err <= STATIC_REFUSAL:
+        raise ConfigError(
+            f"the static state of the BHA's modal model was not found (smallest residual {err:.2g} of the lateral "
+            f"load, above {STATIC_REFUSAL:g}): more lateral modes (model.lateral_modes) or a lower contact stiffness "
+            "may help"
+        )
+    if err > STATIC_RESIDUAL:
         warnings.warn(
-            f"the static state of the BHA's modal model did not converge (residual {np.max(np.abs(sol.fun)):.2g} of "
-            "the lateral load): the run starts from the FE statics' state instead",
+            f"the static state of the BHA's modal model converged only to {err:.2g} of the lateral load (above "
+            f"{STATIC_RESIDUAL:g}): the run starts from the closest state found",
             RuntimeWarning,
             stacklevel=2,
         )
-        return alpha0, beta0
-    x = sol.x * scale
+    x = found[best] * scale
     return x[: lay.n_axial], x[lay.n_axial :]
+
+
+def unbalance_orbit(model: Model, alpha: np.ndarray, theta: float = 0.0) -> np.ndarray:
+    r"""The steady unbalance orbit of the lateral coordinates at rotation angle ``theta`` [rad]:
+    ``(beta, gamma, beta_dot, gamma_dot)`` about the static state [m], [m/s].
+
+    The linear forced response at the rotary speed Omega of the lateral equations
+    (docs/model.md §4): with z = beta + i gamma = X e^{i theta},
+
+    .. math:: (K - \Omega^2 M + i \Omega C + 2 \Omega^2 G_r) X = \Omega^2 e_R,
+
+    K = K_l + P_0 G_l plus the stretching stiffness of the static axial strain
+    ``alpha``, M the lateral mass matrix, C = C_l, G_r the gyroscopic coupling and
+    e_R the unbalance load; no contact, no mud drag (quadratic: nothing at this
+    order).  Starting on it, the mass centre already moves with the shaft, so
+    the start does not kick the lowest modes (issue 22: a BHA started with its
+    centre at rest swung 47 mm on a 1.1 mm orbit).
+    """
+    d, p = model.data, model.data.p
+    om = p.rotary_speed
+    n = d.Kl.shape[0]
+    zeros = np.zeros(n)
+    if om == 0.0 or not np.any(d.eR):
+        return np.concatenate([zeros, zeros, zeros, zeros])
+    eps = d.Fsq @ alpha
+    stretch = d.Zsq.T @ ((d.wEA * eps)[:, None] * d.Zsq)
+    k = d.Kl + p.wob_static * d.Gl + stretch
+    m = np.linalg.inv(d.Ml_inv)
+    x = np.linalg.solve(k - om**2 * m + 1j * om * d.Cl + 2.0 * om**2 * d.Gr, om**2 * d.eR)
+    z = x * np.exp(1j * theta)
+    zd = 1j * om * z
+    return np.concatenate([z.real, z.imag, zd.real, zd.imag])
+
+
+def _clear_of_wall(model: Model, y: np.ndarray) -> bool:
+    """Whether every contact station of state ``y`` lies inside its clearance."""
+    d, lay = model.data, model.layout
+    r = np.hypot(d.Zc @ y[lay.beta], d.Zc @ y[lay.gamma])
+    return bool(np.all(r < d.clr))
 
 
 def initial_state(model: Model) -> np.ndarray:
@@ -146,6 +208,30 @@ def initial_state(model: Model) -> np.ndarray:
         y[lay.alpha], y[lay.beta] = modal_static_state(model)
     else:
         y[lay.alpha] = statics.static_axial_state(model)
+    twist = _twist(model, mean_bit_torque(model)) if lay.coupled and model.steady_twist else (0.0, 0.0)
+    if model.whole_bha and model.config.initial.unbalance_orbit:
+        # on the steady orbit at the start angle (the BHA's, which the unbalance turns with in the
+        # coupled model), where it stays clear of the wall; a BHA lying on the wall starts at rest on it
+        orbit = unbalance_orbit(model, y[lay.alpha], twist[1] if lay.coupled else 0.0)
+        n = lay.n_lateral
+        trial = y.copy()
+        trial[lay.beta] += orbit[:n]
+        trial[lay.gamma] += orbit[n : 2 * n]
+        if _clear_of_wall(model, trial):
+            y = trial
+            y[lay.nq + lay.beta.start : lay.nq + lay.beta.stop] = orbit[2 * n : 3 * n]
+            y[lay.nq + lay.gamma.start : lay.nq + lay.gamma.stop] = orbit[3 * n :]
+    if lay.coupled:
+        om = p.rotary_speed
+        y[lay.nq + lay.table] = om
+        y[lay.nq + lay.bha] = om
+        if model.steady_twist:
+            y[lay.table], y[lay.bha] = twist
+            # the wall-friction torque of the steady state (a BHA lying on the wall), carried by the twist
+            # too; of the state before the perturbation, which is a disturbance of it
+            wall = float(derived.wall_contact(model, np.zeros(1), y[None, :])[2][0])
+            if wall != 0.0:
+                y[lay.table], y[lay.bha] = _twist(model, mean_bit_torque(model) + wall)
     # the perturbation: in X, but in Y (across the low side's plane) when gravity loads the BHA laterally,
     # turned by initial.lateral_phase in the sense of rotation (X toward Y)
     inclined = model.whole_bha and bool(np.any(model.data.gX))
@@ -156,14 +242,11 @@ def initial_state(model: Model) -> np.ndarray:
         c, s = d0 * math.cos(phase), d0 * math.sin(phase)
         y[lay.beta.start] += -s if inclined else c  # the default direction Y turned by phase: (-sin, cos)
         y[lay.gamma.start] += c if inclined else s
-    if lay.coupled:
-        om = p.rotary_speed
-        if model.steady_twist:
-            t0 = mean_bit_torque(model)
-            kup = p.drive_stiffness
-            phit = t0 / kup if kup > 0.0 else 0.0
-            y[lay.table] = phit
-            y[lay.bha] = phit + t0 / model.pipe_stiffness
-        y[lay.nq + lay.table] = om
-        y[lay.nq + lay.bha] = om
     return y
+
+
+def _twist(model: Model, torque: float) -> tuple[float, float]:
+    """(phi_T, lambda) [rad] of steady rotation carrying ``torque`` [N m] on the BHA (module docstring)."""
+    kup = model.data.p.drive_stiffness
+    phit = torque / kup if kup > 0.0 else 0.0
+    return phit, phit + torque / model.pipe_stiffness
