@@ -104,6 +104,7 @@ SLOW = {
     # issue 22's starts, measured alone under the load of three other sessions
     "tests/test_bha_start.py::test_the_torsional_start_carries_the_wall_friction_torque": 4.1,
     "tests/test_bha_start.py::test_a_narrowly_missed_static_solve_starts_from_its_root_not_inside_the_wall": 2.0,
+    "tests/test_bha_start.py::test_a_start_perturbation_never_loads_the_wall_beyond_its_bound": 5.0,
 }
 
 

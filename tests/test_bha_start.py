@@ -11,6 +11,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import warnings
 
 import numpy as np
@@ -107,3 +108,20 @@ def test_the_torsional_start_carries_the_wall_friction_torque():
     om = cfg.operation.rotary_speed
     w = ds.bit_speed.values
     assert np.all(np.abs(w - om) <= 0.05 * om), (w.min(), w.max(), om)
+
+
+def test_a_start_perturbation_never_loads_the_wall_beyond_its_bound():
+    # 30 deg, the preset's 3 modes: the BHA lies on the low side.  Ensemble members differ by the phase of
+    # the 1 mm perturbation; members used to start with up to 7.6 MN of station force (22 kN for member 0).
+    # No station may gain more than PERTURBATION_LOAD (10 %) of the static wall load
+    cfg = _land(**{"hole.inclination": "30 deg"})
+    m = assemble(cfg)
+    rest = initial.initial_state(dataclasses.replace(m, initial_lateral_displacement=0.0))
+    before = _station_forces(m, rest)
+    assert before.sum() > 0.0  # on the wall
+    for phase in (0.0, 1.0, 2.5, 4.0):
+        member = dataclasses.replace(m, config=drillvib.override(cfg, {"initial.lateral_phase": phase}))
+        y0 = initial.initial_state(member)
+        gain = np.max(_station_forces(m, y0) - before)
+        assert gain <= initial.PERTURBATION_LOAD * before.sum() * (1 + 1e-9), phase  # the bisection's side
+        assert np.max(np.abs(y0 - rest)) > 0.0  # still perturbed

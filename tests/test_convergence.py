@@ -230,18 +230,22 @@ def test_the_start_deflection_turns_by_its_phase(paper_config):
     from drillvib.model.assembly import assemble
     from drillvib.model.initial import initial_state
 
-    d0 = paper_config.initial.lateral_displacement
+    # inclined: 1 um, which loads no station on the wall beyond PERTURBATION_LOAD (a whole millimetre across
+    # the low side would, and is scaled down: tests/test_bha_start.py)
+    inclined = {"hole.inclination": "30 deg", "initial.lateral_displacement": 1e-6}
     for cfg, default, other, sign in (
         (paper_config, "beta", "gamma", 1.0),  # X, turned toward +Y
-        (override(preset("land-12in"), {"hole.inclination": "30 deg"}), "gamma", "beta", -1.0),  # Y, toward -X
+        (override(preset("land-12in"), inclined), "gamma", "beta", -1.0),  # Y, toward -X
     ):
+        d0 = cfg.initial.lateral_displacement
         m = assemble(cfg)
         lay = m.layout
         y0 = initial_state(m)
         y = initial_state(assemble(override(cfg, {"initial.lateral_phase": math.pi / 2})))
         i, j = getattr(lay, default).start, getattr(lay, other).start
-        # cos(pi/2) = 6.1e-17: the default direction keeps d0 cos(pi/2), rounding; the other gets d0 (exact)
-        assert abs(y[i] - (y0[i] - d0)) < 1e-18 and y[j] - y0[j] == pytest.approx(sign * d0, rel=1e-15)
+        # cos(pi/2) = 6.1e-17: the default direction keeps d0 cos(pi/2), rounding; the other gets d0, to the
+        # rounding of the coordinate it is added to (the 30 deg static beta_1 is 5e-2 m: 7e-18 m, 7e-12 of 1 um)
+        assert abs(y[i] - (y0[i] - d0)) < 1e-18 and y[j] - y0[j] == pytest.approx(sign * d0, rel=1e-10)
         others = np.ones(y.size, bool)
         others[[i, j]] = False
         assert np.array_equal(y[others], y0[others])

@@ -236,13 +236,51 @@ def initial_state(model: Model) -> np.ndarray:
     # turned by initial.lateral_phase in the sense of rotation (X toward Y)
     inclined = model.whole_bha and bool(np.any(model.data.gX))
     d0, phase = model.initial_lateral_displacement, float(model.config.initial.lateral_phase)
+    dy = np.zeros_like(y)
     if phase == 0.0:
-        y[(lay.gamma if inclined else lay.beta).start] += d0
+        dy[(lay.gamma if inclined else lay.beta).start] = d0
     else:
         c, s = d0 * math.cos(phase), d0 * math.sin(phase)
-        y[lay.beta.start] += -s if inclined else c  # the default direction Y turned by phase: (-sin, cos)
-        y[lay.gamma.start] += c if inclined else s
-    return y
+        dy[lay.beta.start] = -s if inclined else c  # the default direction Y turned by phase: (-sin, cos)
+        dy[lay.gamma.start] = c if inclined else s
+    return y + (perturbation_scale(model, y, dy) if model.whole_bha else 1.0) * dy
+
+
+#: the most a whole BHA's start perturbation may add to the force of any contact station, as a share of
+#: the static wall load (the sum of the station forces before it); with no station on the wall, it may
+#: bring none into contact.  Chosen: the start is a small disturbance of the steady state, not an impact
+#: (issue 22's audit: a 1 mm perturbation across the low side doubled the most loaded station's force;
+#: ensemble members started with up to 7.6 MN against 22 kN)
+PERTURBATION_LOAD = 0.1
+
+
+def station_forces(model: Model, y: np.ndarray) -> np.ndarray:
+    """The Hertz force of each contact station at state ``y`` [N] (0 off the wall)."""
+    d, lay = model.data, model.layout
+    r = np.hypot(d.Zc @ y[lay.beta], d.Zc @ y[lay.gamma])
+    return d.khz * np.maximum(r - d.clr, 0.0) ** 1.5
+
+
+def perturbation_scale(model: Model, y: np.ndarray, dy: np.ndarray) -> float:
+    """The share s of the perturbation ``dy`` of the state ``y`` that a start takes, in [0, 1].
+
+    The largest s (bisection to 1e-6) for which no station's force exceeds its force at ``y`` by
+    more than :data:`PERTURBATION_LOAD` of the static wall load; 1 when the whole perturbation
+    does (every BHA clear of the wall, most on it).
+    """
+    base = station_forces(model, y)
+    bound = PERTURBATION_LOAD * float(base.sum())
+
+    def fits(s: float) -> bool:
+        return bool(np.max(station_forces(model, y + s * dy) - base, initial=0.0) <= bound)
+
+    if fits(1.0):
+        return 1.0
+    lo, hi = 0.0, 1.0
+    while hi - lo > 1e-6:
+        mid = 0.5 * (lo + hi)
+        lo, hi = (mid, hi) if fits(mid) else (lo, mid)
+    return lo
 
 
 def _twist(model: Model, torque: float) -> tuple[float, float]:
