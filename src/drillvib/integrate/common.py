@@ -111,17 +111,7 @@ def pair_events(model: Model, y0, entries, exits, peaks_t, peaks_y) -> np.ndarra
         z = d.Zc[j]
         Dc = d.clr[j]  # the station's own clearance
         r0 = np.hypot(z @ y0[lay.beta], z @ y0[lay.gamma])
-        marks = sorted([(t, 1) for t in entries[j]] + [(t, -1) for t in exits[j]])
-        start = 0.0 if r0 > Dc else None
-        intervals = []
-        for t, kind in marks:
-            if kind == 1 and start is None:
-                start = t
-            elif kind == -1 and start is not None:
-                intervals.append((start, t))
-                start = None
-        if start is not None:
-            intervals.append((start, np.nan))
+        intervals = _intervals(r0 > Dc, entries[j], exits[j])
         pt, py = peaks_t[j], peaks_y[j]
         pr = np.hypot(py[:, lay.beta] @ z, py[:, lay.gamma] @ z) if len(pt) else np.zeros(0)
         for a, b in intervals:
@@ -142,8 +132,15 @@ def pair_sticks(stuck_at_start: bool, entries, exits) -> np.ndarray:
     t = 0 if the run starts in it) and closes at the next exit, as the compiled
     loop pairs them.
     """
+    return np.array(_intervals(stuck_at_start, entries, exits), dtype=float).reshape(-1, 2)
+
+
+def _intervals(open_at_start: bool, entries, exits) -> list[tuple[float, float]]:
+    """(start, end) intervals from entry and exit times: one opens at an entry (or at t = 0) and closes
+    at the next exit; one still open at the end has end NaN.  An entry inside an interval, or an exit
+    outside one, is passed over."""
     marks = sorted([(float(t), 1) for t in entries] + [(float(t), -1) for t in exits])
-    start = 0.0 if stuck_at_start else None
+    start = 0.0 if open_at_start else None
     rows = []
     for t, kind in marks:
         if kind == 1 and start is None:
@@ -153,7 +150,7 @@ def pair_sticks(stuck_at_start: bool, entries, exits) -> np.ndarray:
             start = None
     if start is not None:
         rows.append((start, math.nan))
-    return np.array(rows, dtype=float).reshape(-1, 2)
+    return rows
 
 
 class DeferredInterrupt:

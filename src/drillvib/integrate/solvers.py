@@ -25,6 +25,7 @@ import numpy as np
 
 import drillvib.integrate.compiled as _compiled
 import drillvib.integrate.reference as _reference
+from drillvib.integrate.driver import IntegrationPath, drive
 from drillvib.integrate.result import Integration
 from drillvib.model.assembly import Model
 
@@ -34,19 +35,13 @@ __all__ = ["Compiled", "Scipy", "SOLVERS", "solver_of", "COMPILED_METHODS"]
 COMPILED_METHODS = _compiled.COMPILED_METHODS
 
 
-@dataclass(frozen=True)
-class Compiled:
-    """The compiled loop (default).  ``method``: ``"RK45"`` or ``"DOP853"``; None: ``solver.method``."""
+class _Strategy:
+    """What every strategy does: build its path for a run and hand it to the one driver."""
 
-    method: str | None = None
-    chunk: float = 1.0  # simulated time per call into compiled code [s]
+    method: str | None
 
-    name = "compiled"
-
-    def check(self, method: str) -> None:
-        """Raise ``ValueError`` for a method this integrator does not offer
-        (:func:`drillvib.integrate.compiled.check_method`)."""
-        _compiled.check_method(method)
+    def path(self, model: Model, y0: np.ndarray, duration: float, sample_rate: float, **options) -> IntegrationPath:
+        raise NotImplementedError
 
     def integrate(
         self,
@@ -62,15 +57,37 @@ class Compiled:
         max_steps: float,
         progress: Callable[[float], None] | None = None,
     ) -> Integration:
-        """Integrate ``model`` over [0, duration]; see :func:`drillvib.integrate.compiled.integrate`."""
-        return _compiled.integrate(
+        """Integrate ``model`` from ``y0`` over [0, duration] [s], samples at k / sample_rate [Hz]:
+        this strategy's path run by :func:`drillvib.integrate.driver.drive`.  ``method``: the
+        configuration's, where the strategy names none; ``max_steps``: the step budget."""
+        path = self.path(
             model, y0, duration, sample_rate, method=self.method or method, rtol=rtol, atol=atol, max_step=max_step,
-            max_steps=max_steps, chunk=self.chunk, progress=progress,
+            max_steps=max_steps,
         )  # fmt: skip
+        return drive(path, float(duration), progress)
 
 
 @dataclass(frozen=True)
-class Scipy:
+class Compiled(_Strategy):
+    """The compiled loop (default).  ``method``: ``"RK45"`` or ``"DOP853"``; None: ``solver.method``."""
+
+    method: str | None = None
+    chunk: float = 1.0  # simulated time per call into compiled code [s]
+
+    name = "compiled"
+
+    def check(self, method: str) -> None:
+        """Raise ``ValueError`` for a method this integrator does not offer
+        (:func:`drillvib.integrate.compiled.check_method`)."""
+        _compiled.check_method(method)
+
+    def path(self, model, y0, duration, sample_rate, **options) -> _compiled.CompiledPath:
+        """The :class:`~drillvib.integrate.compiled.CompiledPath` of a run."""
+        return _compiled.CompiledPath(model, y0, duration, sample_rate, chunk=self.chunk, **options)
+
+
+@dataclass(frozen=True)
+class Scipy(_Strategy):
     """:func:`scipy.integrate.solve_ivp` (the reference path).
 
     ``method``: any of solve_ivp's (None: ``solver.method``); ``compiled_rhs``:
@@ -86,26 +103,11 @@ class Scipy:
     def check(self, method: str) -> None:
         """Any method solve_ivp knows is accepted (it raises for the others)."""
 
-    def integrate(
-        self,
-        model: Model,
-        y0: np.ndarray,
-        duration: float,
-        sample_rate: float,
-        *,
-        method: str,
-        rtol: float,
-        atol: float,
-        max_step: float,
-        max_steps: float,
-        progress: Callable[[float], None] | None = None,
-    ) -> Integration:
-        """Integrate ``model`` over [0, duration]; see :func:`drillvib.integrate.reference.integrate`."""
-        return _reference.integrate(
-            model, y0, duration, sample_rate, method=self.method or method, rtol=rtol, atol=atol,
-            max_step=max_step, max_steps=max_steps, compiled=self.compiled_rhs, chunk=self.chunk,
-            progress=progress,
-        )  # fmt: skip
+    def path(self, model, y0, duration, sample_rate, **options) -> _reference.ScipyPath:
+        """The :class:`~drillvib.integrate.reference.ScipyPath` of a run, its steps counted."""
+        return _reference.ScipyPath(
+            model, y0, duration, sample_rate, count_steps=True, compiled=self.compiled_rhs, chunk=self.chunk, **options
+        )
 
 
 #: name -> default strategy
