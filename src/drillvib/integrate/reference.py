@@ -195,10 +195,8 @@ class ScipyPath:
         stop.terminal = True
         stop.direction = 1.0
         self.interrupt = interrupt
-        self.events = [
-            *_events(self.model, self.locates_sticks),
-            stop,
-        ]  # the stop event last: the others keep their indices
+        # the stop event last: the others keep their indices
+        self.events = [*_events(self.model, self.locates_sticks), stop]
         # scipy's initial-step rule turns a non-finite f(0, y0) into a NaN step, with which its
         # step loop never ends: check it first.  Not counted in nfev on success (solve_ivp
         # evaluates the same f(0, y0) itself, and nfev stays solve_ivp's count)
