@@ -18,7 +18,6 @@ from click.testing import CliRunner
 
 from drillvib.analysis.convergence import (
     STUDIES,
-    convergence,
     format_table,
     studies,
     tabulate,
@@ -28,13 +27,16 @@ from drillvib.analysis.convergence import (
 from drillvib.analysis.ensembles import (
     MEMBER_AXIS,
     ensemble_statistics,
+    member_config,
     member_displacements,
     member_phases,
     perturbed_state,
-    run_ensemble,
     window_statistics,
 )
+from drillvib.analysis.metrics import case_metrics
 from drillvib.config.toml import dumps, override, preset
+from drillvib.simulate import simulate
+from drillvib.sweep.studies import convergence, ensemble
 
 MODES = "model.lateral_modes"
 
@@ -173,20 +175,19 @@ def test_batch_means_of_windows(paper_run):
 CONTACT = {"model.kind": "axial-lateral", "operation.rotary_speed": 8.0, "contact.clearance": 0.035}
 
 
-def test_sweep_runner_and_command_give_the_local_table(paper_config, tmp_path):
-    from drillvib.cli.convergence import converge, sweep_runner
+def test_the_study_on_the_sweep_and_the_command_give_the_simulated_metrics(paper_config, tmp_path):
+    from drillvib.cli.convergence import converge
 
     cfg = override(paper_config, {**CONTACT, "solver.duration": 3.0})
-    local = convergence(cfg, lateral_modes=(1, 2), metrics=["max_radial_deflection_m", "impact_count"])
-    swept = convergence(
-        cfg,
-        lateral_modes=(1, 2),
-        metrics=["max_radial_deflection_m", "impact_count"],
-        runner=sweep_runner(tmp_path / "conv"),
-    )
-    # each case is a deterministic function of its config: the same numbers to the bit (docs/sweeps.md)
-    assert np.array_equal(local["lateral_modes"].values, swept["lateral_modes"].values)
+    names = ["max_radial_deflection_m", "impact_count"]
+    swept = convergence(cfg, lateral_modes=(1, 2), metrics=names, folder=tmp_path / "conv")
+    # each case is simulate() of its config, its metrics over t >= discard (a quarter of the run):
+    # the same numbers to the bit (docs/sweeps.md), run in a folder or in a temporary one
+    direct = [[case_metrics(simulate(override(cfg, {MODES: n})), discard=0.75)[m] for n in (1, 2)] for m in names]
+    assert np.array_equal(swept["lateral_modes"].values, np.array(direct, dtype=float))
     assert (tmp_path / "conv" / "lateral_modes" / "sweep.json").exists()
+    in_temp = convergence(cfg, lateral_modes=(1, 2), metrics=names)
+    assert np.array_equal(in_temp["lateral_modes"].values, swept["lateral_modes"].values)
     res = CliRunner().invoke(
         converge,
         [
@@ -209,19 +210,20 @@ def test_sweep_runner_and_command_give_the_local_table(paper_config, tmp_path):
     )
     assert res.exit_code == 0, res.output
     out = json.loads(res.output)["studies"]["lateral_modes"]["metrics"]
-    assert out["impact_count"]["values"] == local["lateral_modes"].sel(metric="impact_count").values.tolist()
+    assert out["impact_count"]["values"] == swept["lateral_modes"].sel(metric="impact_count").values.tolist()
 
 
-def test_ensemble_on_the_sweep_equals_the_local_members(paper_config, tmp_path):
-    from drillvib.cli.convergence import sweep_ensemble
-
+def test_the_ensemble_on_the_sweep_equals_its_members_simulated(paper_config, tmp_path):
     cfg = override(paper_config, {**CONTACT, "solver.duration": 3.0})
     # with the phases: on the sweep each member's phase is its config field initial.lateral_phase, set from
     # its displacement; the member's start state is the default state of its config, so the same runs to the bit
-    local = ensemble_statistics(run_ensemble(cfg, 3, phases=True, discard=1.0))
-    summary, swept = sweep_ensemble(cfg, 3, tmp_path / "ens", discard=1.0)
+    summary, swept = ensemble(cfg, 3, discard=1.0, folder=tmp_path / "ens")
+    disp, ph = member_displacements(cfg, 3), member_phases(3)
+    runs = [case_metrics(simulate(member_config(cfg, d, p)), discard=1.0) for d, p in zip(disp, ph)]
     for m in ("impact_count", "max_radial_deflection_m", "contact_time_fraction"):
-        assert float(local[m]) == float(swept[m]) and float(local[f"{m}_half_width"]) == float(swept[f"{m}_half_width"])
+        assert summary[m].values.tolist() == [float(r[m]) for r in runs]
+        values = np.array([float(r[m]) for r in runs])
+        assert float(swept[m]) == values.mean()  # three values: numpy's mean, the same sum, to the bit
     assert summary.sizes[MEMBER_AXIS] == 3
 
 
@@ -252,7 +254,8 @@ def test_run_says_when_its_basis_is_unconverged(paper_config, tmp_path, capsys):
     from drillvib.cli.main import main
 
     cfg = override(paper_config, {**CONTACT, "solver.duration": 3.0})
-    table = convergence(cfg, lateral_modes=(1, 2, 3), metrics=["max_radial_deflection_m", "impact_count"])
+    table = convergence(cfg, lateral_modes=(1, 2, 3), metrics=["max_radial_deflection_m", "impact_count"],
+                        folder=tmp_path / "conv")  # fmt: skip
     path = tmp_path / "conv.nc"
     table.to_netcdf(path)
     want = unconverged_warning(table, override(cfg, {MODES: 1}))

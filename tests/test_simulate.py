@@ -157,13 +157,11 @@ def test_invalid_solver():
         simulate(cfg(), solver=42)
 
 
-def test_path_is_a_deprecated_alias_of_solver():
-    c = cfg(**{"solver.duration": 0.2})
-    with pytest.warns(DeprecationWarning, match="solver="):
-        old = simulate(c, path="compiled")
-    np.testing.assert_array_equal(old.q.values, simulate(c, solver="compiled").q.values)
-    with pytest.warns(DeprecationWarning), pytest.raises(ValueError):
-        simulate(c, path="nope")
+def test_the_deprecated_aliases_are_gone():
+    """``path=`` and ``compiled=`` were removed (issue 21): a TypeError names the keyword."""
+    for kw in ({"path": "compiled"}, {"compiled": True}):
+        with pytest.raises(TypeError, match=next(iter(kw))):
+            simulate(cfg(), **kw)
 
 
 def test_config_error_is_valueerror():

@@ -45,18 +45,16 @@ def _lines(folder) -> list[dict]:
 def test_a_metrics_only_case_builds_part_of_the_dataset_with_the_same_values(kind):
     cfg = override(preset("paper"), {"solver.duration": 3.0, "operation.rotary_speed": 8.0, "model.kind": kind})
     full = simulate(cfg)
-    part, _ = sweep_case.simulate_case(cfg, METRIC_SERIES)
-    everything, _ = sweep_case.simulate_case(cfg, None)
-    xr.testing.assert_identical(no_timing(everything), no_timing(full))  # the path of simulate, to the bit
+    part = simulate(cfg, variables=METRIC_SERIES)
     # as a worker runs it: the case's own TOML text is what its attrs keep (not written again)
     sent = "# as the driver sent it\n" + dumps(cfg)
-    assert sweep_case.simulate_case(loads(sent), None, sent)[0].attrs["config_toml"] == sent
+    assert simulate(loads(sent), config_toml=sent).attrs["config_toml"] == sent
     # the five series the metrics read, and the impact and stick rows (no time axis)
     assert set(part.data_vars) == {*METRIC_SERIES, *(v for v in full.data_vars if "time" not in full[v].dims)}
     for v in part.data_vars:
         np.testing.assert_array_equal(part[v].values, full[v].values)
     # every series asked by name is derived.series' own (a guard against the two drifting apart)
-    named, _ = sweep_case.simulate_case(cfg, [*full.data_vars])
+    named = simulate(cfg, variables=[*full.data_vars])
     xr.testing.assert_identical(no_timing(named), no_timing(full))
     a, b = case_metrics(part), case_metrics(full)
     a.pop("wall_time_s"), b.pop("wall_time_s")
@@ -123,14 +121,14 @@ def test_a_damaged_case_is_pending_in_a_summary_read_from_the_folder(tmp_path):
 
 @pytest.mark.slow
 def test_an_error_record_keeps_its_checksum_when_the_metrics_array_comes_later(tmp_path, monkeypatch):
-    real = sweep_case.simulate_case
+    real = sweep_case.simulate
 
-    def first_fails(cfg, variables, toml=None):
+    def first_fails(cfg, **kw):
         if cfg.operation.rotary_speed == 5.0:
             raise RuntimeError("first")
-        return real(cfg, variables, toml)
+        return real(cfg, **kw)
 
-    monkeypatch.setattr(sweep_case, "simulate_case", first_fails)
+    monkeypatch.setattr(sweep_case, "simulate", first_fails)
     sw = S.define(short_base(), {"operation.rotary_speed": "5, 6"})
     S.run(sw, tmp_path / "e", workers=0, progress=False, keep="metrics")
     res = S.run(sw, tmp_path / "e", workers=0, progress=False, keep="metrics", retry_errors=False)

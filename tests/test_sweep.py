@@ -264,14 +264,14 @@ def test_resume_after_sigkill_loses_duplicates_and_corrupts_nothing(tmp_path, ke
 @pytest.mark.parametrize("keep", [pytest.param("series", marks=pytest.mark.slow), "metrics"])  # series: 3.6 s
 @pytest.mark.filterwarnings("ignore:overflow encountered:RuntimeWarning")  # the 1e150 m case, on purpose
 def test_failing_cases_are_recorded_and_the_sweep_goes_on(tmp_path, monkeypatch, keep):
-    real = sweep_case.simulate_case
+    real = sweep_case.simulate
 
-    def flaky(cfg, variables, toml=None):
+    def flaky(cfg, **kw):
         if cfg.operation.rotary_speed == 7.0:
             raise RuntimeError("disk on fire")
-        return real(cfg, variables, toml)
+        return real(cfg, **kw)
 
-    monkeypatch.setattr(sweep_case, "simulate_case", flaky)  # workers=0: the cases run in this process
+    monkeypatch.setattr(sweep_case, "simulate", flaky)  # workers=0: the cases run in this process
     sw = S.define(
         short_base(),
         {
@@ -297,7 +297,7 @@ def test_failing_cases_are_recorded_and_the_sweep_goes_on(tmp_path, monkeypatch,
     assert "Traceback" in err["traceback"] and S.case_key(err["config_toml"], sw.version) == err["key"]
 
     # resume: the 4 errors are tried again, the solver failures (deterministic) are not
-    monkeypatch.setattr(sweep_case, "simulate_case", real)
+    monkeypatch.setattr(sweep_case, "simulate", real)
     again = S.run(sw, tmp_path / "f", workers=0, progress=False, keep=keep)
     assert again.n_run == 4 and again.n_skipped == 4
     assert again.n_errors == 0 and again.n_failed == 4  # 7 rad/s now runs (and 1e150 fails)
@@ -543,10 +543,10 @@ def test_cli_sweep_runs_resumes_and_plots(cli, tmp_path):
 def test_cli_json_when_no_case_has_metrics(cli, tmp_path, monkeypatch):
     """Every case raised: the JSON is printed (no KeyError on 'impacts'), exit 1 (issue 15)."""
 
-    def broken(cfg, variables, toml=None):
+    def broken(cfg, **kw):
         raise RuntimeError("no metrics today")
 
-    monkeypatch.setattr(sweep_case, "simulate_case", broken)
+    monkeypatch.setattr(sweep_case, "simulate", broken)
     rc, out, err = cli("sweep", "--omega", "5,6", "--duration", "0.5", "--output", str(tmp_path / "e"),
                        "--workers", "0", "--json")  # fmt: skip
     assert rc == 1, err

@@ -1,108 +1,38 @@
-"""``simulate``: a Config in, a labelled result Dataset out."""
+"""``simulate``: a Config in, a labelled result Dataset out -- the one pipeline of a run.
+
+Every run goes through :func:`simulate`: the commands, the studies and each case
+of a sweep (:mod:`drillvib.sweep.case`, which asks for the time series it needs,
+``variables=``, and gives its start state, ``y0=``).  The steps, once: the
+integrator's check, the memory check (:func:`drillvib.results.memory.check_memory`),
+assembly, the initial state, the sensor check
+(:func:`drillvib.model.sensors.check_sensors`), the step budget, the integration,
+the labelling (:func:`drillvib.results.dataset.build_dataset`) and the sensor logs
+(:func:`drillvib.results.sensors.with_configured_sensors`).
+"""
 
 from __future__ import annotations
 
 import dataclasses
-import math
-import os
-import warnings
-from collections.abc import Callable
+from collections.abc import Callable, Collection
 
 import numpy as np
 import xarray as xr
 
-from drillvib.config.schema import Config, ConfigError
+from drillvib.config.schema import Config
 from drillvib.integrate.common import step_budget
 from drillvib.integrate.solvers import COMPILED_METHODS, Compiled, Scipy, solver_of
 from drillvib.integrate.status import SimulationError
 from drillvib.model.assembly import assemble
 from drillvib.model.initial import initial_state
-from drillvib.model.sensors import configured_sensors, sensor_series
+from drillvib.model.sensors import check_sensors
 from drillvib.results.dataset import build_dataset
-from drillvib.results.sensors import add_sensors
+from drillvib.results.memory import check_memory
+from drillvib.results.sensors import with_configured_sensors
 
-__all__ = [
-    "simulate",
-    "PATHS",
-    "COMPILED_METHODS",
-    "result_size",
-    "available_memory",
-    "check_memory",
-    "check_sensors",
-    "with_configured_sensors",
-]
+__all__ = ["simulate", "PATHS", "COMPILED_METHODS"]
 
 #: the integrators' names (``solver=``)
 PATHS = ("compiled", "scipy")
-
-
-def _strategy(solver, path, compiled):
-    if path is not None:
-        warnings.warn("simulate(path=...) is deprecated: use solver=...", DeprecationWarning, stacklevel=3)
-        if path not in PATHS:
-            raise ValueError(f"path = {path!r}: must be one of {', '.join(PATHS)}")
-        solver = path
-    strategy = solver_of(solver)
-    if compiled is not None:
-        warnings.warn(
-            "simulate(compiled=...) is deprecated: use solver=Scipy(compiled_rhs=...)", DeprecationWarning, stacklevel=3
-        )
-        if isinstance(strategy, Scipy):
-            strategy = dataclasses.replace(strategy, compiled_rhs=bool(compiled))
-    return strategy
-
-
-#: derived time series of a result (drillvib.model.derived.series), a bound
-N_DERIVED_SERIES = 16
-#: copies of the samples a run holds at its peak: the integrator's output array, the
-#: Dataset's q/qdot and derived series, and the netCDF bytes made in memory for the write
-RESULT_COPIES = 3
-
-
-def result_size(config: Config) -> tuple[int, int]:
-    """``(samples, bytes)`` of the result of ``config``: the time series, one copy [1], [B].
-
-    ``samples = floor(duration * sample_rate) + 1``; each holds the state ``[q, qdot]``
-    (``2 nq`` floats, ``nq = M + 2N (+2 coupled)``) and the derived series, 8 bytes each.
-    """
-    s, m = config.solver, config.model
-    n = math.floor(s.duration * s.sample_rate + 1e-9) + 1
-    nq = m.axial_modes + 2 * m.lateral_modes + (2 if m.kind == "coupled" else 0)
-    return n, n * 8 * (2 * nq + N_DERIVED_SERIES)
-
-
-def available_memory() -> float:
-    """Memory available to a new allocation [B]: ``MemAvailable`` of /proc/meminfo, else
-    the free physical pages; ``inf`` where neither is known."""
-    try:
-        with open("/proc/meminfo") as fh:
-            for line in fh:
-                if line.startswith("MemAvailable:"):
-                    return float(line.split()[1]) * 1024.0
-    except OSError:
-        pass
-    try:
-        return float(os.sysconf("SC_AVPHYS_PAGES") * os.sysconf("SC_PAGE_SIZE"))
-    except (ValueError, OSError, AttributeError):
-        return math.inf
-
-
-def check_memory(config: Config) -> None:
-    """Refuse (:class:`ConfigError`) a run whose samples cannot fit in the available memory.
-
-    The estimate is :data:`RESULT_COPIES` x :func:`result_size`; the memory
-    :func:`available_memory`.  Cheaper than the ``MemoryError`` (or the swap
-    storm) the allocation would give, and said before any work.
-    """
-    s = config.solver
-    n, size = result_size(config)
-    need, have = RESULT_COPIES * size, available_memory()
-    if need > have:
-        raise ConfigError(
-            f"solver.duration x solver.sample_rate = {s.duration:.6g} s x {s.sample_rate:.6g} Hz = {n:.3g} samples: "
-            f"the result needs ~{need:.3g} bytes of memory, {have:.3g} are available; shorten the run or lower "
-            "the sample rate"
-        )
 
 
 def _duration(t_span) -> float:
@@ -114,32 +44,6 @@ def _duration(t_span) -> float:
     return t1
 
 
-def with_configured_sensors(ds: xr.Dataset, model) -> xr.Dataset:
-    """``ds`` with the logs of the configuration's sensors (``sensors.positions``), if it has any.
-
-    :func:`drillvib.results.sensors.add_sensors` on the run's own states; a
-    sensor beyond the lateral model is an error of the configuration (ValueError,
-    one line).
-    """
-    sensors = configured_sensors(model.config)
-    return add_sensors(ds, sensors, model) if sensors else ds
-
-
-def check_sensors(model, y0: np.ndarray) -> None:
-    """ConfigError (one line) for a configured sensor the model cannot carry, before any integration.
-
-    Each sensor's record at the initial state: a sensor beyond the lateral model or
-    outside its component fails here, not after the run.
-    """
-    sensors = configured_sensors(model.config)
-    if not sensors:
-        return
-    try:
-        sensor_series(model, np.zeros(1), np.asarray(y0, dtype=float)[None, :], sensors)
-    except ValueError as exc:
-        raise ConfigError(f"sensors.positions: {exc}") from None
-
-
 def simulate(
     config: Config,
     *,
@@ -149,8 +53,8 @@ def simulate(
     max_steps: int | None = None,
     progress: Callable[[float], None] | None = None,
     throw: bool = False,
-    path: str | None = None,
-    compiled: bool | None = None,
+    variables: Collection[str] | None = None,
+    config_toml: str | None = None,
 ) -> xr.Dataset:
     """Simulate one run of ``config`` and return its result Dataset.
 
@@ -176,8 +80,15 @@ def simulate(
     throw : raise :class:`~drillvib.integrate.status.SimulationError`, which
         carries the partial result, instead of returning a failed or
         interrupted one.
-    path : deprecated alias of ``solver`` (``"compiled"`` or ``"scipy"``).
-    compiled : deprecated: ``solver=Scipy(compiled_rhs=...)``.
+    variables : the time series to build (names of the Dataset's time
+        variables, e.g. :data:`drillvib.results.dataset.METRIC_SERIES`, what
+        the metrics read); default every one.  The located events and the
+        attrs are always there; with sensors configured ``q`` and ``qdot``
+        are built too (the sensors read them).  The numbers are the same to
+        the bit as in the full Dataset.
+    config_toml : the TOML text of ``config`` where the caller has it already
+        (a sweep case arrives as its TOML), kept in ``attrs["config_toml"]``
+        instead of writing it again; ignored with ``t_span``.
 
     Returns
     -------
@@ -186,8 +97,8 @@ def simulate(
         ``status`` (0 finished, -1 solver failure, -2 interrupted),
         ``result`` (the :class:`~drillvib.integrate.status.Status` label),
         ``message``, the statistics ``nfev``, ``n_steps``,
-        ``n_rejected_steps``, ``wall_time_s`` (NaN where the integrator cannot
-        count them) and the declarations ``locates_contacts``,
+        ``n_rejected_steps``, ``wall_time_s`` (the integration's wall time [s];
+        NaN where the integrator cannot count them) and the declarations ``locates_contacts``,
         ``locates_sticks`` (see :func:`drillvib.integrate.result.result_attrs`).
         A failed or interrupted run keeps everything computed before it
         stopped.
@@ -196,7 +107,7 @@ def simulate(
     ------
     ConfigError
         Before any work, when the samples cannot fit in the available memory
-        (:func:`check_memory`).
+        (:func:`drillvib.results.memory.check_memory`).
     SimulationError
         With ``throw=True``, when the run did not succeed.
 
@@ -208,9 +119,10 @@ def simulate(
     >>> ds.attrs["result"], ds.sizes["time"], ds.attrs["locates_sticks"]
     ('success', 201, 1)
     """
-    strategy = _strategy(solver, path, compiled)
+    strategy = solver_of(solver)
     if t_span is not None:
         config = dataclasses.replace(config, solver=dataclasses.replace(config.solver, duration=_duration(t_span)))
+        config_toml = None
     s = config.solver
     strategy.check(getattr(strategy, "method", None) or s.method)
     check_memory(config)
@@ -224,7 +136,10 @@ def simulate(
         model, y0, s.duration, s.sample_rate, method=s.method, rtol=s.rtol, atol=s.atol, max_step=s.max_step,
         max_steps=budget, progress=progress,
     )  # fmt: skip
-    ds = with_configured_sensors(build_dataset(model, integ, y0), model)
+    if variables is not None and config.sensors.positions:  # the sensors read the states
+        variables = (*variables, "q", "qdot")
+    ds = build_dataset(model, integ, y0, variables=variables, config_toml=config_toml)
+    ds = with_configured_sensors(ds, model)
     if throw and not integ.success:
         raise SimulationError(ds, integ.result, integ.message)
     return ds

@@ -24,16 +24,14 @@ STUDIES                study name -> config field
 DEFAULT_METRICS        the metrics tabulated by default
 Study                  one axis: field, levels (coarse to fine), derived fields
 studies                the studies of a call (one axis at a time)
-local_runner           runs a study here, one case after another (simulate)
 tabulate               the convergence Dataset from the metrics of each study
-convergence            plan, run, tabulate (the API)
 verdicts, format_table JSON-ready verdicts, the text table
 unconverged_warning    the warning line of a run made on an unconverged basis
 =====================  ======================================================
 
-The studies run on any ``runner``: :func:`local_runner` here (this layer
-lies below the sweep), or the sweep machinery (resumable, local processes or
-Dask) through ``drillvib.cli.convergence.sweep_runner``.
+The studies run as sweeps (resumable, local processes or Dask):
+:func:`drillvib.sweep.studies.convergence` plans them with :func:`studies`, runs
+each as a 1-D sweep and tabulates the summaries with :func:`tabulate`.
 """
 
 from __future__ import annotations
@@ -47,14 +45,13 @@ from typing import Any
 import numpy as np
 import xarray as xr
 
-from drillvib.analysis.metrics import case_metrics
 from drillvib.config.dicts import to_dict
 from drillvib.config.override import override
 from drillvib.config.schema import Config
-from drillvib.config.toml import dumps, loads
+from drillvib.config.toml import loads
 
 __all__ = [
-    "STUDIES", "DEFAULT_METRICS", "IGNORED", "Study", "studies", "local_runner", "tabulate", "convergence",
+    "STUDIES", "DEFAULT_METRICS", "IGNORED", "Study", "studies", "tabulate",
     "verdicts", "format_table", "unconverged_warning", "default_discard",
 ]  # fmt: skip
 
@@ -160,35 +157,6 @@ def studies(
     return out
 
 
-#: a runner: (base config, study, discard [s]) -> Dataset of the case metrics over the study's field,
-#: with a ``status`` variable (the solver status of each case; NaN: no result)
-Runner = Callable[[Config, Study, float], xr.Dataset]
-
-
-def local_runner(base: Config, study: Study, discard: float) -> xr.Dataset:
-    """Run the levels of ``study`` here, one after another, and return their metrics over the field.
-
-    The variables are the numeric keys of
-    :func:`drillvib.analysis.metrics.case_metrics` over ``t >= discard`` [s], as
-    in a sweep's summary; a case that raises has NaN metrics.
-    """
-    from drillvib.simulate import simulate
-
-    rows: list[dict[str, float]] = []
-    for level in study.levels:
-        try:
-            ds = simulate(study.config(base, level))
-            m = case_metrics(ds, discard=discard)
-            rows.append({k: float(v) for k, v in m.items() if isinstance(v, (int, float)) and not isinstance(v, bool)})
-        except Exception:  # noqa: BLE001 - a case without a result is NaN, like a sweep's
-            rows.append({"status": math.nan})
-    keys = list(dict.fromkeys(k for r in rows for k in r))
-    coords = {study.path: np.asarray(study.levels)}
-    return xr.Dataset(
-        {k: (study.path, np.array([r.get(k, math.nan) for r in rows], dtype=float)) for k in keys}, coords=coords
-    )
-
-
 def _relative_change(values: np.ndarray) -> np.ndarray:
     """|v - v_ref| / |v_ref| with v_ref the last value (0 where both are 0, inf where only v_ref is 0)."""
     ref = values[-1]
@@ -224,7 +192,7 @@ def tabulate(
     Parameters
     ----------
     results : study name -> Dataset of its cases' metrics over the study's field
-        (a :func:`local_runner` result, or a 1-D sweep summary over that field).
+        (a 1-D sweep summary over that field, :func:`drillvib.sweep.studies.convergence`).
     metrics : the metric names to tabulate (keys of ``case_metrics``).
     tol : the relative tolerance of the verdict [1].
     paths : study name -> config field (default :data:`STUDIES`).
@@ -267,48 +235,6 @@ def tabulate(
     out["metric"] = out["metric"].astype(str)
     out.attrs.update({"tol": float(tol), "studies": json.dumps(names), **dict(attrs or {})})
     return out
-
-
-def convergence(
-    cfg: Config,
-    lateral_modes: Sequence[int] | None = (1, 2, 3, 5, 8),
-    stations: Sequence[int] | None = None,
-    axial_modes: Sequence[int] | None = None,
-    tolerances: Sequence[float] | None = None,
-    metrics: Sequence[str] = DEFAULT_METRICS,
-    tol: float = 0.05,
-    discard: float | None = None,
-    *,
-    runner: Runner | None = None,
-) -> xr.Dataset:
-    """Rerun ``cfg`` with growing bases and tighter tolerances; tabulate the metrics and the verdicts.
-
-    Parameters
-    ----------
-    cfg : the case (its duration, sample rate and every other field are kept).
-    lateral_modes, stations, axial_modes : levels of ``model.lateral_modes``,
-        ``contact.stations`` and ``model.axial_modes`` (None: not studied).
-    tolerances : levels of ``solver.rtol`` (atol in proportion; None: not studied).
-    metrics : metric names of :func:`drillvib.analysis.metrics.case_metrics`.
-    tol : relative tolerance of the verdict [1] (default 5 %).
-    discard : transient left out of the metrics [s] (default a quarter of the run).
-    runner : how the cases run (default :func:`local_runner`, here, one after
-        another); ``drillvib.cli.convergence.sweep_runner(folder)`` runs them as
-        sweeps (resumable, local processes or Dask).
-
-    Returns
-    -------
-    xarray.Dataset
-        :func:`tabulate`'s Dataset; attributes also ``discard_s``,
-        ``duration_s`` and ``config_toml`` (the base case).
-    """
-    if discard is None:
-        discard = default_discard(cfg.solver.duration)
-    run = local_runner if runner is None else runner
-    plan = studies(cfg, lateral_modes=lateral_modes, stations=stations, axial_modes=axial_modes, tolerances=tolerances)
-    results = {s.name: run(cfg, s, float(discard)) for s in plan}
-    attrs = {"discard_s": float(discard), "duration_s": float(cfg.solver.duration), "config_toml": dumps(cfg)}
-    return tabulate(results, metrics=metrics, tol=tol, paths={s.name: s.path for s in plan}, attrs=attrs)
 
 
 def _json_float(x: float) -> float | None:

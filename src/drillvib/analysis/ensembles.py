@@ -24,12 +24,13 @@ interval (docs/convergence.md §3):
   is too narrow (longer windows).  Counts per window scale with L: the window
   length is part of the result.
 
-The members of an ensemble run here (:func:`run_ensemble`) or as a sweep axis
-over ``initial.lateral_displacement`` (:func:`ensemble_axis`; resumable, local
-processes or Dask), each member's phase ``initial.lateral_phase`` set from its
-displacement (:func:`member_settings`, the sweep's ``derived``), reduced by
-:func:`ensemble_statistics` over that axis, also of a map (speed x member:
-an interval per speed).
+The members of an ensemble run as a sweep axis over
+``initial.lateral_displacement`` (:func:`ensemble_axis`;
+:func:`drillvib.sweep.studies.ensemble`: resumable, local processes or Dask),
+each member's phase ``initial.lateral_phase`` set from its displacement
+(:func:`member_settings`, the sweep's ``derived``), reduced by
+:func:`ensemble_statistics` over that axis, also of a map (speed x member: an
+interval per speed).
 
 =======================  ====================================================
 name                     what
@@ -41,7 +42,6 @@ member_config            the configuration of one member (its two initial fields
 member_settings          the phase of each member on a sweep (``define(derived=...)``)
 perturbed_state          the start state of one member (``simulate(y0=...)``)
 ensemble_axis            ``{MEMBER_AXIS: displacements}`` for ``sweep.define``
-run_ensemble             run the members here; their metrics over ``member``
 ensemble_statistics      mean, std, n, Student-t interval over a dimension
 window_statistics        batch means of one run over windows of length L
 format_statistics        the text lines ``metric = mean +- half``
@@ -51,23 +51,22 @@ format_statistics        the text lines ``metric = mean +- half``
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping, Sequence
-from typing import Any
+from collections.abc import Sequence
 
 import numpy as np
 import scipy.stats
 import xarray as xr
 
-from drillvib.analysis.convergence import DEFAULT_METRICS, default_discard
+from drillvib.analysis.convergence import DEFAULT_METRICS
 from drillvib.analysis.events import analysis_window
-from drillvib.analysis.metrics import case_metrics, response_metrics
+from drillvib.analysis.metrics import response_metrics
 from drillvib.config.override import override
 from drillvib.config.schema import Config
 
 __all__ = [
     "MEMBER_AXIS", "PHASE_FIELD", "CONFIDENCE", "member_displacements", "member_phases", "member_config",
     "member_settings", "perturbed_state", "ensemble_axis",
-    "run_ensemble", "ensemble_statistics", "window_statistics", "format_statistics",
+    "ensemble_statistics", "window_statistics", "format_statistics",
 ]  # fmt: skip
 
 #: the config field that carries an ensemble member on a sweep
@@ -154,53 +153,6 @@ def member_settings(cfg: Config, members: int, *, spread: float = 0.5, seed: int
     return derived
 
 
-def _numeric(m: Mapping[str, Any]) -> dict[str, float]:
-    return {k: float(v) for k, v in m.items() if isinstance(v, (int, float)) and not isinstance(v, bool)}
-
-
-def run_ensemble(
-    cfg: Config,
-    members: int = 5,
-    *,
-    spread: float = 0.5,
-    seed: int = 0,
-    phases: bool = True,
-    discard: float | None = None,
-) -> xr.Dataset:
-    """Run ``members`` perturbed members of ``cfg`` here, one after another; their metrics over ``member``.
-
-    Each member is :func:`member_config` with its displacement
-    (:func:`member_displacements`) and, with ``phases``, its phase
-    (:func:`member_phases`; else 0).  Variables: the numeric keys of
-    :func:`~drillvib.analysis.metrics.case_metrics` over ``t >= discard`` [s]
-    (default a quarter of the run); coordinates ``member``, ``displacement``
-    [m], ``phase`` [rad].  A member that raises has NaN metrics.
-    """
-    from drillvib.simulate import simulate
-
-    if discard is None:
-        discard = default_discard(cfg.solver.duration)
-    disp = member_displacements(cfg, members, spread=spread, seed=seed)
-    ph = member_phases(members, seed=seed) if phases else (0.0,) * members
-    rows = []
-    for d, p in zip(disp, ph):
-        try:
-            rows.append(_numeric(case_metrics(simulate(member_config(cfg, d, p)), discard=discard)))
-        except Exception:  # noqa: BLE001 - a member without a result is NaN
-            rows.append({"status": math.nan})
-    keys = list(dict.fromkeys(k for r in rows for k in r))
-    out = xr.Dataset(
-        {k: ("member", np.array([r.get(k, math.nan) for r in rows])) for k in keys},
-        coords={
-            "member": np.arange(members),
-            "displacement": ("member", np.array(disp)),
-            "phase": ("member", np.array(ph)),
-        },
-    )
-    out.attrs.update(discard_s=float(discard), spread=float(spread), seed=int(seed), phases=int(phases))
-    return out
-
-
 def _t_interval(values: np.ndarray, axis: int, confidence: float) -> dict[str, np.ndarray]:
     """Mean, std (ddof 1), n (finite values), half-width t_{(1+c)/2, n-1} s / sqrt(n) along ``axis``."""
     finite = np.isfinite(values)
@@ -224,10 +176,10 @@ def ensemble_statistics(
 
     Parameters
     ----------
-    data : metrics over ``over`` and possibly other dimensions: a
-        :func:`run_ensemble` result (``over="member"``) or a sweep summary with
-        the members as an axis (``over=MEMBER_AXIS``; a speed x member map gives
-        an interval per speed).
+    data : metrics over ``over`` and possibly other dimensions: a sweep
+        summary with the members as an axis (``over=MEMBER_AXIS``; a speed x
+        member map gives an interval per speed), or any Dataset of independent
+        values over ``over``.
     over : the dimension of the independent members.
     metrics : the variables to reduce (default: :data:`DEFAULT_METRICS` found in ``data``).
     confidence : the interval's confidence level (default 0.95).

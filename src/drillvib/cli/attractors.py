@@ -1,7 +1,9 @@
 """``drillvib attractors``: which states coexist at a speed, and the share of starts that end in each.
 
 Registered on the main group in :mod:`drillvib.cli.main`.  The work is
-:func:`drillvib.paper.attractors.attractor_study`; this module only parses and reports.
+:func:`drillvib.paper.attractors.attractor_study`, whose members run as a sweep
+(:func:`drillvib.sweep.studies.attractor_members`; with ``--output DIR``
+resumable in that folder); this module only parses and reports.
 """
 
 from __future__ import annotations
@@ -57,11 +59,22 @@ def _speeds(text: str) -> list[float]:
     "--spread", type=float, default=0.2, show_default=True, help="relative scaling of the perturbed lateral state"
 )
 @click.option("--seed", type=int, default=0, show_default=True, help="seed of the random starts")
-@click.option("--workers", "-j", type=click.IntRange(min=0), default=None, help="processes (default: up to 2)")
+@click.option(
+    "--output",
+    "-o",
+    type=click.Path(path_type=Path, file_okay=False),
+    default=None,
+    help="the study's sweep folders (the same command resumes them); default: a temporary folder",
+)
+@click.option(
+    "--workers", "-j", type=click.IntRange(min=0), default=None,
+    help="local worker processes (default: one per core; 0: this process)",
+)  # fmt: skip
+@click.option("--scheduler", default=None, help="Dask: tcp://HOST:PORT of a running scheduler, or local-cluster")
 @click.option("--json", "as_json", is_flag=True, help="print JSON")
 @click.option("--quiet", "-q", is_flag=True, help="no progress messages")
 def attractors(config, preset, sets, reading, model, omega, members, duration, tail, from_run, from_model,
-               spread, seed, workers, as_json, quiet):  # fmt: skip
+               spread, seed, output, workers, scheduler, as_json, quiet):  # fmt: skip
     """Which attractors exist at each speed (no contact, forward whirl, backward rolling, backward slipping) and their basin shares.
 
     Example: drillvib attractors --preset paper --reading literal --model both --omega 4.8,8 --members 16
@@ -104,7 +117,8 @@ def attractors(config, preset, sets, reading, model, omega, members, duration, t
 
     try:
         study = attractor_study(cfg, models, _speeds(omega), members, duration, source=source, source_model=from_model,
-                                spread=spread, seed=seed, tail=tail, workers=workers, progress=say)  # fmt: skip
+                                spread=spread, seed=seed, tail=tail, folder=output, workers=workers,
+                                scheduler=scheduler, progress=say)  # fmt: skip
     except ValueError as exc:
         raise BadInput(str(exc)) from None
     if as_json:

@@ -73,11 +73,11 @@ def compare(configs, omega, model, duration, sets, discard, output, workers, sch
     """
     import drillvib.sweep as sw
     from drillvib.analysis.compare import best_where, ranges_text
-    from drillvib.cli.convergence import run_sweep_summary
     from drillvib.config.fields import ConfigError
     from drillvib.config.units import RPM
     from drillvib.plotting.sweep import plot_compare
     from drillvib.report.critical import critical_bands
+    from drillvib.sweep.studies import run_metrics
 
     if not (math.isfinite(discard) and discard >= 0):
         raise BadInput(f"--discard {discard:g}: must be a finite number of seconds >= 0")
@@ -99,7 +99,9 @@ def compare(configs, omega, model, duration, sets, discard, output, workers, sch
         except (ConfigError, ValueError) as exc:
             raise BadInput(f"{name}: {exc}") from None
         folders[name] = Path(output) / name
-        summaries[name] = run_sweep_summary(definition, folders[name], 0.0, workers, scheduler, not quiet)
+        summaries[name] = run_metrics(
+            definition, folders[name], workers=workers, scheduler=scheduler, progress=not quiet
+        )
         bands[name] = critical_bands(cfg)
     kinds = [str(k) for k in next(iter(summaries.values()))[_MODEL].values] if model == "both" else [None]
     result: dict = {"options": {n: str(folders[n]) for n in summaries}, "discard_s": discard, "best": {}}

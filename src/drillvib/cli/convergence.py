@@ -1,11 +1,11 @@
 """``drillvib converge`` and ``drillvib ensemble``: convergence tables and ensemble intervals.
 
 The commands are to be registered on the main group in :mod:`drillvib.cli.main`
-(``app.add_command(converge)``, ``app.add_command(ensemble)``).  The analyses
-are :func:`drillvib.analysis.convergence.convergence` and
-:mod:`drillvib.analysis.ensembles`; with ``--output DIR`` the cases run on the
-sweep machinery (:func:`sweep_runner`: one sweep folder per study, resumable,
-local processes or Dask), without it here, one after another.
+(``app.add_command(converge)``, ``app.add_command(ensemble)``).  They parse,
+call one library function and write: the studies are
+:func:`drillvib.sweep.studies.convergence` and :func:`drillvib.sweep.studies.ensemble`,
+whose cases run as sweeps (with ``--output DIR`` resumable in that folder, local
+processes or Dask; without it in a temporary folder).
 """
 
 from __future__ import annotations
@@ -20,69 +20,9 @@ import click
 from drillvib.cli.common import NETCDF_SUFFIXES, BadInput, base_config, check_output, parse_value, source_options
 
 if TYPE_CHECKING:  # the analyses are imported by the commands that use them: the CLI starts without them
-    import xarray as xr
-
-    from drillvib.analysis.convergence import Study
     from drillvib.config.schema import Config
 
-__all__ = ["converge", "ensemble", "sweep_runner", "sweep_ensemble", "run_sweep_summary"]
-
-
-def run_sweep_summary(definition, folder: Path, discard: float, workers, scheduler, progress: bool) -> xr.Dataset:
-    """Run one sweep (metrics only without a transient to drop; with one, the case files are kept and
-    the metrics recomputed over ``t >= discard``) and return its summary."""
-    import drillvib.sweep as sw
-
-    keep = "dataset" if discard > 0 else "metrics"
-    sw.run(definition, folder, workers=workers, scheduler=scheduler, progress=progress, keep=keep)
-    return sw.summarize(folder, recompute=True, discard=discard) if discard > 0 else sw.summarize(folder)
-
-
-def sweep_runner(folder: str | Path, *, workers: int | None = 0, scheduler: Any = None, progress: bool = False):
-    """A runner for :func:`~drillvib.analysis.convergence.convergence` on the sweep machinery.
-
-    Each study is a 1-D sweep over its field in ``folder/<study>/`` (resumed
-    when the same command runs again; ``workers``/``scheduler`` as for
-    :func:`drillvib.sweep.run`, e.g. ``scheduler="local-cluster"`` for Dask).
-    """
-    root = Path(folder)
-
-    def run(base: Config, study: Study, discard: float) -> xr.Dataset:
-        import drillvib.sweep as sw
-
-        definition = sw.define(base, {study.path: list(study.levels)}, derived=study.derived)
-        return run_sweep_summary(definition, root / study.name, discard, workers, scheduler, progress)
-
-    return run
-
-
-def sweep_ensemble(
-    cfg: Config,
-    members: int,
-    folder: str | Path,
-    *,
-    spread: float = 0.5,
-    seed: int = 0,
-    discard: float | None = None,
-    workers: int | None = 0,
-    scheduler: Any = None,
-    progress: bool = False,
-    confidence: float = 0.95,
-    phases: bool = True,
-) -> tuple[xr.Dataset, xr.Dataset]:
-    """The members as a sweep axis (:data:`~drillvib.analysis.ensembles.MEMBER_AXIS`) in ``folder``, each
-    with its phase (``initial.lateral_phase``, :func:`~drillvib.analysis.ensembles.member_settings`);
-    returns (the sweep summary, its :func:`~drillvib.analysis.ensembles.ensemble_statistics`)."""
-    import drillvib.sweep as sw
-    from drillvib.analysis.convergence import default_discard
-    from drillvib.analysis.ensembles import MEMBER_AXIS, ensemble_axis, ensemble_statistics, member_settings
-
-    if discard is None:
-        discard = default_discard(cfg.solver.duration)
-    definition = sw.define(cfg, ensemble_axis(cfg, members, spread=spread, seed=seed),
-                           derived=member_settings(cfg, members, spread=spread, seed=seed, phases=phases))  # fmt: skip
-    summary = run_sweep_summary(definition, Path(folder), float(discard), workers, scheduler, progress)
-    return summary, ensemble_statistics(summary, MEMBER_AXIS, confidence=confidence)
+__all__ = ["converge", "ensemble"]
 
 
 def _int_list(text: str | None, opt: str) -> tuple[int, ...] | None:
@@ -140,14 +80,14 @@ _run_options = [
         "-o",
         type=click.Path(path_type=Path),
         default=None,
-        help="run the cases as sweeps in this folder (resumable; --workers, --scheduler); default: here",
+        help="the sweep folders of the cases (the same command resumes them); default: a temporary folder",
     ),
     click.option(
         "--workers",
         "-j",
         type=click.IntRange(min=0),
-        default=0,
-        help="local worker processes of the sweeps (default 0: this process)",
+        default=None,
+        help="local worker processes of the sweeps (default: this process, 0)",
     ),
     click.option("--scheduler", default=None, help="Dask: tcp://HOST:PORT of a running scheduler, or local-cluster"),
     click.option("--json", "as_json", is_flag=True, help="print JSON"),
@@ -205,13 +145,13 @@ def converge(
 
     Example: drillvib converge --preset land-12in --modes 1,2,3,5,8 --duration 20 --json
     """
-    from drillvib.analysis.convergence import DEFAULT_METRICS, convergence, format_table, verdicts
+    from drillvib.analysis.convergence import DEFAULT_METRICS, format_table, verdicts
+    from drillvib.sweep.studies import convergence
 
     cfg = _base(config, preset, sets, duration, sample_rate)
     if save is not None:  # checked before any run, like every output of the CLI
         save = check_output(save, "--save", NETCDF_SUFFIXES, ".nc")
     metrics = tuple(m.strip() for m in metric_names.split(",") if m.strip()) if metric_names else DEFAULT_METRICS
-    runner = None if output is None else sweep_runner(output, workers=workers, scheduler=scheduler)
     try:
         table = convergence(
             cfg,
@@ -222,7 +162,9 @@ def converge(
             metrics=metrics,
             tol=tol,
             discard=discard,
-            runner=runner,
+            folder=output,
+            workers=workers,
+            scheduler=scheduler,
         )
     except (ValueError, KeyError) as exc:
         raise BadInput(str(exc).strip("'\"")) from None
@@ -279,7 +221,7 @@ def ensemble(
     Example: drillvib ensemble --preset paper --set contact.clearance=0.035 --members 5 --duration 20
     """
     from drillvib.analysis.convergence import default_discard
-    from drillvib.analysis.ensembles import ensemble_statistics, format_statistics, run_ensemble, window_statistics
+    from drillvib.analysis.ensembles import format_statistics, window_statistics
 
     cfg = _base(config, preset, sets, duration, sample_rate)
     d = default_discard(cfg.solver.duration) if discard is None else discard
@@ -288,23 +230,12 @@ def ensemble(
             from drillvib.simulate import simulate
 
             stats = window_statistics(simulate(cfg), window, discard=d, confidence=confidence)
-        elif output is not None:
-            _, stats = sweep_ensemble(
-                cfg,
-                members,
-                output,
-                spread=spread,
-                seed=seed,
-                discard=d,
-                workers=workers,
-                scheduler=scheduler,
-                confidence=confidence,
-                phases=phases,
-            )
         else:
-            stats = ensemble_statistics(
-                run_ensemble(cfg, members, spread=spread, seed=seed, phases=phases, discard=d), confidence=confidence
-            )
+            from drillvib.sweep.studies import ensemble as run_ensemble
+
+            _, stats = run_ensemble(cfg, members, spread=spread, seed=seed, phases=phases, discard=d,
+                                    confidence=confidence, folder=output, workers=workers,
+                                    scheduler=scheduler)  # fmt: skip
     except ValueError as exc:
         raise BadInput(str(exc)) from None
     if as_json:

@@ -145,7 +145,8 @@ def _run(config, preset, sets, model, omega, duration, sample_rate, output, plot
          units="si"):  # fmt: skip
     from drillvib.analysis.metrics import summary
     from drillvib.results.dataset import NO_SPACE, free_bytes, write_netcdf
-    from drillvib.simulate import check_memory, result_size, simulate
+    from drillvib.results.memory import check_memory, result_size
+    from drillvib.simulate import simulate
 
     if model is not None and not model.strip():
         raise BadInput("--model: empty value")

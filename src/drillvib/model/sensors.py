@@ -42,13 +42,23 @@ from dataclasses import dataclass
 import numba
 import numpy as np
 
+from drillvib.config.schema import ConfigError
 from drillvib.config.sensors import sensor_spec, sensor_specs
 from drillvib.model import derived
 from drillvib.model.assembly import Model
 from drillvib.model.kernels import rhs_into, work_size
 from drillvib.physics import accelerometer, shapes
 
-__all__ = ["Sensor", "parse_sensor", "configured_sensors", "accelerations", "sensor_series", "PER_SENSOR", "DOWNHOLE"]
+__all__ = [
+    "Sensor",
+    "parse_sensor",
+    "configured_sensors",
+    "check_sensors",
+    "accelerations",
+    "sensor_series",
+    "PER_SENSOR",
+    "DOWNHOLE",
+]
 
 #: records with one value per sample and sensor: name -> (units, long name)
 PER_SENSOR = {
@@ -124,6 +134,21 @@ def parse_sensor(text: str, index: int = 0) -> Sensor:
 def configured_sensors(cfg) -> list[Sensor]:
     """The sensors of ``cfg.sensors.positions`` (none if it is empty)."""
     return [Sensor(*spec) for spec in sensor_specs(cfg.sensors.positions)]
+
+
+def check_sensors(model: Model, y0: np.ndarray) -> None:
+    """ConfigError (one line) for a configured sensor the model cannot carry, before any integration.
+
+    Each sensor's record at the initial state: a sensor beyond the lateral model or
+    outside its component fails here, not after the run.
+    """
+    sensors = configured_sensors(model.config)
+    if not sensors:
+        return
+    try:
+        sensor_series(model, np.zeros(1), np.asarray(y0, dtype=float)[None, :], sensors)
+    except ValueError as exc:
+        raise ConfigError(f"sensors.positions: {exc}") from None
 
 
 @numba.njit(cache=True, fastmath=False)

@@ -14,13 +14,13 @@ states and classifies where each run settles
   clearance with whirl speeds from pure backward rolling to synchronous forward
   whirl (:func:`~drillvib.analysis.attractors.sampled_starts`).
 
-The members run on local processes (:class:`concurrent.futures.ProcessPoolExecutor`,
-spawned): the sweep machinery of :mod:`drillvib.sweep` runs cases defined by
-their configuration, and a start state is not a field of the configuration, so
-these runs cannot be sweep cases.  Nothing is written to disk; a member's
-result is its classification only.  A member whose integration does not finish
-is ``failed``: it is counted, and left out of the basin shares; a source run
-that does not finish is an error (its final state is not where the run settles).
+The members run as a sweep (:func:`drillvib.sweep.studies.attractor_members`):
+each member is a case with its start state, classified in its worker, so the
+study resumes after an interruption (with ``folder``) and runs on local
+processes or Dask like every sweep.  A member whose integration does not
+finish is ``failed``: it is counted, and left out of the basin shares; a source
+run that does not finish is an error (its final state is not where the run
+settles).
 
 :func:`answer` reads the study: per speed, the attractors each model has, the
 one its default start (or the source's transfer) selects, and whether the
@@ -30,28 +30,15 @@ models differ in their attractors or only in which one the start selects.
 from __future__ import annotations
 
 import math
-import multiprocessing
 import os
 from collections.abc import Callable, Sequence
-from concurrent.futures import ProcessPoolExecutor
+from typing import Any
 
-import numpy as np
 import xarray as xr
 
-from drillvib.analysis.attractors import (
-    ATTRACTORS,
-    FAILED,
-    MIXED,
-    TAIL,
-    basin_shares,
-    classify,
-    final_state,
-    perturbed_states,
-    sampled_starts,
-    transfer_state,
-)
+from drillvib.analysis.attractors import ATTRACTORS, FAILED, MIXED, TAIL
 from drillvib.config.schema import Config
-from drillvib.config.toml import override
+from drillvib.sweep.studies import attractor_members
 
 __all__ = ["attractor_study", "answer", "format_study"]
 
@@ -62,33 +49,6 @@ def _source_text(source: xr.Dataset | None, source_model: str | None) -> str | N
     if source is None:
         return None
     return f"final state of a {source.attrs.get('model_kind', '?')} run at {source.attrs.get('rotary_speed')} rad/s"
-
-
-def _member(args: tuple) -> dict:
-    """One member: simulate from its start, classify the tail (a top-level function: it runs in a worker).
-
-    The classification carries the run's ``status``; a run that did not finish is ``failed``."""
-    from drillvib.simulate import simulate
-
-    cfg, y0, radius, tail = args
-    return classify(simulate(cfg, y0=y0), radius=radius, tail=tail)
-
-
-def _check_source(ds: xr.Dataset, what: str) -> None:
-    """Refuse a source run that did not finish: its last state is where the solver stopped."""
-    status = int(ds.attrs.get("status", 0))
-    if status != 0:
-        msg = str(ds.attrs.get("message", "")).split(". ")[0] or f"status {status}"
-        raise ValueError(f"{what} did not finish ({msg}): it has no final state to start from")
-
-
-def _layout(cfg: Config) -> tuple[list[str], np.ndarray, float, float]:
-    """dof names, the default start, collar radius R and clearance D_c of ``cfg``'s model."""
-    from drillvib.model.assembly import assemble
-    from drillvib.model.initial import initial_state
-
-    m = assemble(cfg)
-    return m.layout.names(), initial_state(m), float(m.collar_radius), float(m.data.p.clearance)
 
 
 def attractor_study(
@@ -103,7 +63,9 @@ def attractor_study(
     spread: float = 0.2,
     seed: int = 0,
     tail: float = TAIL,
+    folder: str | os.PathLike | None = None,
     workers: int | None = None,
+    scheduler: Any = None,
     progress: Callable[[str], None] | None = None,
 ) -> dict:
     """Run ``members`` starts of every model in ``models`` at every speed [rad/s] for ``duration`` [s].
@@ -121,8 +83,10 @@ def attractor_study(
         ``duration`` at each speed and start around its final state.
     spread : relative scaling of the perturbed lateral state (around a source).
     seed : seed of the random starts.
-    workers : processes (default: up to 2 cores; 0 or 1: this process).
-    progress : called with a short message per model and speed.
+    folder : the study's sweep folders (resumable); default a temporary folder.
+    workers, scheduler : as for :func:`drillvib.sweep.run` (default one process
+        per core; ``workers=0``: this process).
+    progress : called with a short message per stage.
 
     Raises
     ------
@@ -140,77 +104,10 @@ def attractor_study(
         member 0's label);
         ``answer``: :func:`answer`; the study's parameters.
     """
-    if source is not None and source_model is not None:
-        raise ValueError("attractor_study: give source or source_model, not both")
-    if members < 1 or duration <= tail:
-        raise ValueError(
-            f"members = {members}, duration = {duration:g} s: need members >= 1 and duration > tail {tail:g} s"
-        )
-    if source is not None:
-        _check_source(source, "the source run")
-    say = progress or (lambda msg: None)
-    workers = min(2, os.cpu_count() or 1) if workers is None else int(workers)
-    jobs, where = [], []
-    for om in speeds:
-        om = float(om)
-        src = source
-        if source_model is not None:
-            from drillvib.simulate import simulate
-
-            say(f"{source_model} at {om:g} rad/s from its default start ({duration:g} s): the source state")
-            src = simulate(override(base, {"model.kind": source_model, "operation.rotary_speed": om,
-                                           "solver.duration": float(duration)}))  # fmt: skip
-            _check_source(src, f"the source run of the {source_model} model at {om:g} rad/s")
-        for k in models:
-            cfg = override(base, {"model.kind": k, "operation.rotary_speed": om, "solver.duration": float(duration)})
-            names, y0, radius, dc = _layout(cfg)
-            if src is None:
-                starts = sampled_starts(y0, names, members, clearance=dc, spin=om, radius=radius, seed=seed)
-                how = "default start and starts spread over the clearance"
-            else:
-                om_src = float(src.attrs["rotary_speed"])
-                angles = (
-                    (float(y0[names.index("phi_T")]), float(y0[names.index("lambda")]))
-                    if "lambda" in names
-                    else (0.0, 0.0)
-                )
-                y = transfer_state(final_state(src), list(src["dof"].values), names, time=float(src["time"].values[-1]),
-                                   rotary_speed=om_src, start_angles=angles)  # fmt: skip
-                starts = perturbed_states(y, names, members, spread=spread, seed=seed)
-                how = f"final state of the {src.attrs.get('model_kind', '?')} run at {om_src:g} rad/s, perturbed"
-            where.append((k, om, how, len(starts)))
-            jobs += [(cfg, s, radius, float(tail)) for s in starts]
-    say(f"{len(jobs)} runs of {duration:g} s on {max(workers, 1)} process(es)")
-    if workers > 1:
-        ctx = multiprocessing.get_context("spawn")
-        with ProcessPoolExecutor(max_workers=workers, mp_context=ctx) as pool:
-            results = list(pool.map(_member, jobs))
-    else:
-        results = [_member(j) for j in jobs]
-    cases, i = [], 0
-    for k, om, how, n in where:
-        mem = results[i : i + n]
-        i += n
-        cases.append(
-            {
-                "model": k,
-                "speed_rad_s": om,
-                "start": how,
-                "members": mem,
-                "shares": basin_shares(m["label"] for m in mem),
-                "failed": sum(m["label"] == FAILED for m in mem),
-                "selected": mem[0]["label"],
-            }
-        )
-    study = {
-        "cases": cases,
-        "members": int(members),
-        "duration_s": float(duration),
-        "tail_s": float(tail),
-        "spread": float(spread),
-        "seed": int(seed),
-        "source": _source_text(source, source_model),
-    }
+    study = attractor_members(base, models, speeds, members, duration, source=source, source_model=source_model,
+                              spread=spread, seed=seed, tail=tail, folder=folder, workers=workers,
+                              scheduler=scheduler, progress=progress)  # fmt: skip
+    study["source"] = _source_text(source, source_model)
     study["answer"] = answer(study)
     return study
 

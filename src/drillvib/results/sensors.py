@@ -18,11 +18,11 @@ import numpy as np
 import xarray as xr
 
 from drillvib.model.assembly import Model, assemble
-from drillvib.model.sensors import DOWNHOLE, PER_SENSOR, Sensor, sensor_series
+from drillvib.model.sensors import DOWNHOLE, PER_SENSOR, Sensor, configured_sensors, sensor_series
 from drillvib.physics.accelerometer import STANDARD_GRAVITY
 from drillvib.results.dataset import config_of
 
-__all__ = ["add_sensors", "sensors", "sensor_dataset", "states_of"]
+__all__ = ["add_sensors", "with_configured_sensors", "sensors", "sensor_dataset", "states_of"]
 
 
 def states_of(ds: xr.Dataset) -> tuple[np.ndarray, np.ndarray]:
@@ -74,6 +74,16 @@ def add_sensors(ds: xr.Dataset, sensors: Sequence[Sensor], model: Model | None =
     model = assemble(config_of(ds)) if model is None else model
     old = [k for k in ds.variables if k.startswith(("sensor_", "downhole_")) or k == "sensor"]
     return xr.merge([ds.drop_vars(old), sensor_dataset(model, ds, sensors)], combine_attrs="override")
+
+
+def with_configured_sensors(ds: xr.Dataset, model: Model) -> xr.Dataset:
+    """``ds`` with the logs of the configuration's sensors (``sensors.positions``), if it has any.
+
+    :func:`add_sensors` on the run's own states; a sensor beyond the lateral
+    model is an error of the configuration (ValueError, one line).
+    """
+    found = configured_sensors(model.config)
+    return add_sensors(ds, found, model) if found else ds
 
 
 def sensors(ds_or_model_and_ds, sensors: Sequence[Sensor]) -> xr.Dataset:

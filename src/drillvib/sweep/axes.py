@@ -168,7 +168,9 @@ class Case:
     index: tuple[int, ...]  # position along each axis
     coords: dict[str, Any]  # axis path -> SI value
     toml: str  # the complete config of the case
-    key: str  # case_key(toml, version)
+    key: str  # case_key(toml, version, start=start, measure=measure)
+    start: tuple[float, ...] | None = None  # an explicit start state [q, qdot] (SI); None: the config's
+    measure: str | None = None  # what the case records (drillvib.sweep.case.measure_text); None: its metrics
 
     @property
     def config(self) -> Config:

@@ -41,8 +41,8 @@ class ExecutorLost(SweepError):
     returned yet are not recorded; the same command resumes them."""
 
 
-def _payloads(batch: list[Task]) -> list[tuple[str, str, str, int]]:
-    return [(c.toml, c.key, keep, dec) for c, keep, dec in batch]
+def _payloads(batch: list[Task]) -> list[tuple]:
+    return [(c.toml, c.key, keep, dec, c.start, c.measure) for c, keep, dec in batch]
 
 
 def _cpu_count() -> int:

@@ -34,6 +34,13 @@ def source_fingerprint() -> str:
     return h.hexdigest()[:16]
 
 
-def case_key(toml: str, version: str) -> str:
-    """Identity of a case: SHA-256 of its full config TOML and the package version (24 hex digits)."""
-    return hashlib.sha256(f"drillvib {version}\n{toml}".encode()).hexdigest()[:24]
+def case_key(toml: str, version: str, *, start=None, measure: str | None = None) -> str:
+    """Identity of a case: SHA-256 of its full config TOML and the package version (24 hex digits),
+    and, where the case has them, its explicit start state (every float exactly, as hex) and its
+    measure (the JSON text of what it records; :mod:`drillvib.sweep.case`)."""
+    text = f"drillvib {version}\n{toml}"
+    if start is not None:
+        text += "\nstart = [" + ", ".join(float(v).hex() for v in start) + "]"
+    if measure is not None:
+        text += f"\nmeasure = {measure}"
+    return hashlib.sha256(text.encode()).hexdigest()[:24]

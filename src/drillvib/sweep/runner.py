@@ -321,6 +321,8 @@ def _store(
         if outcome == "error":  # no result holds its inputs: keep them here
             rec["traceback"] = res.get("traceback", "")
             rec["config_toml"] = case.toml
+            if case.start is not None:
+                rec["start"] = list(case.start)
         recs.append(rec)
     index.append([r for r in recs if r["outcome"] != "interrupted"])
     for rec, (_, res) in zip(recs, ended):  # the in-memory record carries the metrics, as read back
