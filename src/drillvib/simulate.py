@@ -20,7 +20,7 @@ import xarray as xr
 
 from drillvib.config.schema import Config
 from drillvib.integrate.common import step_budget
-from drillvib.integrate.solvers import COMPILED_METHODS, Compiled, Scipy, solver_of
+from drillvib.integrate.solvers import Compiled, Scipy, solver_of
 from drillvib.integrate.status import SimulationError
 from drillvib.model.assembly import assemble
 from drillvib.model.initial import initial_state
@@ -29,10 +29,7 @@ from drillvib.results.dataset import build_dataset
 from drillvib.results.memory import check_memory
 from drillvib.results.sensors import with_configured_sensors
 
-__all__ = ["simulate", "PATHS", "COMPILED_METHODS"]
-
-#: the integrators' names (``solver=``)
-PATHS = ("compiled", "scipy")
+__all__ = ["simulate"]
 
 
 def _duration(t_span) -> float:

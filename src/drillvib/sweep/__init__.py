@@ -10,7 +10,8 @@ errors        :class:`SweepError`, :class:`SweepChanged`, the warnings (source
 provenance    case keys, the package version, the source fingerprint
 axes          axis values (``"3:9:0.05"``), :class:`Axis`, :class:`Case`,
               :class:`Sweep`, :func:`define` (the grid)
-case          one case: :func:`~drillvib.sweep.case.run_case`, its metrics,
+case          one case: :func:`~drillvib.sweep.case.run_case` (``simulate``
+              from its config and start state), its metrics or measure,
               what it keeps (:data:`KEEP`: ``"metrics"`` or ``"series"``)
 store         the sweep folder: manifest, the one Zarr store, the journal
               with each case's checksum, resume, lock
@@ -23,6 +24,9 @@ runner        :func:`run`, :class:`SweepResult` (``.dataset(coords)``: one case)
 windows       :func:`contact_windows`, :func:`format_windows`
 report        :func:`summary_table`, the end-of-run table
 bifurcations  :func:`bifurcation` of a speed sweep, :func:`bifurcation_diagram`
+studies       the studies as sweeps: :func:`~drillvib.sweep.studies.convergence`,
+              :func:`~drillvib.sweep.studies.ensemble`, the attractor members
+              (cases with explicit start states, :func:`~drillvib.sweep.studies.start_sweep`)
 ============  ===============================================================
 
 The figures of a sweep are in :mod:`drillvib.plotting.sweep` (plotting is the
