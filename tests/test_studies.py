@@ -156,3 +156,16 @@ def test_a_study_killed_mid_way_resumes_to_the_uninterrupted_result(tmp_path, co
         cases = json.loads((folder / "sweep.json").read_text())["cases"]
         # none lost, none run twice (a finished case is skipped, not appended again)
         assert set(keys) == set(cases) and set(keys.values()) == {1}
+
+
+def test_the_attractor_study_on_dask_equals_the_one_in_this_process(tmp_path):
+    """The members (cases with start states and a measure) travel to Dask workers as they do to
+    local processes: the same study, exactly."""
+    pytest.importorskip("distributed")
+    from drillvib.paper.attractors import attractor_study
+
+    cfg = override(preset("paper"), {**CONTACT, "solver.duration": 4.0})
+    args = (cfg, ["axial-lateral"], [8.0], 3, 4.0)
+    here = attractor_study(*args, tail=2.0, workers=0, folder=tmp_path / "here")
+    on_dask = attractor_study(*args, tail=2.0, workers=1, scheduler="local-cluster", folder=tmp_path / "dask")
+    assert json.dumps(on_dask, sort_keys=True) == json.dumps(here, sort_keys=True)  # NaN as NaN: exact text
