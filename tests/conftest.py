@@ -69,6 +69,8 @@ SLOW = {
     "tests/test_studies.py::test_a_study_killed_mid_way_resumes_to_the_uninterrupted_result": 10.0 + 12.0 + 14.0 + 23.0,
     "tests/test_studies.py::test_a_case_with_a_start_state_is_simulate_from_that_state": 2.8,
     "tests/test_studies.py::test_the_attractor_study_on_dask_equals_the_one_in_this_process": 12.1,
+    # two sweeps now (the source runs, then the members) in the library and in the CLI: 0.02 s before
+    "tests/test_attractors.py::test_a_source_run_that_did_not_finish_is_refused": 2.4,
     "tests/test_bha_dynamics.py::test_land_case_in_a_30_degree_hole_lies_on_the_low_side": 10.2,
     "tests/test_sweep.py::test_local_processes_and_dask_localcluster_give_identical_results": 17.3,
     "tests/test_derivation.py": 16.7 + 12.0,  # the module fixture derives both models (SymPy), then its tests
