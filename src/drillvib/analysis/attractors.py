@@ -3,7 +3,8 @@
 A finding such as "contact at 8 rad/s only in the coupled model" can mean two
 things: the models have different attractors, or they share them and the start
 (the torsional transient) selects a different one.  The tools here tell the two
-apart; the runner is :func:`drillvib.paper.attractors.attractor_study`.
+apart; the study is :func:`drillvib.paper.attractors.attractor_study`, its members the
+cases of a sweep (:func:`drillvib.sweep.studies.attractor_members`).
 
 =====================  ========================================================
 name                   what

@@ -91,11 +91,10 @@ def _executor(workers: int | None, scheduler: Any) -> int | None:
 
 def run_metrics(
     definition: Sweep, folder: str | os.PathLike, *, workers: int | None = 0, scheduler: Any = None,
-    progress: bool = False, keep: str = "metrics",
+    progress: bool = False,
 ) -> xr.Dataset:  # fmt: skip
-    """Run one sweep in ``folder`` (resumed if it holds it) and return its summary over the axes."""
-    res = run(definition, folder, workers=workers, scheduler=scheduler, progress=progress, keep=keep)
-    return res.summary
+    """Run one sweep in ``folder``, metrics only (resumed if it holds it); its summary over the axes."""
+    return run(definition, folder, workers=workers, scheduler=scheduler, progress=progress).summary
 
 
 def start_sweep(
