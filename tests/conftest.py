@@ -65,8 +65,8 @@ TIER_NAMES = ("unit", "analytic", "golden", "validation", "system", "faults")
 #: -> duration [s] measured on this 2-core machine, whole suite with --durations
 #: (issue 9, before the speed-ups of the other helpers). ``make test`` leaves these out.
 SLOW = {
-    # issue 21: the studies killed and resumed (three CLI runs each), and a sweep of start states
-    "tests/test_studies.py::test_a_study_killed_mid_way_resumes_to_the_uninterrupted_result": 10.0 + 12.0 + 14.0 + 23.0,
+    # issue 21 (load average ~4): the studies killed and resumed (three CLI runs each), start states
+    "tests/test_studies.py::test_a_study_killed_mid_way_resumes_to_the_uninterrupted_result": 15.9 + 15.6 + 19.5 + 27.0,
     "tests/test_studies.py::test_a_case_with_a_start_state_is_simulate_from_that_state": 2.8,
     "tests/test_studies.py::test_the_attractor_study_on_dask_equals_the_one_in_this_process": 12.1,
     # two sweeps now (the source runs, then the members) in the library and in the CLI: 0.02 s before
