@@ -31,6 +31,7 @@ TIERS = {
     "test_config.py": "unit",
     "test_field_units.py": "unit",
     "test_layers.py": "unit",
+    "test_files.py": "unit",
     "test_metrics.py": "unit",
     "test_examples.py": "unit",
     "test_extras.py": "unit",
@@ -93,6 +94,9 @@ SLOW = {
     "tests/test_faults.py": 60.0,
     "tests/test_stability_speed.py::test_screened_scan_gives_the_same_intervals[bha_a-1-rng3]": 14.98,
     "tests/test_stability_speed.py::test_cli_stability_on_a_bha": 2.94,
+    # issue 21 item 4, this 2-core machine: a run through the command; a subprocess importing drillvib
+    "tests/test_files.py::test_a_full_disk_at_the_write_of_a_command_is_one_line": 1.4,
+    "tests/test_files.py::test_a_real_write_error_efbig_is_one_line_and_keeps_the_old_file": 2.8,
     "tests/test_stability_speed.py::test_bha_critical_speeds_are_roots_of_branch_minus_order_speed": 2.10,
     # issue 10, measured alone on the quiet machine
     "tests/test_bha.py::test_modes_of_the_land_preset_in_rpm_with_bands": 7.2,

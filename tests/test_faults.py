@@ -230,10 +230,11 @@ def test_a_full_tmpfs_gives_one_line_and_exit_2(tiny, tmp_path):
 def test_a_write_that_fills_the_tmpfs_leaves_nothing(tiny, monkeypatch):
     # past the free-space check (told the disk is empty): the real ENOSPC of write(2)
     import drillvib
+    from drillvib import files
     from drillvib.results import dataset
 
     ds = drillvib.simulate(drillvib.override(drillvib.preset("paper"), {"solver.duration": 200.0}))
-    monkeypatch.setattr(dataset, "free_bytes", lambda folder: 2**62)
+    monkeypatch.setattr(files, "free_bytes", lambda folder: 2**62)
     with pytest.raises(OSError) as e:
         dataset.write_netcdf(ds, tiny / "x.nc")
     assert e.value.errno == errno.ENOSPC

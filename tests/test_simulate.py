@@ -67,7 +67,7 @@ def test_netcdf_round_trip(contact_run, tmp_path):
         assert back[v].attrs == ds[v].attrs
     assert back.attrs == ds.attrs
     assert config_of(back) == config_of(ds)
-    assert not list(tmp_path.glob("*.tmp"))  # atomic write leaves no temporary file
+    assert [p.name for p in tmp_path.iterdir()] == ["run.nc"]  # atomic write leaves no temporary file
 
 
 def test_same_inputs_same_outputs():

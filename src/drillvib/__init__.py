@@ -10,6 +10,7 @@ Subpackages, in data-flow order (a layer imports only the layers before it;
 ============  ===============================================================
 subpackage    holds
 ============  ===============================================================
+files         the one way of writing a file (atomic, checked), the JSON cleaner
 config        the frozen parameter schema, TOML, units, presets
 physics       shape functions, force laws, FE matrices (pure functions)
 model         assembly of the modal model, kernels and their twins, the

@@ -108,7 +108,7 @@ def attractors(config, preset, sets, reading, model, omega, members, duration, t
     except ValueError as exc:
         raise BadInput(str(exc)) from None
     if as_json:
-        from drillvib.paper.report import json_safe
+        from drillvib.files import json_safe
 
         click.echo(json.dumps(json_safe(study), indent=1))
     else:

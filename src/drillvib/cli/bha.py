@@ -24,7 +24,6 @@ from drillvib.cli.common import (
     figure_suffixes,
     source_options,
     units_option,
-    write_figure,
 )
 from drillvib.config.schema import Config
 from drillvib.config.units import LBF
@@ -160,18 +159,15 @@ def _modes_plots(cfg: Config, summary: dict, path: Path) -> None:
     from drillvib.model.bha import beam_model
     from drillvib.plotting import bha as plots
 
-    write_figure(lambda tmp: plots.plot_mode_shapes(summary, tmp), path)
-    write_figure(lambda tmp: plots.plot_bands(summary, tmp), _sibling(path, "bands"))
+    plots.plot_mode_shapes(summary, path)
+    plots.plot_bands(summary, _sibling(path, "bands"))
     speeds = np.linspace(0.0, summary["listed_speeds_rpm"][1] * RPM, 61)
     orders = sorted({c["order"] for c in summary["critical_speeds"] if c["direction"] == "lateral"} | {1.0})
     # the branches up to the highest order line at the top speed (at most 30)
     top = max(orders) * speeds[-1]
     n = int(np.clip(sum(r["rad_s"] <= 1.2 * top for r in summary["lateral"]), 2, 30))
     fw, bw = bha_modes.whirl_speeds(beam_model(cfg), speeds, n)
-    write_figure(
-        lambda tmp: plots.plot_bha_campbell(speeds, fw, bw, orders, tmp, operating=cfg.operation.rotary_speed),
-        _sibling(path, "campbell"),
-    )
+    plots.plot_bha_campbell(speeds, fw, bw, orders, _sibling(path, "campbell"), operating=cfg.operation.rotary_speed)
 
 
 def statics_text(out: dict, units: str = "si") -> list[str]:
@@ -235,7 +231,7 @@ def statics(config, preset, sets, as_json, plot_path, units):
     if plot_path is not None:
         from drillvib.plotting.bha import plot_statics
 
-        write_figure(lambda tmp: plot_statics(out, tmp, units=units), plot_path)
+        plot_statics(out, plot_path, units=units)
     if as_json:
         click.echo(json.dumps(out, indent=2))
         return

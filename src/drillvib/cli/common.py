@@ -7,7 +7,6 @@ the command modules: the imports run one way.
 from __future__ import annotations
 
 import contextlib
-import errno
 import os
 import re
 import signal
@@ -22,6 +21,7 @@ import click
 from drillvib.config import toml as cfgmod
 from drillvib.config.fields import ConfigWarning
 from drillvib.config.schema import WOB_ALIASES
+from drillvib.files import NO_SPACE, TEMP_MARK, check_target, no_space_message
 
 __all__ = [
     "BadInput",
@@ -41,9 +41,7 @@ __all__ = [
     "check_output",
     "NETCDF_SUFFIXES",
     "figure_suffixes",
-    "no_space_message",
     "stop_on_signal",
-    "write_figure",
     "units_option",
 ]
 
@@ -262,10 +260,9 @@ def check_output(path: Path, opt: str, suffixes: tuple[str, ...], default: str) 
     writes); an unknown extension, a missing parent folder, a parent that is
     not a folder, a folder, a symbolic link, a device, a FIFO, a name too long
     or a folder without write permission is :class:`BadInput`.  Writability is
-    tried: a temporary file is created and removed beside ``path``.
+    tried: a temporary file is created and removed beside ``path``.  The write
+    itself goes through :mod:`drillvib.files` (atomic; the target checked again).
     """
-    from drillvib.results.dataset import check_target
-
     if not str(path) or not path.name:
         raise BadInput(f"{opt}: empty file name")
     if not path.suffix:
@@ -290,53 +287,16 @@ def check_output(path: Path, opt: str, suffixes: tuple[str, ...], default: str) 
             f"{opt} {path.name[:40]}...: file name too long ({len(os.fsencode(path.name))} bytes, at most {name_max})"
         )
     try:
-        fd, probe = tempfile.mkstemp(prefix=".drillvib-probe-", dir=parent)
+        fd, probe = tempfile.mkstemp(prefix=".drillvib-probe.", suffix=TEMP_MARK, dir=parent)
         os.close(fd)
         os.unlink(probe)
     except OSError as exc:
-        if exc.errno in (errno.ENOSPC, errno.EDQUOT):
+        if exc.errno in NO_SPACE:
             raise BadInput(no_space_message(path)) from None
         raise BadInput(f"{opt} {path}: cannot write in {parent} ({exc.strerror})") from None
     if path.exists() and not os.access(path, os.W_OK):
         raise BadInput(f"{opt} {path}: not writable")
     return path
-
-
-def no_space_message(path, detail: str = "") -> str:
-    """The one line of a full disk (or a file-size limit): ``no space left on device writing PATH``."""
-    return f"no space left on device writing {path}" + (f" ({detail})" if detail else "")
-
-
-def write_figure(draw, path: Path) -> Path:
-    """Draw a figure into a temporary file beside ``path`` (same extension), then rename.
-
-    A full disk leaves nothing half-written at ``path`` (one line, exit 2); a
-    device, FIFO or link at ``path`` was refused before (:func:`check_output`).
-    """
-    from drillvib.results.dataset import NO_SPACE, check_target
-
-    parent = path.parent if str(path.parent) else Path(".")
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.stem[:100]}.", suffix=path.suffix, dir=parent)
-    os.close(fd)
-    try:
-        draw(Path(tmp))
-        os.chmod(tmp, 0o666 & ~_umask())
-        check_target(path)
-        os.replace(tmp, path)
-    except OSError as exc:
-        if exc.errno in NO_SPACE:
-            raise BadInput(no_space_message(path)) from None
-        raise
-    finally:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-    return path
-
-
-def _umask() -> int:
-    mask = os.umask(0)
-    os.umask(mask)
-    return mask
 
 
 def check_writable(path: Path, opt: str) -> None:

@@ -18,6 +18,7 @@ from pathlib import Path
 import click
 
 from drillvib.cli.common import BadInput, base_config, check_output, figure_suffixes, parse_value, units_option
+from drillvib.files import atomic_write, json_safe
 
 __all__ = ["compare"]
 
@@ -111,9 +112,10 @@ def compare(configs, omega, model, duration, sets, discard, output, workers, sch
             raise BadInput(str(exc)) from None
     result["bands_rad_s"] = bands
     plot_compare(summaries, figure, units=units, bands=bands)
-    (Path(output) / "compare.json").write_text(json.dumps(result, indent=2, default=float))
+    result = json_safe(result)
+    atomic_write(Path(output) / "compare.json", json.dumps(result, indent=2, allow_nan=False))
     if as_json:
-        click.echo(json.dumps(result, indent=2, default=float))
+        click.echo(json.dumps(result, indent=2, allow_nan=False))
         return
     per, unit = (1.0 / RPM, "rpm") if units == "field" else (1.0, "rad/s")
     for g, best in result["best"].items():

@@ -11,13 +11,13 @@ local processes or Dask), without it here, one after another.
 from __future__ import annotations
 
 import json
-import math
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 import click
 
 from drillvib.cli.common import NETCDF_SUFFIXES, BadInput, base_config, check_output, parse_value, source_options
+from drillvib.files import json_safe as _json_safe
 
 if TYPE_CHECKING:  # the analyses are imported by the commands that use them: the CLI starts without them
     import xarray as xr
@@ -116,16 +116,6 @@ def _base(config, preset, sets, duration, sample_rate) -> Config:
     )
 
 
-def _json_safe(x: Any) -> Any:
-    if isinstance(x, float) and not math.isfinite(x):
-        return None
-    if isinstance(x, dict):
-        return {k: _json_safe(v) for k, v in x.items()}
-    if isinstance(x, (list, tuple)):
-        return [_json_safe(v) for v in x]
-    return x
-
-
 _run_options = [
     click.option("--duration", "-T", default=None, help="simulated time of each case [s]"),
     click.option("--sample-rate", default=None, help="output samples per second [Hz]"),
@@ -206,6 +196,7 @@ def converge(
     Example: drillvib converge --preset land-12in --modes 1,2,3,5,8 --duration 20 --json
     """
     from drillvib.analysis.convergence import DEFAULT_METRICS, convergence, format_table, verdicts
+    from drillvib.results.dataset import write_netcdf
 
     cfg = _base(config, preset, sets, duration, sample_rate)
     if save is not None:  # checked before any run, like every output of the CLI
@@ -227,7 +218,7 @@ def converge(
     except (ValueError, KeyError) as exc:
         raise BadInput(str(exc).strip("'\"")) from None
     if save is not None:
-        table.to_netcdf(save)
+        write_netcdf(table, save)
     if as_json:
         click.echo(json.dumps(_json_safe(verdicts(table)), indent=2))
     else:

@@ -15,7 +15,7 @@ from pathlib import Path
 
 import click
 
-from drillvib.cli.common import BadInput, check_output, no_space_message, units_option
+from drillvib.cli.common import BadInput, check_output, units_option
 
 __all__ = ["export"]
 
@@ -77,7 +77,6 @@ def export(run, fmt, output, sensor_specs, windows, shock_levels, units):
     from drillvib.config.fields import ConfigError
     from drillvib.model.sensors import parse_sensor
     from drillvib.results import exports
-    from drillvib.results.dataset import NO_SPACE
     from drillvib.results.sensors import add_sensors
 
     fmt = _format_of(Path(output), fmt)
@@ -104,9 +103,7 @@ def export(run, fmt, output, sensor_specs, windows, shock_levels, units):
         written = exports.export(ds, out, fmt, logs, units=units)
     except ValueError as exc:
         raise BadInput(f"{run}: {exc}") from None
-    except OSError as exc:
-        if exc.errno in NO_SPACE:
-            raise BadInput(no_space_message(out)) from None
+    except OSError as exc:  # a full disk: drillvib.files.NoSpace, one line
         if exc.errno in (errno.EISDIR, errno.EEXIST):
             raise BadInput(f"--output {exc.filename}: {exc.strerror}") from None
         raise

@@ -9,7 +9,6 @@ speed above 30 rad/s, a section without ``kind``) prints one line
 from __future__ import annotations
 
 import contextlib
-import errno
 import json
 import os
 import signal
@@ -29,7 +28,6 @@ from drillvib.cli.common import (
     config_warnings_one_line,
     figure_suffixes,
     handle_signals,
-    no_space_message,
     parse_value,
     protected,
     signal_name,
@@ -38,11 +36,11 @@ from drillvib.cli.common import (
     stop_on_signal,
     units_option,
     with_progress,
-    write_figure,
 )
 from drillvib.config import toml as cfgmod
 from drillvib.config.schema import ConfigError
 from drillvib.config.units import RPM
+from drillvib.files import NO_SPACE, NoSpace, free_bytes, no_space_message
 
 
 @click.group(
@@ -144,7 +142,7 @@ def _option(name: str, text: str | None):
 def _run(config, preset, sets, model, omega, duration, sample_rate, output, plot, solver, as_json, quiet, table=None,
          units="si"):  # fmt: skip
     from drillvib.analysis.metrics import summary
-    from drillvib.results.dataset import NO_SPACE, free_bytes, write_netcdf
+    from drillvib.results.dataset import write_netcdf
     from drillvib.simulate import check_memory, result_size, simulate
 
     if model is not None and not model.strip():
@@ -201,7 +199,7 @@ def _run(config, preset, sets, model, omega, duration, sample_rate, output, plot
     if plot is not None and sig is None and lost is None:
         from drillvib.plotting import plot_run
 
-        write_figure(lambda tmp: plot_run(ds, tmp, units=units), plot)
+        plot_run(ds, plot, units=units)
     s = summary(ds, discard=cfg.solver.discard)
     if cfg.solver.discard > 0.0:
         s["metrics_from_s"] = cfg.solver.discard
@@ -345,8 +343,9 @@ def main(argv: list[str] | None = None) -> int:
             print(f"drillvib: interrupted by {signal_name(exc.signum)}", file=sys.stderr)
         return 128 + exc.signum
     except OSError as exc:
-        if exc.errno in (errno.ENOSPC, errno.EFBIG, errno.EDQUOT):
-            print(f"drillvib: error: {no_space_message(exc.filename or 'a file')}", file=sys.stderr)
+        if exc.errno in NO_SPACE:  # drillvib.files.NoSpace is one line; another writer's error is worded so
+            text = str(exc) if isinstance(exc, NoSpace) else no_space_message(exc.filename or "a file")
+            print(f"drillvib: error: {text}", file=sys.stderr)
             return 2
         if not isinstance(exc, (FileNotFoundError, IsADirectoryError, PermissionError, FileExistsError)):
             return _internal(exc)

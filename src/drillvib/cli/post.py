@@ -123,13 +123,13 @@ def plot_command(run, kind, output, units):
 
     if kind not in KINDS:
         raise _bad(f"--kind {kind!r}: unknown (known: {', '.join(KINDS)})")
-    from drillvib.cli.common import check_output, figure_suffixes, write_figure
+    from drillvib.cli.common import check_output, figure_suffixes
 
     out = Path(output) if output is not None else Path(run).with_suffix(f".{kind}.png")
     out = check_output(out, "--output", figure_suffixes(), ".png")
     ds = read_result(run, simulation=kind != "bifurcation")
     try:
-        write_figure(lambda tmp: plot(ds, kind, tmp, units=units), out)
+        plot(ds, kind, out, units=units)
     except ValueError as exc:  # e.g. a bifurcation file asked for a time-series kind
         raise _bad(f"{run}: {exc}") from None
     click.echo(str(out))

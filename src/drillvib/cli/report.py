@@ -12,7 +12,7 @@ from pathlib import Path
 
 import click
 
-from drillvib.cli.common import BadInput, check_output, no_space_message
+from drillvib.cli.common import BadInput, check_output
 
 __all__ = ["report"]
 
@@ -44,7 +44,6 @@ def report(source, output, units, sensor_specs):
     from drillvib.config.fields import ConfigError
     from drillvib.model.sensors import parse_sensor
     from drillvib.report import read_source, write_report
-    from drillvib.results.dataset import NO_SPACE
 
     out = check_output(Path(output), "--output", HTML_SUFFIXES, ".html")
     try:
@@ -58,11 +57,7 @@ def report(source, output, units, sensor_specs):
     if src.kind == "sweep" and sensors:
         raise BadInput(f"--sensor: {source} is a sweep, whose report has no time series (give a run's result file)")
     try:
-        write_report(src, out, units=units, sensors=sensors)
-    except OSError as exc:
-        if exc.errno in NO_SPACE:
-            raise BadInput(no_space_message(out)) from None
-        raise
+        write_report(src, out, units=units, sensors=sensors)  # a full disk: drillvib.files.NoSpace, one line
     except ValueError as exc:  # a sensor outside the lateral model or its component
         if not sensors:
             raise

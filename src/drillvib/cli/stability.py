@@ -18,7 +18,7 @@ import click
 
 from drillvib.analysis.floquet import SPEED_RANGE
 from drillvib.analysis.stability import stability_inputs, stability_summary
-from drillvib.cli.common import BadInput, base_config, source_options
+from drillvib.cli.common import BadInput, base_config, check_output, figure_suffixes, source_options
 from drillvib.config.schema import Config
 
 #: grid of the (Omega, Pf) chart of --chart: speeds x fluctuations (the monodromies it costs)
@@ -105,8 +105,10 @@ def stability(config, preset, sets, bit_factor, speed_range, as_json, plot_path,
     torsional verdict (the paper span's Floquet intervals do not apply).
     """
     cfg = base_config(config, preset, sets)
-    if plot_path is not None and not (plot_path.parent if str(plot_path.parent) else Path(".")).is_dir():
-        raise BadInput(f"--plot {plot_path}: folder {plot_path.parent} does not exist")
+    if plot_path is not None:  # a link, a device, a folder... refused before any work
+        plot_path = check_output(plot_path, "--plot", figure_suffixes(), ".png")
+        if chart:
+            check_output(_chart_path(plot_path), "--plot", figure_suffixes(), ".png")
     if chart and plot_path is None:
         raise BadInput("--chart writes PATH with -chart: give --plot PATH")
     if chart and cfg.has_stabilizers:
@@ -203,4 +205,9 @@ def _plots(cfg: Config, out: dict, path: Path, chart: bool) -> None:
     ns, nf = CHART_GRID
     sc = floquet.stability_chart(cfg, bit_factor, np.linspace(lo, hi, ns), -np.linspace(0.0, 2.0 * pf, nf),
                                  step_radians=CHART_STEP)  # fmt: skip
-    plots.plot_stability_chart(sc, path.with_name(path.stem + "-chart" + path.suffix))
+    plots.plot_stability_chart(sc, _chart_path(path))
+
+
+def _chart_path(path: Path) -> Path:
+    """Where ``--chart`` writes: PATH with ``-chart`` before its extension."""
+    return path.with_name(path.stem + "-chart" + path.suffix)

@@ -41,6 +41,7 @@ from drillvib.config.override import override as override
 from drillvib.config.schema import Config, Section, StringGeometry
 from drillvib.config.units import BARE_SPEED_LIMIT, LBF, RPM
 from drillvib.config.units import convert as convert
+from drillvib.files import atomic_write
 
 __all__ = [
     "Parameter",
@@ -227,8 +228,8 @@ def dumps(cfg: Config, *, sources: Mapping[str, str] | None = None) -> str:
 
 
 def save(cfg: Config, path: str | Path) -> None:
-    """Write :func:`dumps` of ``cfg`` to ``path`` (UTF-8)."""
-    Path(path).write_text(dumps(cfg), encoding="utf-8", newline="\n")
+    """Write :func:`dumps` of ``cfg`` to ``path`` (UTF-8), atomically (:func:`drillvib.files.atomic_write`)."""
+    atomic_write(path, dumps(cfg))
 
 
 # --------------------------------------------------------------------------- presets

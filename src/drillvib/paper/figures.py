@@ -15,6 +15,7 @@ from matplotlib import rc_context
 from matplotlib.figure import Figure
 
 from drillvib.analysis.metrics import clearance_of
+from drillvib.files import write_with
 from drillvib.paper.cases import MODELS
 from drillvib.plotting.style import C_ALT, C_GREY, C_MAIN, C_WALL, STYLE
 
@@ -40,7 +41,7 @@ def figures(out: Path, D: Mapping[str, xr.Dataset], sweep: Mapping[str, dict], d
         return fig, fig.subplots(*args, **kw)
 
     def save(fig, name):
-        fig.savefig(out / name, dpi=dpi)
+        write_with(out / name, lambda tmp: fig.savefig(tmp, dpi=dpi))
         files.append(name)
 
     def deflection(key, om, figs, what="Deflection", extra=""):

@@ -41,6 +41,7 @@ import xarray as xr
 
 from drillvib.analysis.modal import modes_summary
 from drillvib.config.toml import override, preset
+from drillvib.files import atomic_write, json_safe
 from drillvib.paper.cases import (
     CONFIGS,
     CONTACT_VARIANT,
@@ -60,7 +61,7 @@ from drillvib.paper.diagnostics import run_mechanisms
 from drillvib.paper.figures import figures
 from drillvib.paper.findings import evaluate
 from drillvib.paper.measures import contact_window, impact_counts, run_metrics
-from drillvib.paper.report import comparison_md, json_safe, update_docs
+from drillvib.paper.report import comparison_md, update_docs
 from drillvib.paper.running import MODEL, SPEED, CaseRunner
 from drillvib.sweep import interrupt_guard
 
@@ -259,6 +260,6 @@ def _reproduce(out: Path, runner: CaseRunner, say: Callable[[str], None], quick:
     R["findings"] = evaluate(R)
     R["wall_time_s"] = time.perf_counter() - t_start
     R = json_safe(R)
-    (out / "comparison.json").write_text(json.dumps(R, indent=1))
-    (out / "comparison.md").write_text(comparison_md(R))
+    atomic_write(out / "comparison.json", json.dumps(R, indent=1, allow_nan=False))
+    atomic_write(out / "comparison.md", comparison_md(R))
     return R

@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import os
 from collections.abc import Sequence
+from pathlib import Path
 
 import matplotlib.pyplot as plt
 import numpy as np
@@ -19,6 +20,7 @@ from matplotlib.axes import Axes
 from matplotlib.figure import Figure
 
 from drillvib.analysis.metrics import clearance_of
+from drillvib.files import write_with
 from drillvib.plotting.scales import label, scale
 from drillvib.plotting.style import C_ALT, C_MAIN, C_WALL
 
@@ -57,14 +59,23 @@ def given_axes(axes: Sequence[Axes] | np.ndarray, n: int, who: str) -> list[Axes
 def finish(fig: Figure, path: str | os.PathLike | None, *, owned: bool = True) -> Figure:
     """Write ``fig`` to ``path`` if one is given, and return it.
 
+    The file is written atomically through :func:`drillvib.files.write_with`: a
+    link, a device or a folder at ``path`` is refused, and a failed write leaves
+    what ``path`` held.
+
     A figure this package created (``owned``) is closed after it is written,
     so that a batch of files leaves no open figures; it can still be saved again.
     A figure of the caller's axes is left open.
     """
     if path is not None:
-        fig.savefig(path)
-        if owned:
-            plt.close(fig)
+        path = Path(path)
+        if not path.suffix:  # the name savefig gives it
+            path = path.with_name(f"{path.name}.{plt.rcParams['savefig.format']}")
+        try:
+            write_with(path, lambda tmp: fig.savefig(tmp, format=path.suffix[1:]))
+        finally:
+            if owned:
+                plt.close(fig)
     return fig
 
 

@@ -30,6 +30,7 @@ from plotly.offline import get_plotlyjs
 from drillvib._version import __version__
 from drillvib.analysis.tool_logs import DEFAULT_WINDOWS, tool_log, tool_logs
 from drillvib.config.toml import loads
+from drillvib.files import atomic_write
 from drillvib.model.assembly import assemble
 from drillvib.model.sensors import Sensor
 from drillvib.report.critical import critical_speed_summary
@@ -39,7 +40,7 @@ from drillvib.report.sections import config_tables, critical_tables, run_header,
 from drillvib.report.sources import Source, source_of
 from drillvib.report.static import orbit_png, spectrum_png
 from drillvib.report.tracks import MAX_POINTS, run_tracks, sweep_maps
-from drillvib.results.dataset import atomic_write, config_of
+from drillvib.results.dataset import config_of
 from drillvib.results.sensors import add_sensors
 from drillvib.results.units import check_system, quantity
 

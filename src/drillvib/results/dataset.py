@@ -18,10 +18,7 @@ from these events, never from counting samples.
 
 from __future__ import annotations
 
-import errno
 import os
-import stat
-import tempfile
 from collections.abc import Collection
 from pathlib import Path
 
@@ -30,6 +27,7 @@ import xarray as xr
 
 from drillvib._version import __version__
 from drillvib.config.toml import dumps
+from drillvib.files import atomic_write, check_target
 from drillvib.integrate.result import Integration, result_attrs
 from drillvib.model import derived
 from drillvib.model.assembly import Model
@@ -198,79 +196,6 @@ def build_dataset(
     return ds
 
 
-#: errno values of a full file system or a file-size limit: reported as "no space left"
-NO_SPACE = (errno.ENOSPC, errno.EFBIG, errno.EDQUOT)
-
-
-def check_target(path: str | os.PathLike) -> Path:
-    """``path`` as a place to write a file to: absent, or a regular file (not a link).
-
-    Raises
-    ------
-    IsADirectoryError
-        ``path`` is a folder.
-    FileExistsError
-        ``path`` is a symbolic link, a device, a FIFO or a socket: an atomic
-        write (rename over it) would replace it by a regular file, so it is refused.
-    """
-    path = Path(path)
-    try:
-        st = os.lstat(path)
-    except FileNotFoundError:
-        return path
-    if stat.S_ISDIR(st.st_mode):
-        raise IsADirectoryError(errno.EISDIR, "is a folder, not a file", str(path))
-    if not stat.S_ISREG(st.st_mode):
-        what = "symbolic link" if stat.S_ISLNK(st.st_mode) else "FIFO" if stat.S_ISFIFO(st.st_mode) else (
-            "device" if stat.S_ISCHR(st.st_mode) or stat.S_ISBLK(st.st_mode) else "special file")  # fmt: skip
-        raise FileExistsError(errno.EEXIST, f"is a {what}, not a regular file: not replaced", str(path))
-    return path
-
-
-def free_bytes(folder: str | os.PathLike) -> int:
-    """Bytes an unprivileged writer may still write under ``folder`` (``statvfs``)."""
-    v = os.statvfs(folder)
-    return v.f_bavail * v.f_frsize
-
-
-def write_all(fd: int, data: bytes) -> None:
-    """Write every byte of ``data`` to the open file ``fd`` (plain writes: no buffer to flush at exit), then fsync."""
-    view = memoryview(data)
-    while view:
-        view = view[os.write(fd, view) :]
-    os.fsync(fd)
-
-
-def atomic_write(path: str | os.PathLike, data: bytes) -> Path:
-    """Write ``data`` to ``path``: a temporary file in the same folder, fsync, then rename.
-
-    ``path`` is checked first (:func:`check_target`); the free space of the
-    folder against ``len(data)`` too, so that a full disk is reported before
-    anything is written (``OSError`` with ``errno.ENOSPC``).  On any error
-    (ENOSPC, EFBIG from a file-size limit, ...) the temporary file is removed and
-    ``path`` keeps what it held: nothing half-written ever takes its name.
-    """
-    path = check_target(path)
-    folder = path.parent if str(path.parent) else Path(".")
-    if free_bytes(folder) < len(data):
-        raise OSError(errno.ENOSPC, f"no space left on device ({len(data)} bytes needed)", str(path))
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=folder)
-    try:
-        try:
-            write_all(fd, data)
-        finally:
-            os.close(fd)
-        umask = os.umask(0)
-        os.umask(umask)
-        os.chmod(tmp, 0o666 & ~umask)  # mkstemp makes 0600; a result is an ordinary file
-        check_target(path)  # still a regular file or absent (it may have changed meanwhile)
-        os.replace(tmp, path)
-    finally:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-    return path
-
-
 def netcdf_bytes(ds: xr.Dataset) -> bytes:
     """``ds`` as the bytes of a netCDF-4 (HDF5) file, written in memory with h5netcdf."""
     enc = {"dof": {"dtype": str}} if "dof" in ds.coords else {}
@@ -278,11 +203,11 @@ def netcdf_bytes(ds: xr.Dataset) -> bytes:
 
 
 def write_netcdf(ds: xr.Dataset, path: str | os.PathLike) -> Path:
-    """Write ``ds`` to ``path`` atomically as netCDF-4 (h5netcdf); see :func:`atomic_write`.
+    """Write ``ds`` to ``path`` atomically as netCDF-4 (h5netcdf); see :func:`drillvib.files.atomic_write`.
 
     The file is made in memory first and written with plain ``write`` calls:
-    HDF5 never writes to the disk itself, so a full disk is an ``OSError``
-    (``errno.ENOSPC`` or ``EFBIG``) and never the crash of a half-closed HDF5 file
+    HDF5 never writes to the disk itself, so a full disk is a :class:`drillvib.files.NoSpace`
+    (``errno.ENOSPC``, one line) and never the crash of a half-closed HDF5 file
     (HDF5 retries its failed close at interpreter exit, which segfaulted).
     The folder is made if missing.
     """

@@ -48,7 +48,7 @@ deg, with the unit of each column in its units row or curve; the
 accelerations then appear once, in g (the m/s^2 twin of each ``*_g`` series is
 left out).  The netCDF export is the re-readable result and stays SI.
 
-Every file is written atomically (:func:`drillvib.results.dataset.atomic_write`).
+Every file is written atomically (:func:`drillvib.files.atomic_write`).
 """
 
 from __future__ import annotations
@@ -67,7 +67,8 @@ import pandas as pd
 import xarray as xr
 
 from drillvib._version import __version__
-from drillvib.results.dataset import atomic_write, check_target, write_netcdf
+from drillvib.files import atomic_write, check_target
+from drillvib.results.dataset import write_netcdf
 from drillvib.results.units import check_system, convert_dataset
 
 __all__ = [

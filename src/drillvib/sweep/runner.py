@@ -13,7 +13,8 @@ from typing import Any
 import xarray as xr
 
 import drillvib.sweep.provenance as provenance
-from drillvib.results.dataset import NO_SPACE, write_netcdf
+from drillvib.files import NO_SPACE, json_safe, no_space
+from drillvib.results.dataset import write_netcdf
 from drillvib.sweep.axes import Case, Sweep
 from drillvib.sweep.case import KEEP, keeps_series
 from drillvib.sweep.errors import DamagedCasesWarning, SourceChangedWarning, SweepError
@@ -28,10 +29,8 @@ from drillvib.sweep.store import (
     Index,
     case_dataset,
     create,
-    json_safe,
     load_manifest,
     locked,
-    no_space,
     reconcile,
     resolve_folder,
 )
@@ -177,7 +176,7 @@ def run(
                         keeps, decimate, t0)  # fmt: skip
     except OSError as exc:
         if exc.errno in NO_SPACE:
-            raise no_space(exc, folder) from None
+            raise no_space(folder) from None
         raise
 
 

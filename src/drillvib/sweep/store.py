@@ -37,10 +37,8 @@ from __future__ import annotations
 
 import contextlib
 import dataclasses
-import errno
 import hashlib
 import json
-import math
 import os
 import shutil
 import time
@@ -53,7 +51,7 @@ import numpy as np
 import drillvib.sweep.provenance as provenance
 from drillvib.config.schema import ConfigError
 from drillvib.config.toml import describe, loads
-from drillvib.results.dataset import write_all
+from drillvib.files import append, atomic_write, is_temporary, json_safe
 from drillvib.sweep.axes import FORMAT, FORMAT_VERSION, Case, Sweep
 from drillvib.sweep.errors import SweepChanged, SweepError
 
@@ -82,31 +80,6 @@ CASE_CHUNK = 1024
 def case_file(folder: Path, key: str) -> Path:
     """Where the result of case ``key`` lived in the first layout (``cases/KEY.nc``)."""
     return folder / CASES / f"{key}.nc"
-
-
-def write_atomic(path: Path, text: str) -> None:
-    """Write ``text`` to a temporary file, fsync it and rename it over ``path``."""
-    tmp = path.with_name(f"{path.name}.{os.getpid()}.tmp")
-    try:
-        with open(tmp, "w", encoding="utf-8", newline="\n") as f:
-            f.write(text)
-            f.flush()
-            os.fsync(f.fileno())
-        os.replace(tmp, path)
-    finally:
-        if tmp.exists():
-            tmp.unlink()
-
-
-def json_safe(x: Any) -> Any:
-    """NaN and infinities as null (strict JSON)."""
-    if isinstance(x, float) and not math.isfinite(x):
-        return None
-    if isinstance(x, dict):
-        return {k: json_safe(v) for k, v in x.items()}
-    if isinstance(x, (list, tuple)):
-        return [json_safe(v) for v in x]
-    return x
 
 
 # --------------------------------------------------------------------------- the journal
@@ -149,11 +122,7 @@ class Index:
         data = b"".join(
             (json.dumps(json_safe(r), separators=(",", ":"), allow_nan=False) + "\n").encode() for r in recs
         )
-        fd = os.open(self.path, os.O_WRONLY | os.O_APPEND | os.O_CREAT, 0o644)
-        try:
-            write_all(fd, data)
-        finally:
-            os.close(fd)
+        append(self.path, data)
 
 
 # --------------------------------------------------------------------------- checksums
@@ -526,7 +495,7 @@ def _is_fresh(folder: Path) -> bool:
     for p in folder.iterdir():
         if p.name in (CASES, STORE) and p.is_dir() and not any(p.iterdir()):
             continue
-        if p.name not in (LOCK, BASE) and not p.name.endswith(".tmp"):
+        if p.name not in (LOCK, BASE) and not is_temporary(p.name):
             return False
     return True
 
@@ -583,8 +552,8 @@ def create(folder: Path, sweep: Sweep) -> dict[str, Any]:
     man["format_version"] = FORMAT_VERSION
     man["created"] = time.strftime("%Y-%m-%dT%H:%M:%S%z")
     man["source_fingerprint"] = provenance.source_fingerprint()
-    write_atomic(folder / BASE, man["base_config_toml"])
-    write_atomic(folder / MANIFEST, json.dumps(man, indent=1) + "\n")
+    atomic_write(folder / BASE, man["base_config_toml"])
+    atomic_write(folder / MANIFEST, json.dumps(man, indent=1) + "\n")
     return man
 
 
@@ -599,8 +568,3 @@ def load_manifest(folder: Path) -> dict[str, Any]:
     if man.get("format") != FORMAT:
         raise SweepError(f"{folder / MANIFEST}: not a drillvib sweep manifest")
     return man
-
-
-def no_space(exc: OSError, where: Path) -> OSError:
-    """``exc`` (a full disk, a file-size limit) as one ``OSError(ENOSPC)`` naming ``where``."""
-    return OSError(errno.ENOSPC, "no space left on device", str(where))
