@@ -27,6 +27,7 @@ from drillvib.cli.common import (
 )
 from drillvib.config.schema import Config
 from drillvib.config.units import LBF
+from drillvib.files import json_safe
 
 __all__ = ["modes", "statics", "modes_text", "statics_text"]
 
@@ -143,7 +144,7 @@ def modes(config, preset, sets, as_json, n_modes, max_rpm, plot_path):  # fmt: s
     if plot_path is not None:
         _modes_plots(cfg, out["bha"], plot_path)
     if as_json:
-        click.echo(json.dumps(out, indent=2))
+        click.echo(json.dumps(json_safe(out), indent=2, allow_nan=False))
         return
     paper = {k: v for k, v in out.items() if k != "bha"}
     lines = (_paper_lines(paper) + ["", "BHA finite-element model:"]) if paper else []
@@ -233,7 +234,7 @@ def statics(config, preset, sets, as_json, plot_path, units):
 
         plot_statics(out, plot_path, units=units)
     if as_json:
-        click.echo(json.dumps(out, indent=2))
+        click.echo(json.dumps(json_safe(out), indent=2, allow_nan=False))
         return
     for line in statics_text(out, units):
         click.echo(line)

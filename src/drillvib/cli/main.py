@@ -40,7 +40,7 @@ from drillvib.cli.common import (
 from drillvib.config import toml as cfgmod
 from drillvib.config.schema import ConfigError
 from drillvib.config.units import RPM
-from drillvib.files import NO_SPACE, NoSpace, free_bytes, no_space_message
+from drillvib.files import NO_SPACE, NoSpace, free_bytes, json_safe, no_space_message
 
 
 @click.group(
@@ -211,7 +211,7 @@ def _run(config, preset, sets, model, omega, duration, sample_rate, output, plot
             click.echo(f"drillvib: warning: {s['convergence_warning']}", err=True)
     with contextlib.suppress(OSError):  # SIGHUP: the terminal may be gone
         if as_json:
-            click.echo(json.dumps(s, indent=2))
+            click.echo(json.dumps(json_safe(s), indent=2, allow_nan=False))
         else:
             _print_summary(s, output if lost is None else None, plot if sig is None and lost is None else None, units)
     if lost is not None:

@@ -18,6 +18,8 @@ from pathlib import Path
 import click
 import xarray as xr
 
+from drillvib.files import json_safe
+
 #: variables a simulation result must hold for metrics and plots
 _REQUIRED = ("radial_deflection", "whirl_speed", "bit_speed", "weight_on_bit", "x", "y")
 
@@ -56,10 +58,6 @@ def _units(f):
     return units_option(f)
 
 
-def _json_value(v: float):
-    return None if isinstance(v, float) and not math.isfinite(v) else v
-
-
 @click.command("metrics")
 @click.argument("run", type=click.Path(path_type=Path))
 @click.option("--discard", default=0.0, show_default=True, type=float, help="start of the analysis window [s]")
@@ -90,7 +88,7 @@ def metrics_command(run, discard, stick_threshold, min_dwell, as_json, units):
     except ValueError as exc:
         raise _bad(str(exc)) from None
     if as_json:
-        click.echo(json.dumps({k: _json_value(v) for k, v in m.items()}, indent=2))
+        click.echo(json.dumps(json_safe(m), indent=2, allow_nan=False))
         return
     om, om_unit = to_system(float(ds.attrs.get("rotary_speed", float("nan"))), "rad/s", units)
     click.echo(

@@ -20,6 +20,7 @@ from drillvib.analysis.floquet import SPEED_RANGE
 from drillvib.analysis.stability import stability_inputs, stability_summary
 from drillvib.cli.common import BadInput, base_config, check_output, figure_suffixes, source_options
 from drillvib.config.schema import Config
+from drillvib.files import json_safe
 
 #: grid of the (Omega, Pf) chart of --chart: speeds x fluctuations (the monodromies it costs)
 CHART_GRID = (61, 11)
@@ -117,7 +118,7 @@ def stability(config, preset, sets, bit_factor, speed_range, as_json, plot_path,
     if plot_path is not None:
         _plots(cfg, out, plot_path, chart)
     if as_json:
-        click.echo(json.dumps(out, indent=2))
+        click.echo(json.dumps(json_safe(out), indent=2, allow_nan=False))
         return
     if out["model"] == "bha":
         for line in bha_text(out):

@@ -13,6 +13,7 @@ from pathlib import Path
 import click
 
 from drillvib.cli.common import BadInput, base_config, parse_value, source_options, units_option
+from drillvib.files import json_safe
 
 
 def _bands(cfg) -> list[tuple[float, float]]:
@@ -206,7 +207,7 @@ def sweep(
         out["figures"] = [str(p) for p in figures]
         if speed_only:
             out["contact_windows"] = sw.contact_windows(result.summary) if has_metrics else {}
-        click.echo(json.dumps(out, indent=2))
+        click.echo(json.dumps(json_safe(out), indent=2, allow_nan=False))
     else:
         from rich.console import Console
 

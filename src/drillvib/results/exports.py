@@ -67,7 +67,7 @@ import pandas as pd
 import xarray as xr
 
 from drillvib._version import __version__
-from drillvib.files import atomic_write, check_target
+from drillvib.files import atomic_write, check_target, json_safe
 from drillvib.results.dataset import write_netcdf
 from drillvib.results.units import check_system, convert_dataset
 
@@ -155,19 +155,9 @@ def window_path(path: str | os.PathLike, window: float) -> Path:
 
 
 def _provenance(ds: xr.Dataset) -> dict:
-    attrs = {k: _plain(v) for k, v in ds.attrs.items() if k != "config_toml"}
+    attrs = json_safe({k: v for k, v in ds.attrs.items() if k != "config_toml"})
     cfg = tomllib.loads(ds.attrs["config_toml"]) if "config_toml" in ds.attrs else {}
     return {"drillvib_version": __version__, "run": attrs, "config": cfg}
-
-
-def _plain(v):
-    if isinstance(v, np.generic):
-        v = v.item()
-    if isinstance(v, np.ndarray):
-        return [_plain(x) for x in v.tolist()]
-    if isinstance(v, float) and not math.isfinite(v):
-        return None
-    return v
 
 
 def _csv_bytes(header: str, names: list[str], units: list[str], data: np.ndarray) -> bytes:
