@@ -112,7 +112,7 @@ def test_beam_model_of_a_component_list():
     ft, inch = 0.3048, 0.0254
     # auto top: the top of the last component that is not pipe (1 + 4 + 30 + 4 + 60 ft)
     assert m.segments[-1].top == pytest.approx(99 * ft, rel=1e-12)
-    assert [s.kind for s in m.supports] == ["pinned", "contact"]
+    assert [s.kind.label for s in m.supports] == ["pinned", "contact"]
     # supports at the components' centres; the contact one with the blade clearance (12.25 - 12)/2 in
     assert [s.position for s in m.supports] == pytest.approx([3 * ft, 37 * ft], rel=1e-12)
     assert m.supports[1].clearance == pytest.approx(0.125 * inch, rel=1e-12)

@@ -277,6 +277,32 @@ def test_describe_units_come_from_metadata():
     assert sum(1 for k in by_path if k.startswith("string.sections.")) == n_sections * len(cfg.string.sections)
 
 
+# --------------------------------------------------------------------------- a stabilizer's support
+
+
+def test_a_stabilizer_support_is_one_type_with_its_behaviour():
+    from drillvib.config.choices import SupportKind
+    from drillvib.model.beam_fe import Support
+    from drillvib.model.bha import beam_model
+
+    pin, contact = SupportKind.PINNED, SupportKind.CONTACT
+    assert SupportKind.labels() == ("pinned", "contact")  # the one vocabulary, config and model alike
+    assert pin.pins and not pin.contacts and pin.clearance(0.311, 0.305) == 0.0
+    assert contact.contacts and not contact.pins
+    # (hole - blade) / 2; rel 1e-12: the rounding of a difference of two numbers ~50x larger than it
+    assert contact.clearance(0.311, 0.305) == pytest.approx(0.003, rel=1e-12)
+    assert Support(1.0, "contact").kind is contact  # the spelling is read once, into the type
+    with pytest.raises(ValueError, match="kind 'gap' is not one of pinned, contact"):
+        Support(1.0, "gap")
+    cfg = C.preset("land-12in")
+    i = next(k for k, sec in enumerate(cfg.string.sections) if sec.is_stabilizer)
+    with pytest.raises(ConfigError) as e:
+        C.override(cfg, {f"string.sections.{i}.support": "gap"})
+    one_line_error(e, f"string.sections[{i}].support", "'pinned'", "'contact'")
+    kinds = [s.kind for s in beam_model(C.override(cfg, {f"string.sections.{i}.support": "contact"})).supports]
+    assert contact in kinds and all(isinstance(k, SupportKind) for k in kinds)
+
+
 # --------------------------------------------------------------------------- errors
 
 

@@ -121,7 +121,7 @@ def bha_modes_summary(
     elapsed = time.perf_counter() - t0
     return {
         "model_top_m": model_top(cfg),
-        "supports": [{"name": s.name, "position_m": s.position, "kind": s.kind} for s in model.supports],
+        "supports": [{"name": s.name, "position_m": s.position, "kind": s.kind.label} for s in model.supports],
         "top_boundary": model.top_boundary,
         "weight_on_bit_n": model.bit_force,
         "neutral_point_m": _finite(bha_modes.neutral_point(model)),

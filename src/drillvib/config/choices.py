@@ -12,7 +12,7 @@ from __future__ import annotations
 
 from enum import IntEnum
 
-__all__ = ["ModelKind", "BitLaw", "BitWeight", "StickModel"]
+__all__ = ["ModelKind", "BitLaw", "BitWeight", "StickModel", "SupportKind"]
 
 
 class _Named(IntEnum):
@@ -64,3 +64,32 @@ class StickModel(_Named):
 
     REGULARISED = 0
     KARNOPP = 1
+
+
+class SupportKind(_Named):
+    """``string.sections[i].support``: how the lateral BHA model holds a stabilizer (docs/parameters.md, Components).
+
+    The one vocabulary of a stabilizer's support, from the config through the
+    finite-element model (:class:`drillvib.model.beam_fe.Support`) to the
+    summaries and plots: code asks a kind what it does (:attr:`pins`,
+    :attr:`contacts`, :meth:`clearance`), never compares its spelling.
+    """
+
+    PINNED = 0  # a pinned support at the hole centre, as linear critical-speed programs take it
+    CONTACT = 1  # a free node with a contact station at the stabilizer's own blade clearance
+
+    @property
+    def pins(self) -> bool:
+        """Whether it holds its node at the hole centre (u = 0): a constraint of the modal analyses,
+        an end of a free span, a reaction of the statics."""
+        return self is SupportKind.PINNED
+
+    @property
+    def contacts(self) -> bool:
+        """Whether it is a contact station against the wall with its own clearance (its node is free)."""
+        return self is SupportKind.CONTACT
+
+    def clearance(self, hole: float, blade: float) -> float:
+        """Its radial gap to the wall [m]: ``(hole - blade) / 2`` for a contact station, 0 for a pin
+        (``hole``, ``blade``: the hole's and the blades' diameters [m])."""
+        return 0.5 * (hole - blade) if self.contacts else 0.0

@@ -14,6 +14,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field
 
+from drillvib.config.choices import SupportKind
 from drillvib.config.fields import ConfigError, Group, param
 
 __all__ = [
@@ -31,8 +32,8 @@ __all__ = [
 #: pipe kinds as the flexible pipe and every other kind as the (rigid) BHA.
 COMPONENT_KINDS = ("bit", "stabilizer", "collar", "mwd", "lwd", "motor", "jar", "sub", "hwdp", "drill-pipe")
 PIPE_KINDS = ("hwdp", "drill-pipe")
-#: ``string.sections[i].support`` of a stabilizer: how the lateral BHA model holds it.
-STABILIZER_SUPPORTS = ("pinned", "contact")
+#: ``string.sections[i].support`` of a stabilizer: how the lateral BHA model holds it (:class:`SupportKind`).
+STABILIZER_SUPPORTS = SupportKind.labels()
 
 
 def kind_from_name(name: str) -> str:
@@ -124,7 +125,7 @@ class Section(Group):
         ),
     )
     support: str = field(
-        default="pinned",
+        default=SupportKind.PINNED.label,
         metadata=param(
             "",
             "stabilizer only: pinned (a pinned support at the hole centre, as linear critical-speed programs "
@@ -144,7 +145,7 @@ class Section(Group):
                 f"{p}.inner_diameter = {self.inner_diameter:g} m: must be < outer_diameter = {self.outer_diameter:g} m"
             )
         if not self.is_stabilizer:
-            for name, unset in (("blade_diameter", 0.0), ("blade_length", 0.0), ("support", "pinned")):
+            for name, unset in (("blade_diameter", 0.0), ("blade_length", 0.0), ("support", SupportKind.PINNED.label)):
                 value = getattr(self, name)
                 if value != unset:
                     shown = f"{value:g} m" if isinstance(value, float) else repr(value)

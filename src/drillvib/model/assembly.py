@@ -378,7 +378,7 @@ def assemble(cfg: Config, *, whole_bha: bool | None = None) -> Model:
 
 def span_ends(fem: BeamModel) -> np.ndarray:
     """Ends of the free spans of the lateral model [m]: the bit, the pinned supports and the top."""
-    pins = [s.position for s in fem.supports if s.kind == "pinned"]
+    pins = [s.position for s in fem.supports if s.kind.pins]
     ends = np.unique(np.array([0.0, *pins, fem.top]))
     return ends[np.concatenate([[True], np.diff(ends) > 1e-9 * fem.top])]
 
@@ -433,7 +433,7 @@ def bha_stations(
     else:
         clr, rad = np.full(s.shape, float(cfg.clearance)), 0.5 * od
     for sup in fem.supports:
-        if sup.kind == "contact":
+        if sup.kind.contacts:
             s, clr, rad = (
                 np.append(s, sup.position),
                 np.append(clr, sup.clearance),

@@ -30,14 +30,14 @@ from dataclasses import dataclass
 import numpy as np
 import scipy.linalg
 
+from drillvib.config.choices import SupportKind
 from drillvib.physics import beam
 
 __all__ = [
-    "SUPPORT_KINDS", "TOP_BOUNDARIES", "Segment", "Support", "BeamModel", "Mesh", "LateralMatrices",
+    "TOP_BOUNDARIES", "Segment", "Support", "BeamModel", "Mesh", "LateralMatrices",
     "mesh", "neutral_point", "element_phi", "constrained_dofs", "lateral_matrices", "buckling_factor",
 ]  # fmt: skip
 
-SUPPORT_KINDS = ("pinned", "contact")
 TOP_BOUNDARIES = ("pinned", "clamped", "free")
 
 
@@ -62,9 +62,17 @@ class Support:
     """A stabilizer station of the lateral model."""
 
     position: float  # [m] above the bit
-    kind: str  # "pinned" | "contact"
+    kind: SupportKind  # (or its spelling, "pinned" | "contact")
     clearance: float = 0.0  # [m] radial gap to the wall (contact)
     name: str = ""
+
+    def __post_init__(self):
+        try:
+            object.__setattr__(self, "kind", SupportKind.of(self.kind))
+        except ValueError:
+            raise ValueError(
+                f"Support {self.name!r}: kind {self.kind!r} is not one of {', '.join(SupportKind.labels())}"
+            ) from None
 
 
 @dataclass(frozen=True)
@@ -97,8 +105,6 @@ class BeamModel:
                 raise ValueError(f"BeamModel: segment {i} needs EI > 0, mass > 0 and shear stiffness > 0")
             edge = seg.top
         for sup in self.supports:
-            if sup.kind not in SUPPORT_KINDS:
-                raise ValueError(f"BeamModel: support {sup.name!r} kind {sup.kind!r}, expected one of {SUPPORT_KINDS}")
             if not 0.0 < sup.position <= edge * (1 + 1e-12):
                 raise ValueError(f"BeamModel: support {sup.name!r} at {sup.position:g} m is outside (0, {edge:g}] m")
             if sup.clearance < 0.0:
@@ -231,7 +237,7 @@ def element_phi(model: BeamModel, m: Mesh) -> np.ndarray:
 def constrained_dofs(model: BeamModel, m: Mesh) -> np.ndarray:
     """DOFs fixed in the modal analyses: bit u, pinned supports' u, the top's boundary condition."""
     fixed = {0}
-    fixed.update(2 * m.index(s.position) for s in model.supports if s.kind == "pinned")
+    fixed.update(2 * m.index(s.position) for s in model.supports if s.kind.pins)
     top = len(m.nodes) - 1
     if model.top_boundary in ("pinned", "clamped"):
         fixed.add(2 * top)

@@ -38,6 +38,7 @@ from typing import NamedTuple
 
 import numpy as np
 
+from drillvib.config.choices import SupportKind
 from drillvib.config.fields import ConfigError
 from drillvib.config.schema import Config, Section
 from drillvib.model.beam_fe import BeamModel, Segment, Support
@@ -138,15 +139,15 @@ def _supports(cfg: Config, top: float) -> tuple[Support, ...]:
         if pos >= top - 1e-9:
             continue  # at or above the model's top: the top boundary holds it
         name = f"{sec.name} (string.sections.{i})"
-        if sec.support == "pinned":
-            out.append(Support(position=pos, kind="pinned", name=name))
-            continue
-        if hole <= 0.0:
+        kind = SupportKind.of(sec.support)
+        if kind.contacts and hole <= 0.0:
             raise ConfigError(
-                f"string.sections.{i}.support = 'contact': a contact stabilizer needs hole.diameter (its blade clearance)"
+                f"string.sections.{i}.support = {kind.label!r}: a contact stabilizer needs hole.diameter "
+                "(its blade clearance)"
             )
-        blade = sec.blade_diameter or hole
-        out.append(Support(position=pos, kind="contact", clearance=0.5 * (hole - blade), name=name))
+        out.append(
+            Support(position=pos, kind=kind, clearance=kind.clearance(hole, sec.blade_diameter or hole), name=name)
+        )
     return tuple(out)  # the paper's span has no stabilizer component: its stabilizer is the top boundary
 
 

@@ -126,7 +126,7 @@ def node_clearance(model: BeamModel, m: Mesh) -> np.ndarray:
         gap = 0.5 * (model.hole_diameter - node_od)
         c = np.where(gap > 0.0, gap, math.inf)
     for s in model.supports:
-        if s.kind == "contact":
+        if s.kind.contacts:
             c[m.index(s.position)] = s.clearance
     return c
 
@@ -261,7 +261,7 @@ def static_state(model: BeamModel, *, max_iterations: int | None = None) -> Stat
     names, spos, sfor = ["bit"], [0.0], [r[0]]
     for s in model.supports:
         i = m.index(s.position)
-        if s.kind == "pinned" and i not in held:
+        if s.kind.pins and i not in held:
             held.add(i)
             names.append(s.name or f"support at {s.position:g} m")
             spos.append(s.position)

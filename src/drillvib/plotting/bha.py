@@ -15,6 +15,7 @@ import numpy as np
 from matplotlib.axes import Axes
 from matplotlib.figure import Figure
 
+from drillvib.config.choices import SupportKind
 from drillvib.config.units import RPM
 from drillvib.plotting.panels import finish, new_axes
 from drillvib.plotting.scales import scale
@@ -30,7 +31,7 @@ def _mark_supports(ax: Axes, supports: list[dict], top: float, top_boundary: str
     ax.axvline(0.0, color=C_GREY, lw=1)
     ax.annotate("bit", (0.0, 0.0), xytext=(2, 4), textcoords="offset points", fontsize=7, color=C_GREY)
     for s in supports:
-        style = "-" if s["kind"] == "pinned" else ":"
+        style = "-" if SupportKind.of(s["kind"]).pins else ":"  # a pin solid, a contact station dotted
         ax.axvline(s["position_m"], color=C_WALL, lw=1, ls=style)
         ax.annotate(s["name"].split(" (")[0], (s["position_m"], 0.0), xytext=(2, -10), textcoords="offset points",
                     fontsize=7, color=C_WALL, rotation=90, va="top")  # fmt: skip
