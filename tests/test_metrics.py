@@ -350,3 +350,51 @@ def test_the_three_stick_slip_conventions_by_hand():
     assert m["stick_slip_severity"] == pytest.approx(10.0 / mean, rel=1e-15)
     assert m["stick_slip_index_half_range"] == pytest.approx(5.0 / mean, rel=1e-15)
     assert m["stick_slip_index_std"] == pytest.approx(float(np.std(speed)) / mean, rel=1e-15)
+
+
+# ---------------------------------------------------------------- the one analysis window
+
+
+def _windowed():
+    """Every analysis of a run that takes a ``discard``, as ``f(ds, discard)``."""
+    from drillvib.analysis.mechanisms import overspeed
+    from drillvib.analysis.poincare import poincare_section
+    from drillvib.analysis.spectra import power_spectrum
+
+    return {
+        "metrics": lambda ds, d: M.response_metrics(ds, discard=d),
+        "spectrum": lambda ds, d: power_spectrum(ds, "x", discard=d),
+        "poincare": lambda ds, d: poincare_section(ds, discard=d),
+        "overspeed": lambda ds, d: overspeed(ds, discard=d),
+    }
+
+
+@pytest.mark.parametrize("name", ["metrics", "spectrum", "poincare", "overspeed"])
+def test_every_analysis_refuses_a_window_past_the_run_or_nan(name):
+    # one function (analysis.events.analysis_window): the mechanisms kept the last sample, the
+    # spectra and the sections their own test, before issue 21
+    ds = synthetic_run(T_GRID, **circular_orbit(T_GRID, 0.02, 3.0))
+    f = _windowed()[name]
+    f(ds, 5.0)  # inside: fine
+    with pytest.raises(ValueError, match=r"discard = 10.5 s: beyond the last sample at 10.0 s"):
+        f(ds, 10.5)
+    with pytest.raises(ValueError, match="discard = nan s"):
+        f(ds, math.nan)
+
+
+def test_the_window_is_the_samples_from_discard_and_a_tail_is_its_last_seconds():
+    from drillvib.analysis.attractors import classify
+    from drillvib.analysis.events import analysis_window
+    from drillvib.analysis.mechanisms import overspeed
+
+    spin = np.where(T_GRID < 4.0, 2.0, 6.0)  # a step at 4 s: the window decides the mean
+    ds = synthetic_run(T_GRID, **circular_orbit(T_GRID, 0.02, 3.0), bit_speed=spin)
+    keep, t_a, t_b = analysis_window(ds, 4.0)
+    assert (t_a, t_b) == (4.0, 10.0) and keep.sum() == 6001  # 4.000 ... 10.000 s at 1 ms
+    assert analysis_window(ds, -1.0)[1] == 0.0  # before the first sample: the whole run
+    # exact: every sample of the window has bit speed 6
+    assert overspeed(ds, discard=4.0)["bit_speed_mean_rad_s"] == 6.0
+    assert M.response_metrics(ds, discard=4.0)["bit_speed_mean_rad_s"] == 6.0
+    # the attractor's tail of 6 s is the same window (t_b - 6 = 4 s)
+    c = classify(ds, radius=0.1, tail=6.0)
+    assert c["tail_s"] == 6.0 and c["bit_speed_mean_rad_s"] == 6.0

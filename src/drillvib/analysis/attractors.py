@@ -31,6 +31,7 @@ from collections.abc import Iterable, Sequence
 import numpy as np
 import xarray as xr
 
+from drillvib.analysis.events import analysis_window
 from drillvib.analysis.mechanisms import ROLLING_TOLERANCE, rolling_ratio
 from drillvib.analysis.metrics import clearance_of, response_metrics
 
@@ -101,9 +102,8 @@ def classify(ds: xr.Dataset, *, radius: float, tail: float = TAIL) -> dict:
     ``bit_speed_mean_rad_s``, ``max_radial_deflection_m``, ``tail_s``.
     """
     t = ds["time"].values
-    start = max(float(t[0]), float(t[-1]) - float(tail))
+    keep, start, _ = analysis_window(ds, float(t[-1]) - float(tail))  # the tail: the window of its last seconds
     m = response_metrics(ds, discard=start)
-    keep = t >= start
     dc = clearance_of(ds)
     touch = ds["contact_force"].values[keep] > 0.0
     ratio = rolling_ratio(ds["whirl_speed"].values[keep], ds["bit_speed"].values[keep], radius, dc)

@@ -23,11 +23,16 @@ __all__ = ["analysis_window", "entry_rows", "locates", "window_impacts", "impact
 def analysis_window(ds: xr.Dataset, discard: float) -> tuple[np.ndarray, float, float]:
     """The analysis window: (mask of its samples, t_a [s], t_b [s]), t_a = max(t_0, discard).
 
-    Raises ``ValueError`` for a run without samples or a ``discard`` beyond the last one.
+    The one window of every analysis of a run (docs/metrics.md §1): the metrics,
+    tool logs, spectra, Poincare sections, mechanisms and the attractor's tail
+    (the last L seconds: ``discard = t_b - L``).  Raises ``ValueError`` for a run
+    without samples, a NaN ``discard`` or one beyond the last sample.
     """
     t = ds.variables["time"].values
     if t.size == 0:
         raise ValueError("the dataset has no samples")
+    if np.isnan(discard):
+        raise ValueError("discard = nan s: must be a number of seconds")
     t_a = max(float(t[0]), float(discard))
     t_b = float(t[-1])
     if t_a > t_b:

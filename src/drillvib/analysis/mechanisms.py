@@ -31,6 +31,7 @@ import math
 import numpy as np
 import xarray as xr
 
+from drillvib.analysis.events import analysis_window
 from drillvib.analysis.metrics import clearance_of, response_metrics
 
 __all__ = [
@@ -54,11 +55,6 @@ __all__ = [
 ROLLING_TOLERANCE = 0.01
 
 
-def _window(ds: xr.Dataset, discard: float) -> np.ndarray:
-    t = ds["time"].values
-    return t >= min(float(discard), float(t[-1]))
-
-
 def overspeed(ds: xr.Dataset, *, discard: float = 0.0) -> dict[str, float]:
     """Mean bit and table speed over ``t >= discard`` against the set-point ``attrs["rotary_speed"]``.
 
@@ -67,7 +63,7 @@ def overspeed(ds: xr.Dataset, *, discard: float = 0.0) -> dict[str, float]:
     Omega - 1 [1] (positive: the bit turns faster than the drive's set-point).
     In the axial-lateral model both speeds are Omega (theta = Omega t).
     """
-    keep = _window(ds, discard)
+    keep = analysis_window(ds, discard)[0]
     om = float(ds.attrs.get("rotary_speed", math.nan))
     bit = float(np.mean(ds["bit_speed"].values[keep]))
     table = float(np.mean(ds["table_speed"].values[keep])) if "table_speed" in ds else om
@@ -159,7 +155,7 @@ def forcing_at_resonance(
       P(t) int zeta_s^2, eq. 23).  A steady spin puts W's fluctuation
       P_f sin(n theta) at n Omega only.
     """
-    keep = _window(ds, discard)
+    keep = analysis_window(ds, discard)[0]
     t = ds["time"].values[keep]
     th = spin_angle(ds)[keep]
     dth = ds["bit_speed"].values[keep]
@@ -200,7 +196,7 @@ def mechanisms(
     m = response_metrics(ds, discard=discard)
     out = overspeed(ds, discard=discard)
     dc = clearance_of(ds)
-    keep = _window(ds, discard)
+    keep = analysis_window(ds, discard)[0]
     ratio = rolling_ratio(ds["whirl_speed"].values[keep], ds["bit_speed"].values[keep], radius, dc)
     touch = ds["contact_force"].values[keep] > 0.0
     rolling = touch & (np.abs(ratio - 1.0) < ROLLING_TOLERANCE)

@@ -22,6 +22,8 @@ import numpy as np
 import xarray as xr
 from scipy import interpolate
 
+from drillvib.analysis.events import analysis_window
+
 #: variables sampled by a Poincare section unless asked otherwise
 SECTION_VARIABLES = (
     "x",
@@ -45,6 +47,12 @@ def forcing_period(rotary_speed: float, per_revolution: int = 1) -> float:
     if int(per_revolution) != per_revolution or per_revolution < 1:
         raise ValueError(f"per_revolution = {per_revolution}: must be an integer >= 1")
     return 2 * np.pi / (per_revolution * rotary_speed)
+
+
+def section_discard(t_first: float, t_last: float) -> float:
+    """The default ``discard`` [s] of a Poincare section or a bifurcation diagram: the first half of the run
+    (``t_first`` to ``t_last`` [s]) is the transient, so the points lie on the settled orbit."""
+    return float(t_first) + 0.5 * (float(t_last) - float(t_first))
 
 
 def section_times(t_first: float, t_last: float, period: float, *, phase: float = 0.0) -> np.ndarray:
@@ -84,7 +92,8 @@ def poincare_section(
     """
     t = ds["time"].values
     period = forcing_period(float(ds.attrs.get("rotary_speed", np.nan)), per_revolution)
-    tk = section_times(max(float(t[0]), discard), float(t[-1]), period, phase=phase)
+    _, t_a, t_b = analysis_window(ds, discard)
+    tk = section_times(t_a, t_b, period, phase=phase)
     names = [v for v in (SECTION_VARIABLES if variables is None else variables) if v in ds]
     if variables is not None and len(names) != len(variables):
         raise ValueError(f"variables {sorted(set(variables) - set(names))}: not in the dataset")

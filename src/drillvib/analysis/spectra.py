@@ -9,6 +9,8 @@ import numpy as np
 import xarray as xr
 from scipy import signal
 
+from drillvib.analysis.events import analysis_window
+
 
 def _uniform_rate(t: np.ndarray) -> float:
     """Sample rate of a uniform time grid [Hz]; ValueError if it is not uniform."""
@@ -25,7 +27,7 @@ def _series(ds: xr.Dataset, variable: str, discard: float) -> tuple[np.ndarray, 
     if variable not in ds or ds[variable].dims != ("time",):
         raise ValueError(f"variable {variable!r}: not a time series of this dataset")
     t = ds["time"].values
-    keep = t >= discard
+    keep = analysis_window(ds, discard)[0]
     if keep.sum() < 2:
         raise ValueError(f"discard = {discard} s leaves fewer than two samples")
     return t[keep], ds[variable].values[keep]

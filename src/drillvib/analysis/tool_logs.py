@@ -54,6 +54,7 @@ from collections.abc import Mapping, Sequence
 import numpy as np
 import xarray as xr
 
+from drillvib.analysis.events import analysis_window
 from drillvib.analysis.series import stick_slip_severity, whirl_direction
 from drillvib.results.dataset import config_of
 
@@ -312,8 +313,7 @@ def tool_metrics(
     """
     if "sensor_acc_lateral_g" not in ds:
         return {}
-    t = ds["time"].values
-    keep = t >= discard
+    keep = analysis_window(ds, discard)[0]
     out: dict[str, float] = {}
     for name in (str(n) for n in ds["sensor"].values):
         a = ds["sensor_acc_lateral_g"].sel(sensor=name).values[keep]

@@ -195,10 +195,12 @@ def sweep(
 
         figures = plot_all(result.summary, result.folder / "plots", units=units, bands=_bands(base))
     if plots and has_metrics and speed_only and keep != "metrics":  # the diagrams read the kept series
+        from drillvib.analysis.poincare import section_discard
         from drillvib.plotting import plot_bifurcation
 
         # Poincare points of the second half of each run: the transient left out
-        for model, bd in sw.bifurcation(result.folder, result.summary, discard=0.5 * base.solver.duration).items():
+        disc = section_discard(0.0, base.solver.duration)
+        for model, bd in sw.bifurcation(result.folder, result.summary, discard=disc).items():
             p = result.folder / "plots" / f"bifurcation_{model}.png"
             plot_bifurcation(bd, p)
             figures.append(p)

@@ -16,7 +16,7 @@ from matplotlib.axes import Axes
 from matplotlib.figure import Figure
 
 from drillvib.analysis.metrics import clearance_of
-from drillvib.analysis.poincare import poincare_section
+from drillvib.analysis.poincare import poincare_section, section_discard
 from drillvib.plotting.panels import finish, given_axes, run_title, wall_circle
 from drillvib.plotting.scales import label, scale
 from drillvib.plotting.style import C_MAIN, C_WALL, STYLE
@@ -58,7 +58,7 @@ def plot_poincare(
     """
     t = ds["time"].values
     kd, kw = scale("deflection", units)[0], scale("speed", units)[0]
-    disc = 0.5 * (t[-1] - t[0]) + t[0] if discard is None else discard
+    disc = section_discard(t[0], t[-1]) if discard is None else discard
     sec = poincare_section(ds, per_revolution=per_revolution, discard=disc)
     tk = sec["section_time"].values
     with plt.rc_context(STYLE):

@@ -21,7 +21,7 @@ import numpy as np
 import xarray as xr
 
 from drillvib.analysis.metrics import response_metrics
-from drillvib.analysis.poincare import forcing_period, poincare_section
+from drillvib.analysis.poincare import forcing_period, poincare_section, section_discard
 from drillvib.config.schema import Config
 from drillvib.config.toml import dumps, loads, override
 from drillvib.sweep.axes import MODEL, SPEED, define
@@ -174,7 +174,7 @@ def bifurcation_diagram(
         raised raises :class:`~drillvib.sweep.errors.SweepError` naming it.
     """
     dur = float(config.solver.duration if duration is None else duration)
-    disc = 0.5 * dur if discard is None else float(discard)
+    disc = section_discard(0.0, dur) if discard is None else float(discard)
     speeds = [float(om) for om in np.asarray(rotary_speeds, dtype=float).ravel()]
     rate = config.solver.sample_rate
 
