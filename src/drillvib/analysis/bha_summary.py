@@ -16,7 +16,7 @@ import time
 import numpy as np
 
 from drillvib.analysis import bha_modes, bha_statics
-from drillvib.analysis.critical_speeds import RPM, bands_to_avoid, critical_speeds, excitation_orders
+from drillvib.analysis.critical_speeds import RPM, bands_rpm, bands_to_avoid, critical_speeds, excitation_orders
 from drillvib.config.schema import Config
 from drillvib.model.bha import beam_model, model_top, string_arrays
 
@@ -134,15 +134,7 @@ def bha_modes_summary(
         "band_margin": cfg.bha.band_margin,
         "listed_speeds_rpm": [min_speed / RPM, max_speed / RPM],
         "critical_speeds": [c.as_dict(omega) for c in crit],
-        "bands_to_avoid_rpm": [
-            {
-                "low_rpm": lo / RPM,
-                "high_rpm": hi / RPM,
-                "sources": names,
-                "contains_operating_speed": bool(lo <= omega <= hi),
-            }
-            for lo, hi, names in bands
-        ],  # fmt: skip
+        "bands_to_avoid_rpm": bands_rpm(bands, omega),
         "n_modes": n_modes,
         "clear_windows_rpm": _clear_windows(bands, min_speed, max_speed),
         "mode_shapes": {"nodes_m": lat.nodes.tolist(), "lateral": lat.shapes[:n_modes].tolist()},

@@ -35,7 +35,7 @@ import numpy as np
 
 from drillvib.config.units import RPM
 
-__all__ = ["RPM", "CriticalSpeed", "excitation_orders", "critical_speeds", "bands_to_avoid"]
+__all__ = ["RPM", "CriticalSpeed", "excitation_orders", "critical_speeds", "bands_to_avoid", "bands_rpm"]
 
 
 @dataclass(frozen=True)
@@ -154,3 +154,17 @@ def bands_to_avoid(criticals: list[CriticalSpeed], speed_of: str = "string") -> 
         else:
             out.append((c.band_low, c.band_high, [label]))
     return out
+
+
+def bands_rpm(bands: list[tuple[float, float, list[str]]], omega: float) -> list[dict]:
+    """:func:`bands_to_avoid` as the rows of a summary: ``low_rpm``, ``high_rpm``, ``sources`` and
+    ``contains_operating_speed`` (the operating speed ``omega`` [rad/s] inside the band)."""
+    return [
+        {
+            "low_rpm": lo / RPM,
+            "high_rpm": hi / RPM,
+            "sources": names,
+            "contains_operating_speed": bool(lo <= omega <= hi),
+        }
+        for lo, hi, names in bands
+    ]

@@ -26,7 +26,7 @@ import numpy as np
 from drillvib.analysis import bha_modes
 from drillvib.analysis.bha_summary import DEFAULT_LOW_RPM, bha_modes_summary, bit_order
 from drillvib.analysis.campbell import critical_speed_table
-from drillvib.analysis.critical_speeds import RPM, CriticalSpeed, bands_to_avoid, excitation_orders
+from drillvib.analysis.critical_speeds import RPM, CriticalSpeed, bands_rpm, bands_to_avoid, excitation_orders
 from drillvib.analysis.floquet import SPEED_RANGE, instability_intervals, lateral_system
 from drillvib.analysis.torsion import critical_bit_slope, torsional_stability
 from drillvib.config.schema import Config
@@ -276,15 +276,7 @@ def bha_summary(cfg: Config, bit_factor: int | None = None, speed_range=None, *,
         "model_top_m": modes["model_top_m"],
         "natural_frequencies": {d: modes[d][:n_modes] for d in ("lateral", "axial", "torsional")},
         "critical_speeds": [c.as_dict(omega) | {"whirl": whirl.get(id(c))} for c in crit],
-        "bands_to_avoid_rpm": [
-            {
-                "low_rpm": a / RPM,
-                "high_rpm": b / RPM,
-                "sources": names,
-                "contains_operating_speed": bool(a <= omega <= b),
-            }
-            for a, b, names in bands
-        ],
+        "bands_to_avoid_rpm": bands_rpm(bands, omega),
         "campbell": {
             "orders": sorted({c.order for c in crit if c.direction == "lateral"} | {1.0}),
             "speeds_rad_s": grid.tolist(),
