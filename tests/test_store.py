@@ -22,7 +22,6 @@ import drillvib.sweep as S
 from _support import no_timing, short_base
 from drillvib.analysis.metrics import case_metrics
 from drillvib.config.toml import dumps, loads, override, preset
-from drillvib.files import is_temporary
 from drillvib.results.dataset import METRIC_SERIES, read_netcdf
 from drillvib.simulate import simulate
 from drillvib.sweep import case as sweep_case
@@ -183,6 +182,8 @@ SERIES_SWEEP = ["sweep", "--preset", "paper", "--omega", "5,6,7", "--duration", 
 
 
 def _check_full_disk(p: subprocess.CompletedProcess, folder) -> None:
+    from drillvib.files import is_temporary
+
     lines = p.stderr.strip().splitlines()
     assert p.returncode == 2 and len(lines) == 1, p.stderr
     assert lines[0].startswith("drillvib: error: no space left on device writing ") and str(folder) in lines[0]

@@ -196,7 +196,6 @@ def converge(
     Example: drillvib converge --preset land-12in --modes 1,2,3,5,8 --duration 20 --json
     """
     from drillvib.analysis.convergence import DEFAULT_METRICS, convergence, format_table, verdicts
-    from drillvib.results.dataset import write_netcdf
 
     cfg = _base(config, preset, sets, duration, sample_rate)
     if save is not None:  # checked before any run, like every output of the CLI
@@ -218,6 +217,8 @@ def converge(
     except (ValueError, KeyError) as exc:
         raise BadInput(str(exc).strip("'\"")) from None
     if save is not None:
+        from drillvib.results.dataset import write_netcdf  # atomic, the target checked (drillvib.files)
+
         write_netcdf(table, save)
     if as_json:
         click.echo(json.dumps(_json_safe(verdicts(table)), indent=2))
