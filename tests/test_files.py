@@ -218,3 +218,53 @@ def test_json_safe_gives_strict_json():
     assert type(out["1"]["np"][1]) is int and type(out["1"]["np"][2]) is bool
     assert json.loads(json.dumps(out, allow_nan=False)) == out  # strict JSON, and it round-trips
     assert json_safe(out) == out  # a second pass changes nothing
+
+
+# --------------------------------------------------------------------------- every writer goes through it
+
+#: calls that write a file, by the name called
+WRITING_CALLS = {"write_text", "write_bytes", "savefig", "to_netcdf", "to_zarr", "savetxt", "replace", "rename",
+                 "mkstemp", "mkdtemp", "NamedTemporaryFile", "open"}  # fmt: skip
+#: the writing calls outside drillvib/files.py, each with why it is not a write of a target file
+ALLOWED = {
+    ("plotting/panels.py", "savefig"): "into the temporary file of files.write_with",
+    ("paper/figures.py", "savefig"): "into the temporary file of files.write_with",
+    ("report/static.py", "savefig"): "into a BytesIO: the report embeds the PNG",
+    ("results/dataset.py", "to_netcdf"): "into memory (no path); the bytes go to files.atomic_write",
+    ("results/exports.py", "savetxt"): "into a StringIO; the text goes to files.atomic_write",
+    ("results/exports.py", "open"): "reading",
+    ("simulate.py", "open"): "reading /proc/meminfo",
+    ("sweep/store.py", "to_zarr"): "the Zarr store writes each chunk to a temporary file and renames it",
+    ("sweep/store.py", "open"): "the flock of the lock file, and cutting a torn journal line in place",
+    ("cli/common.py", "mkstemp"): "check_output's writability probe, removed at once",
+}
+
+
+def _writing_calls() -> set[tuple[str, str]]:
+    import ast
+    from pathlib import Path
+
+    src = Path(files.__file__).parent
+    found = set()
+    for path in src.rglob("*.py"):
+        rel = path.relative_to(src).as_posix()
+        if rel == "files.py":
+            continue
+        for node in ast.walk(ast.parse(path.read_text())):
+            if isinstance(node, ast.Call):
+                f = node.func
+                name = f.attr if isinstance(f, ast.Attribute) else f.id if isinstance(f, ast.Name) else ""
+                if name == "replace" and not (isinstance(f, ast.Attribute) and ast.unparse(f.value) == "os"):
+                    continue  # str.replace, dataclasses.replace
+                if name == "rename" and not (isinstance(f, ast.Attribute) and ast.unparse(f.value) == "os"):
+                    continue  # xarray's rename of variables
+                if name in WRITING_CALLS:
+                    found.add((rel, name))
+    return found
+
+
+def test_every_writer_goes_through_drillvib_files():
+    found = _writing_calls()
+    stray = sorted(found - set(ALLOWED))
+    assert not stray, f"write through drillvib.files (atomic_write, write_with, append): {stray}"
+    assert not set(ALLOWED) - found, f"stale entries of ALLOWED: {sorted(set(ALLOWED) - found)}"
