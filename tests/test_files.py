@@ -233,7 +233,7 @@ ALLOWED = {
     ("results/dataset.py", "to_netcdf"): "into memory (no path); the bytes go to files.atomic_write",
     ("results/exports.py", "savetxt"): "into a StringIO; the text goes to files.atomic_write",
     ("results/exports.py", "open"): "reading",
-    ("simulate.py", "open"): "reading /proc/meminfo",
+    ("results/memory.py", "open"): "reading /proc/meminfo",
     ("sweep/store.py", "to_zarr"): "the Zarr store writes each chunk to a temporary file and renames it",
     ("sweep/store.py", "open"): "the flock of the lock file, and cutting a torn journal line in place",
     ("cli/common.py", "mkstemp"): "check_output's writability probe, removed at once",
