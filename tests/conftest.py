@@ -111,6 +111,8 @@ SLOW = {
     # issue 14: the two slowest of the fast set (quiet machine), to keep make test under 60 s
     "tests/test_bha.py::test_stability_on_a_stabilized_bha": 1.52,
     "tests/test_sweep.py::test_keep_per_case_and_asking_more_later": 1.51,
+    # issue 21: imports every module of the package (matplotlib, Dask...), measured alone under load
+    "tests/test_layers.py::test_every_public_name_resolves_through_its_facade": 4.8,
     # issue 22's starts, measured alone under the load of three other sessions
     "tests/test_bha_start.py::test_the_torsional_start_carries_the_wall_friction_torque": 4.1,
     "tests/test_bha_start.py::test_a_narrowly_missed_static_solve_starts_from_its_root_not_inside_the_wall": 2.0,

@@ -187,3 +187,92 @@ def test_the_private_name_check_sees_each_form(tmp_path):
     finally:
         SRC = saved
     assert len(found) == 4, found
+
+
+# ---------------------------------------------------------------- the facades (issue 21)
+
+
+def _subpackages() -> list[str]:
+    return sorted(p.name for p in SRC.iterdir() if (p / "__init__.py").exists())
+
+
+def _public(sub: str) -> set[str]:
+    """The public surface of a subpackage: its ``__all__``, read from the source of its ``__init__``."""
+    tree = ast.parse((SRC / sub / "__init__.py").read_text())
+    for node in tree.body:
+        if isinstance(node, ast.Assign) and any(getattr(t, "id", "") == "__all__" for t in node.targets):
+            return set(ast.literal_eval(node.value))
+    return set()
+
+
+def _cross_imports(path: Path) -> list[tuple[str, str, str]]:
+    """(importing module, subpackage imported from, name) of every import of another subpackage's name."""
+    me = _module_name(path)
+    mine = me.split(".")[1] if me.count(".") >= 1 else ""
+    subs = set(_subpackages())
+    out = []
+    for node in ast.walk(ast.parse(path.read_text())):
+        if isinstance(node, ast.ImportFrom) and node.level == 0 and (node.module or "").startswith("drillvib."):
+            sub = node.module.split(".")[1]
+            if sub in subs and sub != mine:
+                out += [(me, sub, a.name) for a in node.names]
+        elif isinstance(node, ast.Import):
+            for a in node.names:
+                parts = a.name.split(".")
+                if len(parts) >= 3 and parts[0] == "drillvib" and parts[1] in subs and parts[1] != mine:
+                    out.append((me, parts[1], parts[2]))
+    return out
+
+
+def test_every_subpackage_declares_its_public_surface():
+    missing = [sub for sub in _subpackages() if not _public(sub)]
+    assert not missing, f"no __all__ in the __init__ of {missing}"
+
+
+def test_a_layer_uses_only_the_public_names_of_another():
+    """A module imports from another subpackage only the names its facade declares (``__all__``):
+    through the facade (``from drillvib.model import assemble``) or the module that defines them."""
+    bad = [
+        f"{me} imports {name!r} of drillvib.{sub}, which its facade does not declare public"
+        for path in SRC.rglob("*.py")
+        for me, sub, name in _cross_imports(path)
+        if name not in _public(sub)
+    ]
+    assert not bad, "\n".join(sorted(set(bad)))
+
+
+def test_every_public_name_resolves_through_its_facade():
+    """Each declared name can be had from the facade (eagerly imported, a submodule, or lazily, PEP 562)."""
+    import importlib
+
+    bad = []
+    for sub in _subpackages():
+        if sub == "verification":
+            continue  # its modules need SymPy, an optional dependency (tests/test_derivation.py imports them)
+        package = importlib.import_module(f"drillvib.{sub}")
+        for name in sorted(_public(sub)):
+            try:
+                getattr(package, name)
+            except AttributeError:
+                try:
+                    importlib.import_module(f"drillvib.{sub}.{name}")
+                except ImportError:
+                    bad.append(f"drillvib.{sub}.{name}")
+    assert not bad, "declared public but not reachable: " + ", ".join(bad)
+
+
+def test_the_facade_rule_sees_a_private_reach(tmp_path):
+    """The rule itself: an import of a name another subpackage does not declare is reported."""
+    src = tmp_path / "drillvib" / "sweep" / "probe.py"
+    (tmp_path / "drillvib" / "model").mkdir(parents=True)
+    src.parent.mkdir(parents=True)
+    (tmp_path / "drillvib" / "model" / "__init__.py").write_text('__all__ = ["assemble"]\n')
+    (src.parent / "__init__.py").write_text('__all__ = ["run"]\n')
+    src.write_text("from drillvib.model.assembly import assemble, Layout\nimport drillvib.model.kernels\n")
+    global SRC
+    saved, SRC = SRC, tmp_path / "drillvib"
+    try:
+        found = [(sub, name) for me, sub, name in _cross_imports(src) if name not in _public(sub)]
+    finally:
+        SRC = saved
+    assert found == [("model", "Layout"), ("model", "kernels")], found

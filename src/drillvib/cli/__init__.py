@@ -19,4 +19,7 @@ compare       ``compare``: the same sweep over two to four configurations
 
 from drillvib.cli.main import main as main
 
-__all__ = ["main"]
+#: the public surface of this subpackage: what the layers above may import
+__all__ = [
+    "main",
+]

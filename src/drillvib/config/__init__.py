@@ -32,7 +32,57 @@ from drillvib.config.toml import preset as preset
 from drillvib.config.toml import preset_names as preset_names
 from drillvib.config.toml import save as save
 
+#: the names this facade gives the layers above without importing their modules until used (PEP 562)
+_LAZY = {
+    "BitLaw": "drillvib.config.choices",
+    "BitWeight": "drillvib.config.choices",
+    "LBF": "drillvib.config.units",
+    "MODEL_KINDS": "drillvib.config.schema",
+    "ModelKind": "drillvib.config.choices",
+    "RPM": "drillvib.config.units",
+    "Section": "drillvib.config.schema",
+    "StickModel": "drillvib.config.choices",
+    "SupportKind": "drillvib.config.choices",
+    "WOB_ALIASES": "drillvib.config.schema",
+    "sensor_spec": "drillvib.config.sensors",
+    "sensor_specs": "drillvib.config.sensors",
+}
+
+
+def __getattr__(name: str):
+    if name in _LAZY:
+        import importlib
+
+        return getattr(importlib.import_module(_LAZY[name]), name)
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+
+
+#: the public surface of this subpackage: what the layers above may import
 __all__ = [
-    "Config", "ConfigError", "ConfigWarning", "describe", "dumps", "from_dict", "load", "loads", "override", "preset",
-    "preset_names", "save", "to_dict",
-]  # fmt: skip
+    "BitLaw",
+    "BitWeight",
+    "Config",
+    "ConfigError",
+    "ConfigWarning",
+    "LBF",
+    "MODEL_KINDS",
+    "ModelKind",
+    "RPM",
+    "Section",
+    "StickModel",
+    "SupportKind",
+    "WOB_ALIASES",
+    "describe",
+    "dumps",
+    "from_dict",
+    "load",
+    "loads",
+    "override",
+    "preset",
+    "preset_names",
+    "save",
+    "sensor_spec",
+    "sensor_specs",
+    "to_dict",
+    "toml",
+]

@@ -36,7 +36,25 @@ from drillvib.integrate.status import Status as Status
 from drillvib.integrate.tableaus import DOP853_TABLEAU as DOP853_TABLEAU
 from drillvib.integrate.tableaus import Dop853Tableau as Dop853Tableau
 
+#: the names this facade gives the layers above without importing their modules until used (PEP 562)
+_LAZY = {
+    "COMPILED_METHODS": "drillvib.integrate.solvers",
+    "solver_of": "drillvib.integrate.solvers",
+    "step_budget": "drillvib.integrate.common",
+}
+
+
+def __getattr__(name: str):
+    if name in _LAZY:
+        import importlib
+
+        return getattr(importlib.import_module(_LAZY[name]), name)
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+
+
+#: the public surface of this subpackage: what the layers above may import
 __all__ = [
+    "COMPILED_METHODS",
     "Compiled",
     "DOP853_TABLEAU",
     "Dop853Tableau",
@@ -45,6 +63,9 @@ __all__ = [
     "SimulationError",
     "Status",
     "check_compiled_method",
+    "compiled",
     "initial_step",
     "result_attrs",
+    "solver_of",
+    "step_budget",
 ]

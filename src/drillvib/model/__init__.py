@@ -29,3 +29,96 @@ sensors         virtual sensors: accelerations, rotation speed, bending moment
 
 Imports :mod:`drillvib.config` and :mod:`drillvib.physics` only.
 """
+
+#: the names this facade gives the layers above without importing their modules until used (PEP 562)
+_LAZY = {
+    "BeamModel": "drillvib.model.beam_fe",
+    "BitLaw": "drillvib.model.record",
+    "COUPLED": "drillvib.model.record",
+    "DOWNHOLE": "drillvib.model.sensors",
+    "KARNOPP": "drillvib.model.record",
+    "KernelParams": "drillvib.model.record",
+    "Model": "drillvib.model.assembly",
+    "PER_SENSOR": "drillvib.model.sensors",
+    "Sensor": "drillvib.model.sensors",
+    "StaticState": "drillvib.model.bha_statics",
+    "StickModel": "drillvib.model.record",
+    "TorsionChain": "drillvib.model.torsion_chain",
+    "assemble": "drillvib.model.assembly",
+    "beam_model": "drillvib.model.bha",
+    "borrowed": "drillvib.model.borrow",
+    "buckling_factor": "drillvib.model.beam_fe",
+    "chain_of_model": "drillvib.model.torsion_chain",
+    "check_sensors": "drillvib.model.sensors",
+    "configured_sensors": "drillvib.model.sensors",
+    "contact_state_numba": "drillvib.model.kernels",
+    "initial_state": "drillvib.model.initial",
+    "lateral_matrices": "drillvib.model.beam_fe",
+    "lateral_stiffness": "drillvib.model.statics",
+    "mesh": "drillvib.model.beam_fe",
+    "model_top": "drillvib.model.bha",
+    "neutral_point": "drillvib.model.beam_fe",
+    "node_clearance": "drillvib.model.bha_statics",
+    "parse_sensor": "drillvib.model.sensors",
+    "rhs_into": "drillvib.model.kernels",
+    "rhs_numba": "drillvib.model.kernels",
+    "rhs_python": "drillvib.model.kernels",
+    "sensor_series": "drillvib.model.sensors",
+    "static_axial_state": "drillvib.model.statics",
+    "static_state": "drillvib.model.bha_statics",
+    "string_arrays": "drillvib.model.bha",
+    "torsional_properties": "drillvib.model.assembly",
+    "work_size": "drillvib.model.kernels",
+}
+
+
+def __getattr__(name: str):
+    if name in _LAZY:
+        import importlib
+
+        return getattr(importlib.import_module(_LAZY[name]), name)
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+
+
+#: the public surface of this subpackage: what the layers above may import
+__all__ = [
+    "BeamModel",
+    "BitLaw",
+    "COUPLED",
+    "DOWNHOLE",
+    "KARNOPP",
+    "KernelParams",
+    "Model",
+    "PER_SENSOR",
+    "Sensor",
+    "StaticState",
+    "StickModel",
+    "TorsionChain",
+    "assemble",
+    "beam_model",
+    "borrowed",
+    "buckling_factor",
+    "chain_of_model",
+    "check_sensors",
+    "configured_sensors",
+    "contact_state_numba",
+    "derived",
+    "initial_state",
+    "lateral_matrices",
+    "lateral_stiffness",
+    "mesh",
+    "model_top",
+    "neutral_point",
+    "node_clearance",
+    "parse_sensor",
+    "rhs_into",
+    "rhs_numba",
+    "rhs_python",
+    "sensor_series",
+    "static_axial_state",
+    "static_state",
+    "string_arrays",
+    "torsion_chain",
+    "torsional_properties",
+    "work_size",
+]

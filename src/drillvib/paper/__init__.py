@@ -21,3 +21,31 @@ attractors  :func:`attractor_study`: which states coexist at a speed and
             their basins (``drillvib attractors``)
 =========== ===============================================================
 """
+
+#: the names this facade gives the layers above without importing their modules until used (PEP 562)
+_LAZY = {
+    "CONFIGS": "drillvib.paper.cases",
+    "attractor_study": "drillvib.paper.attractors",
+    "format_study": "drillvib.paper.attractors",
+    "readings_of": "drillvib.paper.report",
+    "verdict_table": "drillvib.paper.report",
+}
+
+
+def __getattr__(name: str):
+    if name in _LAZY:
+        import importlib
+
+        return getattr(importlib.import_module(_LAZY[name]), name)
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+
+
+#: the public surface of this subpackage: what the layers above may import
+__all__ = [
+    "CONFIGS",
+    "attractor_study",
+    "format_study",
+    "readings_of",
+    "reproduce",
+    "verdict_table",
+]

@@ -45,27 +45,69 @@ from drillvib.plotting.sweep import plot_all as plot_all
 from drillvib.plotting.sweep import plot_heatmap as plot_heatmap
 from drillvib.plotting.sweep import plot_vs_speed as plot_vs_speed
 
+#: the names this facade gives the layers above without importing their modules until used (PEP 562)
+_LAZY = {
+    "MAP_METRICS": "drillvib.plotting.sweep",
+    "MAP_SPEED_UNITS": "drillvib.plotting.sweep",
+    "SPEED_PANELS": "drillvib.plotting.sweep",
+    "axis_values": "drillvib.plotting.sweep",
+    "clipped_bands": "drillvib.plotting.sweep",
+    "drawn_panels": "drillvib.plotting.sweep",
+    "figure_axes": "drillvib.plotting.sweep",
+    "metric_label": "drillvib.plotting.sweep",
+    "metric_scale": "drillvib.plotting.sweep",
+    "plot_bha_campbell": "drillvib.plotting.bha",
+    "plot_compare": "drillvib.plotting.sweep",
+    "plot_statics": "drillvib.plotting.bha",
+    "speed_axis": "drillvib.plotting.sweep",
+}
+
+
+def __getattr__(name: str):
+    if name in _LAZY:
+        import importlib
+
+        return getattr(importlib.import_module(_LAZY[name]), name)
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+
+
+#: the public surface of this subpackage: what the layers above may import
 __all__ = [
-    "KINDS",
-    "plot",
-    "plot_run",
-    "plot_timeseries",
-    "plot_orbit",
-    "plot_deflection",
-    "plot_whirl",
-    "plot_contact",
-    "plot_spectrum",
-    "plot_spectrogram",
-    "plot_poincare",
-    "plot_bifurcation",
-    "plot_campbell",
-    "plot_stability_chart",
-    "plot_vs_speed",
-    "plot_heatmap",
-    "plot_all",
-    "STYLE",
-    "C_WALL",
-    "C_MAIN",
     "C_ALT",
     "C_GREY",
+    "C_MAIN",
+    "C_WALL",
+    "KINDS",
+    "MAP_METRICS",
+    "MAP_SPEED_UNITS",
+    "SPEED_PANELS",
+    "STYLE",
+    "axis_values",
+    "bha",
+    "clipped_bands",
+    "drawn_panels",
+    "figure_axes",
+    "linear",
+    "metric_label",
+    "metric_scale",
+    "plot",
+    "plot_all",
+    "plot_bha_campbell",
+    "plot_bifurcation",
+    "plot_campbell",
+    "plot_compare",
+    "plot_contact",
+    "plot_deflection",
+    "plot_heatmap",
+    "plot_orbit",
+    "plot_poincare",
+    "plot_run",
+    "plot_spectrogram",
+    "plot_spectrum",
+    "plot_stability_chart",
+    "plot_statics",
+    "plot_timeseries",
+    "plot_vs_speed",
+    "plot_whirl",
+    "speed_axis",
 ]

@@ -23,4 +23,26 @@ from drillvib.report.placement import SENSOR_WALL as SENSOR_WALL
 from drillvib.report.placement import default_sensors as default_sensors
 from drillvib.report.sources import read_source as read_source
 
-__all__ = ["render_report", "write_report", "read_source", "default_sensors", "SENSOR_WALL"]
+#: the names this facade gives the layers above without importing their modules until used (PEP 562)
+_LAZY = {
+    "critical_bands": "drillvib.report.critical",
+}
+
+
+def __getattr__(name: str):
+    if name in _LAZY:
+        import importlib
+
+        return getattr(importlib.import_module(_LAZY[name]), name)
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+
+
+#: the public surface of this subpackage: what the layers above may import
+__all__ = [
+    "SENSOR_WALL",
+    "critical_bands",
+    "default_sensors",
+    "read_source",
+    "render_report",
+    "write_report",
+]

@@ -66,29 +66,53 @@ from drillvib.sweep.summary import summarize as summarize
 from drillvib.sweep.windows import contact_windows as contact_windows
 from drillvib.sweep.windows import format_windows as format_windows
 
+#: the names this facade gives the layers above without importing their modules until used (PEP 562)
+_LAZY = {
+    "attractor_members": "drillvib.sweep.studies",
+    "convergence": "drillvib.sweep.studies",
+    "ensemble": "drillvib.sweep.studies",
+    "model_groups": "drillvib.sweep.summary",
+    "run_metrics": "drillvib.sweep.studies",
+}
+
+
+def __getattr__(name: str):
+    if name in _LAZY:
+        import importlib
+
+        return getattr(importlib.import_module(_LAZY[name]), name)
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+
+
+#: the public surface of this subpackage: what the layers above may import
 __all__ = [
-    "SweepError",
-    "SweepChanged",
-    "SourceChangedWarning",
-    "DamagedCasesWarning",
     "Axis",
     "Case",
-    "Sweep",
-    "SweepResult",
-    "LocalPool",
-    "SPEED",
-    "MODEL",
+    "DamagedCasesWarning",
     "KEEP",
+    "LocalPool",
     "MAX_CASES",
-    "parse_values",
-    "define",
-    "case_key",
-    "run",
-    "interrupt_guard",
-    "summarize",
-    "contact_windows",
-    "format_windows",
-    "summary_table",
+    "MODEL",
+    "SPEED",
+    "SourceChangedWarning",
+    "Sweep",
+    "SweepChanged",
+    "SweepError",
+    "SweepResult",
+    "attractor_members",
     "bifurcation",
     "bifurcation_diagram",
+    "case_key",
+    "contact_windows",
+    "convergence",
+    "define",
+    "ensemble",
+    "format_windows",
+    "interrupt_guard",
+    "model_groups",
+    "parse_values",
+    "run",
+    "run_metrics",
+    "summarize",
+    "summary_table",
 ]

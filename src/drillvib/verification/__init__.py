@@ -19,3 +19,6 @@ derivation    the entry point: re-exports the public names, prints LaTeX
 sympy_required  SymPy, with the one ImportError that names the extra
 ============  =============================================================
 """
+
+#: the public surface of this subpackage: its modules (each needs SymPy; no layer imports them)
+__all__ = ["coefficients", "derivation", "equations", "forces", "numeric", "symbols"]
