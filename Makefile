@@ -34,8 +34,11 @@ test: $(STAMP)
 test-all: $(STAMP)
 	$(BIN)/python -m pytest -q
 
+# what .ci/run runs before the tests: the lint rules and the format (ruff format --check fails on
+# any file that `ruff format` would change; run `$(BIN)/ruff format src tests benchmarks` to fix it)
 lint: $(STAMP)
 	$(BIN)/ruff check src tests benchmarks
+	$(BIN)/ruff format --check src tests benchmarks
 
 bench: $(STAMP)
 	$(BIN)/python benchmarks/bench_integrators.py --duration 100 --repeats 3
