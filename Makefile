@@ -45,12 +45,12 @@ bench: $(STAMP)
 	$(BIN)/python benchmarks/bench_bha_linear.py --repeats 5
 	$(BIN)/python benchmarks/bench_sweep.py --speeds 20
 
-# Numba's cache of the compiled kernels (src/**/__pycache__/*.nbi, *.nbc; tests/ too).  Numba notices an
-# edit of a compiled function's own file, not of the functions it calls from other files: after
-# editing e.g. model/kernels.py in an editable install, the cached callers elsewhere
-# (model/sensors.py, integrate/...) still hold the old callee.  Run this after such an edit
-# (an installed release is not affected: installing rewrites every file).
+# A plain wipe of Numba's cache of the compiled kernels; never needed for correctness: the cache folder
+# is named by the hash of the kernels' sources (src/drillvib/model/kernel_cache.py), so an edit of any
+# file the compiled code depends on starts a new folder.  Deletes every folder of old keys too, and the
+# *.nbi/*.nbc files that Numba kept beside the sources before this scheme.
 clean-kernels:
+	rm -rf src/drillvib/__pycache__/kernels-* "$${XDG_CACHE_HOME:-$$HOME/.cache}"/drillvib/kernels-*
 	find src tests -name '*.nbi' -delete -o -name '*.nbc' -delete
 
 clean: clean-kernels

@@ -99,6 +99,9 @@ SLOW = {
     # issue 14: the two slowest of the fast set (quiet machine), to keep make test under 60 s
     "tests/test_bha.py::test_stability_on_a_stabilized_bha": 1.52,
     "tests/test_sweep.py::test_keep_per_case_and_asking_more_later": 1.51,
+    # issue 21: fresh Python processes importing drillvib or Numba (loaded machine)
+    "tests/test_kernel_cache.py::test_drillvib_points_numba_at_the_keyed_folder_unless_the_user_chose_one": 9.8,
+    "tests/test_kernel_cache.py::test_an_edited_callee_is_recompiled_in_the_next_process": 7.3,
 }
 
 

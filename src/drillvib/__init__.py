@@ -27,6 +27,8 @@ cli           the ``drillvib`` command
 ============  ===============================================================
 """
 
+# first, before anything compiles: Numba's cache keyed by the hash of the kernels' sources
+from drillvib.model import kernel_cache as _kernel_cache  # noqa: F401, I001 (configures on import)
 from drillvib._version import __version__ as __version__
 from drillvib.config import Config as Config
 from drillvib.config import ConfigError as ConfigError

@@ -25,6 +25,9 @@ lateral_basis   the lateral shapes at any point: the paper's sines, the span's
 torsion_chain   the two-inertia torsional chain of any config, unassembled
 sensors         virtual sensors: accelerations, rotation speed, bending moment
                 at a point of the BHA from the sampled states
+borrow          arrays without reference counting for the compiled hot loops
+kernel_cache    Numba's cache folder, named by the hash of the kernels' sources
+                (set when :mod:`drillvib` is imported, before anything compiles)
 ==============  ===============================================================
 
 Imports :mod:`drillvib.config` and :mod:`drillvib.physics` only.
