@@ -21,6 +21,7 @@ analysis      modal, whirl, Campbell, Floquet, torsion, metrics, spectra,
               BHA modes and statics, critical speeds, tool logs, convergence
 sweep         many cases: grids, store, executors, summary
 plotting      figures
+report        the offline HTML report of a run or a sweep
 paper         the reproduction of the seed paper
 verification  the SymPy derivation (optional extra ``verify``)
 cli           the ``drillvib`` command
