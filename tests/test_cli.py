@@ -122,7 +122,7 @@ def test_the_cli_draws_with_agg_unless_told_otherwise():
     assert r.stdout.strip().splitlines()[-1].lower() == "agg"  # (a user's MPLBACKEND is kept: setdefault)
 
 
-@pytest.mark.parametrize("flag", ["--solver", "--path"])  # --path: the name before issue 9
+@pytest.mark.parametrize("flag", ["--solver"])
 def test_run_on_the_scipy_reference(capsys, flag):
     rc, out, _ = run(capsys, "run", "--duration", "0.2", flag, "scipy", "--json")
     assert rc == 0 and json.loads(out)["status"] == 0

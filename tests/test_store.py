@@ -22,7 +22,7 @@ import drillvib.sweep as S
 from _support import no_timing, short_base
 from drillvib.analysis.metrics import case_metrics
 from drillvib.config.toml import dumps, loads, override, preset
-from drillvib.results.dataset import METRIC_SERIES, read_netcdf
+from drillvib.results.dataset import METRIC_SERIES
 from drillvib.simulate import simulate
 from drillvib.sweep import case as sweep_case
 from drillvib.sweep import store
@@ -226,54 +226,32 @@ def test_a_full_tmpfs_in_a_sweep_gives_one_line(tmp_path):
         subprocess.run(["umount", str(where)], check=False)
 
 
-# --------------------------------------------------------------------------- the first layout
+# --------------------------------------------------------------------------- another layout
 
 
-def _legacy_folder(tmp_path):
-    """A sweep folder of the first layout (format 1: cases/KEY.nc, the metrics in index.jsonl),
-    made from a run of the current one."""
+def _first_layout_folder(tmp_path):
+    """A folder whose manifest is of the first layout (format 1: a netCDF file per case)."""
     sw = S.define(short_base(), {"operation.rotary_speed": "5, 6"})
-    new = S.run(sw, tmp_path / "new", workers=0, progress=False, keep="series")
     old = tmp_path / "old"
-    (old / "cases").mkdir(parents=True)
-    man = json.loads((tmp_path / "new" / "sweep.json").read_text())
-    man["format_version"] = 1
-    (old / "sweep.json").write_text(json.dumps(man))
-    lines = []
-    for c in sw.cases:
-        ds = store.case_dataset(tmp_path / "new", c.key)
-        ds.to_netcdf(old / "cases" / f"{c.key}.nc", engine="h5netcdf")
-        one = new.summary.sel({S.SPEED: c.coords[S.SPEED]})
-        metrics = {v: float(one[v]) for v in new.summary.data_vars if v not in ("outcome", "message", "case")}
-        lines.append({"key": c.key, "index": list(c.index), "coords": c.coords, "outcome": "finished", "status": 0,
-                      "message": str(one["message"].item()), "file": f"cases/{c.key}.nc", "kept": "dataset",
-                      "metrics": metrics})  # fmt: skip
-    (old / "index.jsonl").write_text("".join(json.dumps(r) + "\n" for r in lines))
-    return sw, new, old
+    old.mkdir()
+    (old / "sweep.json").write_text(json.dumps({**sw.manifest(), "format_version": 1}))
+    return sw, old
 
 
-@pytest.mark.slow
-def test_a_folder_of_the_first_layout_is_read_and_not_resumed(tmp_path):
-    sw, new, old = _legacy_folder(tmp_path)
-    summ = S.summarize(old)
-    xr.testing.assert_equal(summ.drop_vars("case"), new.summary.drop_vars("case"))
-    xr.testing.assert_identical(
-        no_timing(S.summarize(old, recompute=True)).drop_vars("case"), no_timing(new.summary).drop_vars("case")
-    )
-    k = sw.cases[0].key
-    xr.testing.assert_identical(store.case_dataset(old, k), read_netcdf(old / "cases" / f"{k}.nc"))
-    with pytest.raises(S.SweepError, match="earlier layout .* not resumed: run the sweep into another folder"):
+def test_a_folder_of_another_layout_is_refused(tmp_path):
+    sw, old = _first_layout_folder(tmp_path)
+    with pytest.raises(S.SweepError, match="another layout .format 1, this drillvib writes 2.* another folder"):
         S.run(sw, old, workers=0, progress=False)
 
 
 @pytest.mark.slow
-def test_the_cli_refuses_to_resume_a_first_layout_folder_in_one_line(tmp_path):
-    _, _, old = _legacy_folder(tmp_path)
+def test_the_cli_refuses_a_folder_of_another_layout_in_one_line(tmp_path):
+    _, old = _first_layout_folder(tmp_path)
     p = subprocess.run([sys.executable, "-m", "drillvib", "sweep", "--preset", "paper", "--omega", "5,6",
                         "--duration", "0.5", "--set", "solver.sample_rate=100", "-j", "0", "-o", str(old)],
                        capture_output=True, text=True, timeout=120)  # fmt: skip
     assert p.returncode == 2 and len(p.stderr.strip().splitlines()) == 1, p.stderr
-    assert "earlier layout" in p.stderr
+    assert "another layout" in p.stderr
 
 
 @pytest.mark.slow

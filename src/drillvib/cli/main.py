@@ -73,12 +73,11 @@ def config_app() -> None:
 @click.option("--plot", type=click.Path(path_type=Path), default=None, help="write an overview figure (PNG)")
 @click.option(
     "--solver",
-    "--path",
     "solver",
     type=click.Choice(["compiled", "scipy"]),
     default="compiled",
     show_default=True,
-    help="integrator: compiled Dormand-Prince loop, or scipy solve_ivp (reference); --path is the old name",
+    help="integrator: compiled Dormand-Prince loop, or scipy solve_ivp (reference)",
 )
 @click.option("--json", "as_json", is_flag=True, help="print the summary as JSON (SI, units in the keys)")
 @click.option("--quiet", "-q", is_flag=True, help="no progress bar")

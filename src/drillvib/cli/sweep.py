@@ -83,11 +83,11 @@ def _axis_option(item: str) -> tuple[str, str]:
 )
 @click.option(
     "--keep",
-    type=click.Choice(["metrics", "series", "dataset"]),
+    type=click.Choice(["metrics", "series"]),
     default="metrics",
     show_default=True,
-    help="what each case keeps in the sweep's store: its metrics, or its time series too (series; dataset is "
-    "the old name), which the bifurcation diagrams need",
+    help="what each case keeps in the sweep's store: its metrics, or its time series too (series), "
+    "which the bifurcation diagrams need",
 )
 @click.option(
     "--decimate",

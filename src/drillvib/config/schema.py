@@ -273,10 +273,6 @@ class BitTorque(Group):
         """Decay parameter of the active law [s/rad or 1/s]."""
         return self.decay if self.law == "velocity-weakening" else self.time_decay
 
-    def weight_force(self, bit_force, static_force: float):
-        """The axial force whose compression is W in eq. 20: P(t) (dynamic) or P0 (static) [N]."""
-        return bit_force if self.weight == "dynamic" else static_force + 0.0 * bit_force
-
 
 @dataclass(frozen=True)
 class Drive(Group):
@@ -564,25 +560,6 @@ class BhaOptions(Group):
 
 
 # --------------------------------------------------------------------------- config
-
-GROUPS: dict[str, type] = {
-    "string": StringGeometry,
-    "hole": Hole,
-    "span": Span,
-    "contact": Contact,
-    "mud": Mud,
-    "unbalance": Unbalance,
-    "wob": WeightOnBit,
-    "bit": BitTorque,
-    "drive": Drive,
-    "torsion": Torsion,
-    "damping": Damping,
-    "operation": Operation,
-    "model": ModelOptions,
-    "bha": BhaOptions,
-    "initial": InitialState,
-    "solver": SolverOptions,
-}
 
 
 @dataclass(frozen=True)

@@ -17,7 +17,7 @@ import xarray as xr
 
 from drillvib.results.dataset import read_netcdf
 
-__all__ = ["Source", "read_run", "read_sweep", "read_source", "source_of"]
+__all__ = ["Source", "read_sweep", "read_source", "source_of"]
 
 #: variables a run must hold for the report (the result of :func:`drillvib.simulate`; the axial-lateral
 #: model has no drive torque, which the tracks then leave out)
@@ -52,15 +52,6 @@ def _read_file(path: Path) -> xr.Dataset:
         return read_netcdf(path)
     except Exception as exc:  # h5netcdf/h5py raise several types for a non-netCDF file
         raise ValueError(f"{path}: not a netCDF file ({type(exc).__name__})") from None
-
-
-def read_run(path: str | os.PathLike) -> xr.Dataset:
-    """A run's result file (netCDF of :func:`drillvib.results.dataset.write_netcdf`), checked.
-
-    Raises FileNotFoundError for a missing file, ValueError (one line) for a
-    file that is not a drillvib simulation result.
-    """
-    return _check_run(_read_file(Path(path)), str(path))
 
 
 def read_sweep(folder: str | os.PathLike) -> xr.Dataset:

@@ -71,7 +71,7 @@ from drillvib.results.dataset import atomic_write, check_target, write_netcdf
 from drillvib.results.units import check_system, convert_dataset
 
 __all__ = [
-    "FORMATS", "SUFFIXES", "in_units", "to_dataframe", "units_of", "window_path", "write_csv", "read_csv", "write_las",
+    "FORMATS", "SUFFIXES", "in_units", "to_dataframe", "window_path", "write_csv", "read_csv", "write_las",
     "write_xlsx", "write_netcdf_export", "export", "las_mnemonics",
 ]  # fmt: skip
 
@@ -139,12 +139,6 @@ def to_dataframe(ds: xr.Dataset, *, states: bool = True) -> pd.DataFrame:
     df = pd.DataFrame(data[:, 1:], index=pd.Index(data[:, 0], name="time"), columns=cols[1:])
     df.attrs["units"] = dict(zip(cols, units))
     return df
-
-
-def units_of(df: pd.DataFrame) -> list[str]:
-    """The unit of each column of a frame of :func:`to_dataframe` (the index first)."""
-    u = df.attrs.get("units", {})
-    return [u.get(df.index.name, "s")] + [u.get(c, "") for c in df.columns]
 
 
 def window_path(path: str | os.PathLike, window: float) -> Path:

@@ -27,10 +27,9 @@ it); a torn last line is cut on open; a damaged or edited case (store content
 or journal line) fails its checksum and is run again, and the run says how
 many (:attr:`Reconciled.damaged`).
 
-A sweep folder of the first layout (``cases/KEY.nc`` per case, the metrics in
-``index.jsonl``) is still read (:func:`records`, :func:`case_dataset`,
-:func:`~drillvib.sweep.summary.summarize`); running it again is refused in one
-line (:func:`resolve_folder`).
+A sweep folder of another layout (its manifest's ``format_version``, e.g. the
+first layout's netCDF file per case) is refused in one line
+(:func:`resolve_folder`).
 """
 
 from __future__ import annotations
@@ -65,23 +64,14 @@ MANIFEST, BASE, INDEX, STORE, SUMMARY, LOCK = (
     "summary.nc",
     "sweep.lock",
 )
-#: the case files of the first folder layout (read, not written)
-CASES = "cases"
 #: outcomes of a case that ended with a result (solver status 0 or not)
 DONE_WITH_RESULT = ("finished", "failed")
-#: the old name of :data:`DONE_WITH_RESULT`
-DONE_WITH_FILE = DONE_WITH_RESULT
 #: outcome codes in the store (0: no result written)
 OUTCOMES = ("pending", "finished", "failed", "error", "interrupted")
 #: the store's ``status`` of a case without a solver status (an exception)
 NO_STATUS = -100
 #: cases per chunk along the case dimension
 CASE_CHUNK = 1024
-
-
-def case_file(folder: Path, key: str) -> Path:
-    """Where the result of case ``key`` lived in the first layout (``cases/KEY.nc``)."""
-    return folder / CASES / f"{key}.nc"
 
 
 def write_atomic(path: Path, text: str) -> None:
@@ -403,10 +393,7 @@ def reconcile(
 
 def records(folder: Path, man: Mapping[str, Any]) -> dict[str, dict[str, Any]]:
     """The records of a folder's done cases by key, for reading (checksums verified, the kept
-    series by the digest their line recorded, without reading them; the first layout: its index
-    lines as they are)."""
-    if is_legacy(man):
-        return Index(folder / INDEX).load()
+    series by the digest their line recorded, without reading them)."""
     keys = man["cases"]
     store = CaseStore(folder, len(keys)) if (folder / STORE / "zarr.json").exists() else None
     if store is None:
@@ -431,18 +418,10 @@ def has_series(rec: Mapping[str, Any]) -> bool:
     return rec.get("outcome") in DONE_WITH_RESULT and rec.get("kept", "dataset") in ("series", "dataset")
 
 
-#: the old name of :func:`has_series`
-has_dataset = has_series
-
-
 def case_dataset(folder: Path, key: str, man: Mapping[str, Any] | None = None):
-    """The kept time series of case ``key`` of a sweep folder (either layout), checked against the
+    """The kept time series of case ``key`` of a sweep folder, checked against the
     digest its journal line recorded (:class:`SweepError` if damaged)."""
     man = load_manifest(folder) if man is None else man
-    if is_legacy(man):
-        from drillvib.results.dataset import read_netcdf
-
-        return read_netcdf(case_file(folder, key))
     store = CaseStore(folder, len(man["cases"]))
     if not store.has_series(key):
         raise SweepError(f"{folder}: case {key} kept its metrics only (run it with keep='series')")
@@ -455,11 +434,6 @@ def case_dataset(folder: Path, key: str, man: Mapping[str, Any] | None = None):
 
 
 # --------------------------------------------------------------------------- manifest
-
-
-def is_legacy(man: Mapping[str, Any]) -> bool:
-    """A manifest of the first layout (one netCDF file per case)."""
-    return int(man.get("format_version", 1)) < 2
 
 
 def _diff_manifest(old: Mapping[str, Any], new: Mapping[str, Any]) -> str:
@@ -524,7 +498,7 @@ def _is_fresh(folder: Path) -> bool:
     if not folder.is_dir() or (folder / MANIFEST).exists():
         return False
     for p in folder.iterdir():
-        if p.name in (CASES, STORE) and p.is_dir() and not any(p.iterdir()):
+        if p.name == STORE and p.is_dir() and not any(p.iterdir()):
             continue
         if p.name not in (LOCK, BASE) and not p.name.endswith(".tmp"):
             return False
@@ -555,10 +529,10 @@ def resolve_folder(folder: Path, sweep: Sweep, if_changed: str) -> tuple[Path, d
                 raise SweepError(f"{man}: unreadable manifest ({exc})") from None
             if old.get("format") != FORMAT:
                 problem = SweepError(f"{man}: not a drillvib sweep manifest")
-            elif is_legacy(old):
+            elif int(old.get("format_version", 1)) != FORMAT_VERSION:
                 problem = SweepError(
-                    f"{cand}: a sweep folder of the earlier layout (one netCDF file per case); it is still read "
-                    "(summarize, bifurcation) but not resumed: run the sweep into another folder"
+                    f"{cand}: a sweep folder of another layout (format {old.get('format_version', 1)}, this drillvib "
+                    f"writes {FORMAT_VERSION}); it is not read or resumed: run the sweep into another folder"
                 )
             elif old.get("cases") == new["cases"] and old.get("drillvib_version") == new["drillvib_version"]:
                 return cand, old

@@ -53,7 +53,6 @@ def summarize(
     the stored metrics, each case's checksum verified (a case whose content
     does not match counts as pending).  ``records``: the records by key, when
     the caller holds them already (:func:`~drillvib.sweep.runner.run`).
-    A folder of the first layout (a netCDF file per case) is read the same way.
     """
     folder = Path(folder)
     man = load_manifest(folder) if manifest is None else manifest
