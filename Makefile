@@ -12,7 +12,7 @@ VENV   ?= .venv
 BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed
 
-.PHONY: demo test test-all lint bench clean clean-kernels
+.PHONY: demo test test-all lint bench docs docs-check clean clean-kernels
 
 $(STAMP): pyproject.toml
 	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
@@ -44,6 +44,15 @@ bench: $(STAMP)
 	$(BIN)/python benchmarks/bench_integrators.py --duration 100 --repeats 3
 	$(BIN)/python benchmarks/bench_bha_linear.py --repeats 5
 	$(BIN)/python benchmarks/bench_sweep.py --speeds 20
+
+# the sections of docs/ written from runs (drillvib.paper.generated): rerun every section whose inputs
+# (its commands, the code they reach) changed since it was written; a few minutes on 2 cores.
+# docs-check lists the stale ones (tests/test_generated_docs.py fails on them).  NAMES=... for some only
+docs: $(STAMP)
+	$(BIN)/python -m drillvib.paper.generated $(NAMES)
+
+docs-check: $(STAMP)
+	$(BIN)/python -m drillvib.paper.generated --check
 
 # A plain wipe of Numba's cache of the compiled kernels; never needed for correctness: the cache folder
 # is named by the hash of the kernels' sources (src/drillvib/model/kernel_cache.py), so an edit of any

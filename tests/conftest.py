@@ -102,6 +102,7 @@ SLOW = {
     # issue 21: fresh Python processes importing drillvib or Numba (loaded machine)
     "tests/test_kernel_cache.py::test_drillvib_points_numba_at_the_keyed_folder_unless_the_user_chose_one": 9.8,
     "tests/test_kernel_cache.py::test_an_edited_callee_is_recompiled_in_the_next_process": 7.3,
+    "tests/test_generated_docs.py::test_the_vertical_bha_study_in_the_docs_is_what_drillvib_converge_prints_now": 7.4,
 }
 
 

@@ -31,7 +31,7 @@ import sys
 import tempfile
 from pathlib import Path
 
-__all__ = ["configure", "kernel_sources", "source_key", "cache_dir"]
+__all__ = ["configure", "closure", "kernel_sources", "source_key", "cache_dir"]
 
 #: the package's root folder (src/drillvib, or site-packages/drillvib)
 PACKAGE = Path(__file__).resolve().parents[1]
@@ -57,24 +57,27 @@ def _modules(root: Path) -> dict[str, Path]:
     return out
 
 
-def kernel_sources(root: str | os.PathLike = PACKAGE) -> list[Path]:
-    """The files of the package at ``root`` that compiled code depends on, sorted.
+def closure(root: str | os.PathLike, start: list[Path]) -> list[Path]:
+    """The files of the package at ``root`` that the files ``start`` import, directly or through
+    others, with ``start`` itself where it lies in the package; sorted.
 
-    Every file that imports Numba, and every package file those import (``from drillvib.x
-    import y``, ``import drillvib.x``, also inside functions; ``y`` a module counts too),
-    transitively, with the ``__init__`` of each package on the way.  Read as text with
-    regular expressions (about 15 ms for the whole package), not imported: it runs before
-    anything compiles.
+    Imports are read as text with regular expressions (``from drillvib.x import y``, ``import
+    drillvib.x``, also inside functions; ``y`` a module counts too, and the ``__init__`` of each
+    subpackage on the way; the top ``drillvib/__init__.py``, which every import runs, does not).
+    ``start`` may lie outside the package (a benchmark script).
     """
     modules = _modules(Path(root))
     text = {path: path.read_text(encoding="utf-8") for path in modules.values()}
-    todo = [path for path, t in text.items() if "numba" in t and _USES_NUMBA.search(t)]
+    inside = set(text)
+    todo = list(start)
     seen: set[Path] = set()
     while todo:
         path = todo.pop()
         if path in seen:
             continue
         seen.add(path)
+        if path not in text:
+            text[path] = path.read_text(encoding="utf-8")
         for m in _IMPORT.finditer(text[path]):
             module = m.group(1) or m.group(3)
             names = re.findall(r"\w+", m.group(2) or "")
@@ -84,7 +87,21 @@ def kernel_sources(root: str | os.PathLike = PACKAGE) -> list[Path]:
                     found = modules.get(".".join(parts[:i]))
                     if found is not None and found not in seen:
                         todo.append(found)
-    return sorted(seen)
+    return sorted(seen & inside)
+
+
+def kernel_sources(root: str | os.PathLike = PACKAGE) -> list[Path]:
+    """The files of the package at ``root`` that compiled code depends on, sorted: every file that
+    imports Numba and its :func:`closure`.  Read as text (about 15 ms for the whole package), not
+    imported: it runs before anything compiles.
+    """
+    root = Path(root)
+    numba_files = []
+    for path in _modules(root).values():
+        t = path.read_text(encoding="utf-8")
+        if "numba" in t and _USES_NUMBA.search(t):
+            numba_files.append(path)
+    return closure(root, numba_files)
 
 
 def source_key(root: str | os.PathLike = PACKAGE) -> str:
