@@ -38,6 +38,7 @@ TIERS = {
     "test_closed_forms.py": "analytic",
     "test_energy.py": "analytic",
     "test_dopri5.py": "analytic",
+    "test_driver.py": "unit",
     "test_derivation.py": "analytic",
     "test_linear_analysis.py": "analytic",
     "test_diagnostics.py": "analytic",
@@ -58,6 +59,7 @@ TIERS = {
     "test_convergence.py": "system",
     "test_faults.py": "faults",
     "test_bha_dynamics.py": "analytic",
+    "test_bha_start.py": "system",
 }
 TIER_NAMES = ("unit", "analytic", "golden", "validation", "system", "faults")
 
@@ -65,6 +67,12 @@ TIER_NAMES = ("unit", "analytic", "golden", "validation", "system", "faults")
 #: -> duration [s] measured on this 2-core machine, whole suite with --durations
 #: (issue 9, before the speed-ups of the other helpers). ``make test`` leaves these out.
 SLOW = {
+    # issue 21 (load average ~4): the studies killed and resumed (three CLI runs each), start states
+    "tests/test_studies.py::test_a_study_killed_mid_way_resumes_to_the_uninterrupted_result": 15.9 + 15.6 + 19.5 + 27.0,
+    "tests/test_studies.py::test_a_case_with_a_start_state_is_simulate_from_that_state": 2.8,
+    "tests/test_studies.py::test_the_attractor_study_on_dask_equals_the_one_in_this_process": 12.1,
+    # two sweeps now (the source runs, then the members) in the library and in the CLI: 0.02 s before
+    "tests/test_attractors.py::test_a_source_run_that_did_not_finish_is_refused": 2.4,
     "tests/test_bha_dynamics.py::test_land_case_in_a_30_degree_hole_lies_on_the_low_side": 10.2,
     "tests/test_sweep.py::test_local_processes_and_dask_localcluster_give_identical_results": 17.3,
     "tests/test_derivation.py": 16.7 + 12.0,  # the module fixture derives both models (SymPy), then its tests
@@ -103,6 +111,10 @@ SLOW = {
     "tests/test_kernel_cache.py::test_drillvib_points_numba_at_the_keyed_folder_unless_the_user_chose_one": 9.8,
     "tests/test_kernel_cache.py::test_an_edited_callee_is_recompiled_in_the_next_process": 7.3,
     "tests/test_generated_docs.py::test_the_vertical_bha_study_in_the_docs_is_what_drillvib_converge_prints_now": 7.4,
+    # issue 22's starts, measured alone under the load of three other sessions
+    "tests/test_bha_start.py::test_the_torsional_start_carries_the_wall_friction_torque": 4.1,
+    "tests/test_bha_start.py::test_a_narrowly_missed_static_solve_starts_from_its_root_not_inside_the_wall": 2.0,
+    "tests/test_bha_start.py::test_a_start_perturbation_never_loads_the_wall_beyond_its_bound": 5.0,
 }
 
 
