@@ -180,10 +180,12 @@ SERIES_SWEEP = ["sweep", "--preset", "paper", "--omega", "5,6,7", "--duration", 
 
 
 def _check_full_disk(p: subprocess.CompletedProcess, folder) -> None:
+    from drillvib.files import is_temporary
+
     lines = p.stderr.strip().splitlines()
     assert p.returncode == 2 and len(lines) == 1, p.stderr
     assert lines[0].startswith("drillvib: error: no space left on device writing ") and str(folder) in lines[0]
-    assert not list(folder.rglob("*.partial")) and not list(folder.rglob("*.tmp"))
+    assert not list(folder.rglob("*.partial")) and not [p for p in folder.rglob("*") if is_temporary(p.name)]
 
 
 @pytest.mark.slow

@@ -11,13 +11,13 @@ processes or Dask; without it in a temporary folder).
 from __future__ import annotations
 
 import json
-import math
 from pathlib import Path
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING
 
 import click
 
 from drillvib.cli.common import NETCDF_SUFFIXES, BadInput, base_config, check_output, parse_value, source_options
+from drillvib.files import json_safe as _json_safe
 
 if TYPE_CHECKING:  # the analyses are imported by the commands that use them: the CLI starts without them
     from drillvib.config.schema import Config
@@ -54,16 +54,6 @@ def _base(config, preset, sets, duration, sample_rate) -> Config:
             "solver.sample_rate": parse_value(sample_rate) if sample_rate else None,
         },
     )
-
-
-def _json_safe(x: Any) -> Any:
-    if isinstance(x, float) and not math.isfinite(x):
-        return None
-    if isinstance(x, dict):
-        return {k: _json_safe(v) for k, v in x.items()}
-    if isinstance(x, (list, tuple)):
-        return [_json_safe(v) for v in x]
-    return x
 
 
 _run_options = [
@@ -169,7 +159,9 @@ def converge(
     except (ValueError, KeyError) as exc:
         raise BadInput(str(exc).strip("'\"")) from None
     if save is not None:
-        table.to_netcdf(save)
+        from drillvib.results.dataset import write_netcdf  # atomic, the target checked (drillvib.files)
+
+        write_netcdf(table, save)
     if as_json:
         click.echo(json.dumps(_json_safe(verdicts(table)), indent=2))
     else:

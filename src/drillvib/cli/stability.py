@@ -18,8 +18,9 @@ import click
 
 from drillvib.analysis.floquet import SPEED_RANGE
 from drillvib.analysis.stability import stability_inputs, stability_summary
-from drillvib.cli.common import BadInput, base_config, source_options
+from drillvib.cli.common import BadInput, base_config, check_output, figure_suffixes, source_options
 from drillvib.config.schema import Config
+from drillvib.files import json_safe
 
 #: grid of the (Omega, Pf) chart of --chart: speeds x fluctuations (the monodromies it costs)
 CHART_GRID = (61, 11)
@@ -105,8 +106,10 @@ def stability(config, preset, sets, bit_factor, speed_range, as_json, plot_path,
     torsional verdict (the paper span's Floquet intervals do not apply).
     """
     cfg = base_config(config, preset, sets)
-    if plot_path is not None and not (plot_path.parent if str(plot_path.parent) else Path(".")).is_dir():
-        raise BadInput(f"--plot {plot_path}: folder {plot_path.parent} does not exist")
+    if plot_path is not None:  # a link, a device, a folder... refused before any work
+        plot_path = check_output(plot_path, "--plot", figure_suffixes(), ".png")
+        if chart:
+            check_output(_chart_path(plot_path), "--plot", figure_suffixes(), ".png")
     if chart and plot_path is None:
         raise BadInput("--chart writes PATH with -chart: give --plot PATH")
     if chart and cfg.has_stabilizers:
@@ -115,7 +118,7 @@ def stability(config, preset, sets, bit_factor, speed_range, as_json, plot_path,
     if plot_path is not None:
         _plots(cfg, out, plot_path, chart)
     if as_json:
-        click.echo(json.dumps(out, indent=2))
+        click.echo(json.dumps(json_safe(out), indent=2, allow_nan=False))
         return
     if out["model"] == "bha":
         for line in bha_text(out):
@@ -203,4 +206,9 @@ def _plots(cfg: Config, out: dict, path: Path, chart: bool) -> None:
     ns, nf = CHART_GRID
     sc = floquet.stability_chart(cfg, bit_factor, np.linspace(lo, hi, ns), -np.linspace(0.0, 2.0 * pf, nf),
                                  step_radians=CHART_STEP)  # fmt: skip
-    plots.plot_stability_chart(sc, path.with_name(path.stem + "-chart" + path.suffix))
+    plots.plot_stability_chart(sc, _chart_path(path))
+
+
+def _chart_path(path: Path) -> Path:
+    """Where ``--chart`` writes: PATH with ``-chart`` before its extension."""
+    return path.with_name(path.stem + "-chart" + path.suffix)

@@ -13,6 +13,7 @@ from pathlib import Path
 import click
 
 from drillvib.cli.common import BadInput, base_config, parse_value, source_options, units_option
+from drillvib.files import json_safe
 
 
 def _bands(cfg) -> list[tuple[float, float]]:
@@ -194,10 +195,12 @@ def sweep(
 
         figures = plot_all(result.summary, result.folder / "plots", units=units, bands=_bands(base))
     if plots and has_metrics and speed_only and keep != "metrics":  # the diagrams read the kept series
+        from drillvib.analysis.poincare import section_discard
         from drillvib.plotting import plot_bifurcation
 
         # Poincare points of the second half of each run: the transient left out
-        for model, bd in sw.bifurcation(result.folder, result.summary, discard=0.5 * base.solver.duration).items():
+        disc = section_discard(0.0, base.solver.duration)
+        for model, bd in sw.bifurcation(result.folder, result.summary, discard=disc).items():
             p = result.folder / "plots" / f"bifurcation_{model}.png"
             plot_bifurcation(bd, p)
             figures.append(p)
@@ -206,7 +209,7 @@ def sweep(
         out["figures"] = [str(p) for p in figures]
         if speed_only:
             out["contact_windows"] = sw.contact_windows(result.summary) if has_metrics else {}
-        click.echo(json.dumps(out, indent=2))
+        click.echo(json.dumps(json_safe(out), indent=2, allow_nan=False))
     else:
         from rich.console import Console
 

@@ -42,8 +42,8 @@ from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from drillvib.files import atomic_write
 from drillvib.model.kernel_cache import closure
-from drillvib.results.dataset import atomic_write
 
 __all__ = [
     "Section",

@@ -10,18 +10,16 @@ Every table here is built from the run (the dict that becomes
 from __future__ import annotations
 
 import datetime
-import math
 import os
 from pathlib import Path
 
-import numpy as np
-
+from drillvib.files import atomic_write
 from drillvib.paper.cases import CONFIGS, CRITICAL_SPEED, MODELS, PAPER, READING_NAMES
 from drillvib.paper.diagnostics import number, percent
 from drillvib.paper.findings import FINDINGS, closest_count
 from drillvib.paper.generated import markers, replace_section
 
-__all__ = ["BEGIN", "END", "comparison_md", "docs_section", "update_docs", "json_safe", "readings_of"]
+__all__ = ["BEGIN", "END", "comparison_md", "docs_section", "update_docs", "readings_of"]
 
 #: the markers of the generated section in docs/reproduction.md (the syntax of every generated
 #: section of docs/: :mod:`drillvib.paper.generated`)
@@ -260,22 +258,4 @@ def update_docs(path: str | os.PathLike, R: dict, *, date: datetime.date | None 
     text = path.read_text(encoding="utf-8") if path.exists() else ""
     new = docs_section(R, date=date)
     text = replace_section(text, COMMAND, new.removeprefix(BEGIN).removesuffix(END), where=path)
-    tmp = path.with_name(path.name + ".tmp")
-    tmp.write_text(text, encoding="utf-8")
-    os.replace(tmp, path)
-    return path
-
-
-def json_safe(x):
-    """``x`` with NaN and infinities as None and NumPy scalars as Python ones (strict JSON)."""
-    if isinstance(x, dict):
-        return {str(k): json_safe(v) for k, v in x.items()}
-    if isinstance(x, (list, tuple)):
-        return [json_safe(v) for v in x]
-    if isinstance(x, (np.floating, float)):
-        return None if not math.isfinite(float(x)) else float(x)
-    if isinstance(x, (np.integer,)):
-        return int(x)
-    if isinstance(x, (np.bool_,)):
-        return bool(x)
-    return x
+    return atomic_write(path, text)
