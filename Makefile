@@ -12,7 +12,7 @@ VENV   ?= .venv
 BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed
 
-.PHONY: demo test test-all lint bench clean clean-kernels
+.PHONY: demo test test-all lint bench docs docs-check clean clean-kernels
 
 $(STAMP): pyproject.toml
 	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
@@ -34,20 +34,32 @@ test: $(STAMP)
 test-all: $(STAMP)
 	$(BIN)/python -m pytest -q
 
+# what .ci/run runs before the tests: the lint rules and the format (ruff format --check fails on
+# any file that `ruff format` would change; run `$(BIN)/ruff format src tests benchmarks` to fix it)
 lint: $(STAMP)
 	$(BIN)/ruff check src tests benchmarks
+	$(BIN)/ruff format --check src tests benchmarks
 
 bench: $(STAMP)
 	$(BIN)/python benchmarks/bench_integrators.py --duration 100 --repeats 3
 	$(BIN)/python benchmarks/bench_bha_linear.py --repeats 5
 	$(BIN)/python benchmarks/bench_sweep.py --speeds 20
 
-# Numba's cache of the compiled kernels (src/**/__pycache__/*.nbi, *.nbc; tests/ too).  Numba notices an
-# edit of a compiled function's own file, not of the functions it calls from other files: after
-# editing e.g. model/kernels.py in an editable install, the cached callers elsewhere
-# (model/sensors.py, integrate/...) still hold the old callee.  Run this after such an edit
-# (an installed release is not affected: installing rewrites every file).
+# the sections of docs/ written from runs (drillvib.paper.generated): rerun every section whose inputs
+# (its commands, the code they reach) changed since it was written; a few minutes on 2 cores.
+# docs-check lists the stale ones (tests/test_generated_docs.py fails on them).  NAMES=... for some only
+docs: $(STAMP)
+	$(BIN)/python -m drillvib.paper.generated $(NAMES)
+
+docs-check: $(STAMP)
+	$(BIN)/python -m drillvib.paper.generated --check
+
+# A plain wipe of Numba's cache of the compiled kernels; never needed for correctness: the cache folder
+# is named by the hash of the kernels' sources (src/drillvib/model/kernel_cache.py), so an edit of any
+# file the compiled code depends on starts a new folder.  Deletes every folder of old keys too, and the
+# *.nbi/*.nbc files that Numba kept beside the sources before this scheme.
 clean-kernels:
+	rm -rf src/drillvib/__pycache__/kernels-* "$${XDG_CACHE_HOME:-$$HOME/.cache}"/drillvib/kernels-*
 	find src tests -name '*.nbi' -delete -o -name '*.nbc' -delete
 
 clean: clean-kernels

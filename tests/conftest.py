@@ -113,6 +113,10 @@ SLOW = {
     "tests/test_sweep.py::test_keep_per_case_and_asking_more_later": 1.51,
     # issue 21: imports every module of the package (matplotlib, Dask...), measured alone under load
     "tests/test_layers.py::test_every_public_name_resolves_through_its_facade": 4.8,
+    # issue 21: fresh Python processes importing drillvib or Numba (loaded machine)
+    "tests/test_kernel_cache.py::test_drillvib_points_numba_at_the_keyed_folder_unless_the_user_chose_one": 9.8,
+    "tests/test_kernel_cache.py::test_an_edited_callee_is_recompiled_in_the_next_process": 7.3,
+    "tests/test_generated_docs.py::test_the_vertical_bha_study_in_the_docs_is_what_drillvib_converge_prints_now": 7.4,
     # issue 22's starts, measured alone under the load of three other sessions
     "tests/test_bha_start.py::test_the_torsional_start_carries_the_wall_friction_torque": 4.1,
     "tests/test_bha_start.py::test_a_narrowly_missed_static_solve_starts_from_its_root_not_inside_the_wall": 2.0,

@@ -22,12 +22,15 @@ analysis      modal, whirl, Campbell, Floquet, torsion, metrics, spectra,
               BHA modes and statics, critical speeds, tool logs, convergence
 sweep         many cases: grids, store, executors, summary
 plotting      figures
+report        the offline HTML report of a run or a sweep
 paper         the reproduction of the seed paper
 verification  the SymPy derivation (optional extra ``verify``)
 cli           the ``drillvib`` command
 ============  ===============================================================
 """
 
+# first, before anything compiles: Numba's cache keyed by the hash of the kernels' sources
+from drillvib.model import kernel_cache as _kernel_cache  # noqa: F401, I001 (configures on import)
 from drillvib._version import __version__ as __version__
 from drillvib.config import Config as Config
 from drillvib.config import ConfigError as ConfigError
