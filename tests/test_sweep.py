@@ -155,7 +155,7 @@ def test_local_processes_and_dask_localcluster_give_identical_results(tmp_path, 
     with LocalCluster(n_workers=2, threads_per_worker=1, processes=False, dashboard_address=None) as cluster:
         with Client(cluster) as client:
             # the Datasets (metrics only: the metrics) travel back through Dask; the driver writes
-            dask = S.run(sw, tmp_path / "dask", scheduler=client, write_on="driver", progress=False, keep=keep)
+            dask = S.run(sw, tmp_path / "dask", scheduler=client, progress=False, keep=keep)
     assert dask.executor.startswith("dask") and dask.n_run == 8
     _assert_same_results(tmp_path / "local", tmp_path / "dask")
     serial = S.run(sw, tmp_path / "serial", workers=0, progress=False, keep=keep)
@@ -360,7 +360,7 @@ def test_keep_per_case_and_asking_more_later(tmp_path):
     with pytest.raises(S.SweepError, match="recompute needs the cases' time series"):
         S.summarize(folder, recompute=True)
     assert S.run(sw, folder, workers=0, progress=False, keep="metrics").n_run == 0  # less: nothing to run
-    more = S.run(sw, folder, workers=0, progress=False, keep="dataset")  # the old name of "series"
+    more = S.run(sw, folder, workers=0, progress=False, keep="series")
     assert more.n_run == 2 and more.n_skipped == 2 and len(_series_keys(folder)) == 4
     xr.testing.assert_identical(no_timing(more.summary), no_timing(res.summary))  # same numbers, every file now
     assert more.dataset({S.MODEL: "axial-lateral", S.SPEED: 6.0}).attrs["rotary_speed"] == 6.0

@@ -27,7 +27,6 @@ __all__ = [
     "BadInput",
     "base_config",
     "config_sources",
-    "check_writable",
     "parse_value",
     "source_options",
     "with_progress",
@@ -297,14 +296,6 @@ def check_output(path: Path, opt: str, suffixes: tuple[str, ...], default: str) 
     if path.exists() and not os.access(path, os.W_OK):
         raise BadInput(f"{opt} {path}: not writable")
     return path
-
-
-def check_writable(path: Path, opt: str) -> None:
-    parent = path.parent if str(path.parent) else Path(".")
-    if not parent.exists():
-        raise BadInput(f"{opt} {path}: folder {parent} does not exist")
-    if path.exists() and path.is_dir():
-        raise BadInput(f"{opt} {path}: is a folder, not a file")
 
 
 def with_progress(fn, total: float, quiet: bool):

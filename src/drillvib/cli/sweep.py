@@ -69,13 +69,6 @@ def _axis_option(item: str) -> tuple[str, str]:
 )
 @click.option("--scheduler", default=None, help="Dask: tcp://HOST:PORT of a running scheduler, or local-cluster")
 @click.option(
-    "--write-on",
-    type=click.Choice(["auto", "worker", "driver"]),
-    default="auto",
-    hidden=True,
-    help="ignored: the results come back and this process writes the sweep's one store",
-)
-@click.option(
     "--if-changed",
     type=click.Choice(["error", "new"]),
     default="error",
@@ -125,7 +118,6 @@ def sweep(
     output,
     workers,
     scheduler,
-    write_on,
     if_changed,
     keep,
     decimate,
@@ -178,7 +170,6 @@ def sweep(
             output,
             workers=workers,
             scheduler=scheduler,
-            write_on=write_on,
             progress=False if (quiet or as_json) else None,
             if_changed=if_changed,
             retry_errors=retry_errors,

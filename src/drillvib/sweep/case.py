@@ -4,7 +4,7 @@
 cases per task, to spread the cost of the round trip); it never raises for a
 problem of a case: an exception becomes an ``"error"`` outcome.  What a case
 keeps (:data:`KEEP`): ``"metrics"``, its metrics only (the store's arrays);
-``"series"`` (old name ``"dataset"``), its time series too, decimated if asked.
+``"series"``, its time series too, decimated if asked.
 Only what is kept is built: a metrics-only case builds the five series the
 metrics read (:data:`drillvib.results.dataset.METRIC_SERIES`), not the other
 eleven (the same metrics to the bit: tests/test_store.py).
@@ -36,8 +36,8 @@ from drillvib.results.dataset import METRIC_SERIES
 from drillvib.simulate import simulate
 from drillvib.sweep.errors import SweepError
 
-#: what a case can keep: its metrics only, or its time series too ("dataset": the old name of "series")
-KEEP = ("metrics", "series", "dataset")
+#: what a case can keep: its metrics only, or its time series too
+KEEP = ("metrics", "series")
 #: one case as a worker receives it: (config TOML, key, what it keeps, keep every N-th sample,
 #: its start state or None, its measure or None)
 Payload = tuple[str, str, str, int, tuple[float, ...] | None, str | None]
@@ -47,7 +47,7 @@ ATTRACTOR_CODES = (*ATTRACTORS, FAILED)
 
 def keeps_series(keep: str) -> bool:
     """Whether ``keep`` asks for the time series."""
-    return keep in ("series", "dataset")
+    return keep == "series"
 
 
 def metrics(ds: Any, *, discard: float = 0.0) -> dict[str, float]:

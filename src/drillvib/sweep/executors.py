@@ -230,10 +230,8 @@ def _dask(batches: list[list[Task]], client: Any) -> Iterator[Done]:
 WORKER_CONFIG = {"distributed.nanny.pre-spawn-environ.MALLOC_TRIM_THRESHOLD_": None}
 
 
-def check_executor(workers: int | None, scheduler: Any, write_on: str) -> None:
+def check_executor(workers: int | None, scheduler: Any) -> None:
     """Refuse bad executor arguments before the folder is touched."""
-    if write_on not in ("auto", "worker", "driver"):
-        raise SweepError(f"write_on = {write_on!r}: must be 'auto', 'worker' or 'driver'")
     if workers is not None and (isinstance(workers, bool) or not isinstance(workers, int) or workers < 0):
         raise SweepError(f"workers = {workers!r}: must be an integer >= 0 (0: in this process)")
     if isinstance(scheduler, LocalPool) and workers is not None:
@@ -271,14 +269,13 @@ def _quiet_dask_client() -> Iterator[None]:
 
 
 @contextlib.contextmanager
-def executor(workers: int | None, scheduler: Any, write_on: str = "auto"):
+def executor(workers: int | None, scheduler: Any):
     """``(name, run(batches) -> iterator of Done, the number of workers)`` (0: this process).
 
     Whatever runs the cases, the results come back to this process, which
-    alone writes the store (``write_on`` is accepted for compatibility; every
-    value means the driver now).
+    alone writes the store.
     """
-    check_executor(workers, scheduler, write_on)
+    check_executor(workers, scheduler)
     if scheduler is None or scheduler == "local":
         n = _cpu_count() if workers is None else workers
         if n == 0:

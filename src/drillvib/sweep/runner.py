@@ -112,7 +112,6 @@ def run(
     *,
     workers: int | None = None,
     scheduler: Any = None,
-    write_on: str = "auto",
     progress: bool | None = None,
     if_changed: str = "error",
     retry_errors: bool = True,
@@ -135,9 +134,6 @@ def run(
         Dask scheduler, a :class:`distributed.Client` / cluster object, or a
         :class:`~drillvib.sweep.executors.LocalPool` (local processes shared
         by several runs).
-    write_on : accepted for compatibility (``"auto"``, ``"worker"``,
-        ``"driver"``); the results always come back and this process, the one
-        writer, stores them.
     progress : a progress bar on stderr with ETA and failures; ``None``: when
         stderr is a terminal.
     if_changed : the folder holds a sweep with other case keys (config, axes or
@@ -164,7 +160,7 @@ def run(
     (``errno.ENOSPC``) naming the folder; what was stored before stays done.
     """
     t0 = time.perf_counter()
-    check_executor(workers, scheduler, write_on)
+    check_executor(workers, scheduler)
     keeps = _keeps(keep)
     if isinstance(decimate, bool) or not isinstance(decimate, int) or decimate < 1:
         raise SweepError(f"decimate = {decimate!r}: must be an integer >= 1 (1: every sample)")
@@ -172,7 +168,7 @@ def run(
     try:
         folder.mkdir(parents=True, exist_ok=True)
         with locked(folder):
-            return _run(sweep, folder, manifest, workers, scheduler, write_on, progress, retry_errors, on_case,
+            return _run(sweep, folder, manifest, workers, scheduler, progress, retry_errors, on_case,
                         keeps, decimate, t0)  # fmt: skip
     except OSError as exc:
         if exc.errno in NO_SPACE:
@@ -180,7 +176,7 @@ def run(
         raise
 
 
-def _run(sweep, folder, manifest, workers, scheduler, write_on, progress, retry_errors, on_case, keeps, decimate, t0):
+def _run(sweep, folder, manifest, workers, scheduler, progress, retry_errors, on_case, keeps, decimate, t0):
     if manifest is None:
         create(folder, sweep)
     elif manifest.get("source_fingerprint") not in (None, provenance.source_fingerprint()):
@@ -209,7 +205,7 @@ def _run(sweep, folder, manifest, workers, scheduler, write_on, progress, retry_
     n_bad = sum(r.get("outcome") != "finished" for r in done.values())
     n_run = 0
     timing = dict.fromkeys(("integrate_s", "simulate_s", "metrics_s", "worker_s", "write_s"), 0.0)
-    with interrupt_guard() as interrupt, executor(workers, scheduler, write_on) as (name, execute, n_workers):
+    with interrupt_guard() as interrupt, executor(workers, scheduler) as (name, execute, n_workers):
         tasks = [(c, "series" if keeps_series(keeps(c)) else "metrics", decimate) for c in todo]
         # batches of neighbours in the grid (one chunk of the store each), run in a mixed order: honest ETA
         order = sorted(batches(tasks, n_workers), key=lambda b: b[0][0].key)
