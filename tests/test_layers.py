@@ -17,6 +17,7 @@ pytestmark = pytest.mark.unit
 SRC = Path(__file__).resolve().parents[1] / "src" / "drillvib"
 LAYERS = (
     "_version",
+    "facade",
     "files",
     "config",
     "physics",

@@ -10,6 +10,7 @@ Subpackages, in data-flow order (a layer imports only the layers before it;
 ============  ===============================================================
 subpackage    holds
 ============  ===============================================================
+facade        the lazy part of a subpackage's facade (PEP 562)
 files         the one way of writing a file (atomic, checked), the JSON cleaner
 config        the frozen parameter schema, TOML, units, presets
 physics       shape functions, force laws, FE matrices (pure functions)

@@ -44,6 +44,8 @@ attractors       the states a run ends in (no contact, forward whirl, rolling
 Imports the layers below (config, physics, model, integrate, results, simulate).
 """
 
+from drillvib.facade import lazy
+
 #: the names this facade gives the layers above without importing their modules until used (PEP 562)
 _LAZY = {
     "ATTRACTORS": "drillvib.analysis.attractors",
@@ -110,13 +112,7 @@ _LAZY = {
     "window_statistics": "drillvib.analysis.ensembles",
 }
 
-
-def __getattr__(name: str):
-    if name in _LAZY:
-        import importlib
-
-        return getattr(importlib.import_module(_LAZY[name]), name)
-    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+__getattr__ = lazy(__name__, _LAZY)
 
 
 #: the public surface of this subpackage: what the layers above may import

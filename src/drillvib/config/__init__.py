@@ -31,6 +31,7 @@ from drillvib.config.toml import loads as loads
 from drillvib.config.toml import preset as preset
 from drillvib.config.toml import preset_names as preset_names
 from drillvib.config.toml import save as save
+from drillvib.facade import lazy
 
 #: the names this facade gives the layers above without importing their modules until used (PEP 562)
 _LAZY = {
@@ -48,13 +49,7 @@ _LAZY = {
     "sensor_specs": "drillvib.config.sensors",
 }
 
-
-def __getattr__(name: str):
-    if name in _LAZY:
-        import importlib
-
-        return getattr(importlib.import_module(_LAZY[name]), name)
-    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+__getattr__ = lazy(__name__, _LAZY)
 
 
 #: the public surface of this subpackage: what the layers above may import

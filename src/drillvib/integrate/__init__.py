@@ -25,6 +25,7 @@ initial_step  the initial step rule (Hairer, Norsett & Wanner II.4)
 Imports the layers below (config, physics, model).
 """
 
+from drillvib.facade import lazy
 from drillvib.integrate.compiled import check_method as check_compiled_method
 from drillvib.integrate.initial_step import initial_step as initial_step
 from drillvib.integrate.result import Integration as Integration
@@ -43,13 +44,7 @@ _LAZY = {
     "step_budget": "drillvib.integrate.common",
 }
 
-
-def __getattr__(name: str):
-    if name in _LAZY:
-        import importlib
-
-        return getattr(importlib.import_module(_LAZY[name]), name)
-    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+__getattr__ = lazy(__name__, _LAZY)
 
 
 #: the public surface of this subpackage: what the layers above may import

@@ -33,8 +33,11 @@ kernel_cache    Numba's cache folder, named by the hash of the kernels' sources
 Imports :mod:`drillvib.config` and :mod:`drillvib.physics` only.
 """
 
+from drillvib.facade import lazy
+
 #: the names this facade gives the layers above without importing their modules until used (PEP 562)
 _LAZY = {
+    "closure": "drillvib.model.kernel_cache",
     "BeamModel": "drillvib.model.beam_fe",
     "BitLaw": "drillvib.model.record",
     "COUPLED": "drillvib.model.record",
@@ -74,17 +77,13 @@ _LAZY = {
     "work_size": "drillvib.model.kernels",
 }
 
-
-def __getattr__(name: str):
-    if name in _LAZY:
-        import importlib
-
-        return getattr(importlib.import_module(_LAZY[name]), name)
-    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+__getattr__ = lazy(__name__, _LAZY)
 
 
 #: the public surface of this subpackage: what the layers above may import
 __all__ = [
+    "closure",
+    "kernel_cache",
     "BeamModel",
     "BitLaw",
     "COUPLED",

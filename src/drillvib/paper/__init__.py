@@ -22,6 +22,8 @@ attractors  :func:`attractor_study`: which states coexist at a speed and
 =========== ===============================================================
 """
 
+from drillvib.facade import lazy
+
 #: the names this facade gives the layers above without importing their modules until used (PEP 562)
 _LAZY = {
     "CONFIGS": "drillvib.paper.cases",
@@ -31,13 +33,7 @@ _LAZY = {
     "verdict_table": "drillvib.paper.report",
 }
 
-
-def __getattr__(name: str):
-    if name in _LAZY:
-        import importlib
-
-        return getattr(importlib.import_module(_LAZY[name]), name)
-    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+__getattr__ = lazy(__name__, _LAZY)
 
 
 #: the public surface of this subpackage: what the layers above may import

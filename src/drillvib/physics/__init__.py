@@ -17,18 +17,14 @@ accelerometer   the specific force of a point on a rotating section: what an
 Imports only :mod:`drillvib.config`.
 """
 
+from drillvib.facade import lazy
+
 #: the names this facade gives the layers above without importing their modules until used (PEP 562)
 _LAZY = {
     "STANDARD_GRAVITY": "drillvib.physics.accelerometer",
 }
 
-
-def __getattr__(name: str):
-    if name in _LAZY:
-        import importlib
-
-        return getattr(importlib.import_module(_LAZY[name]), name)
-    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+__getattr__ = lazy(__name__, _LAZY)
 
 
 #: the public surface of this subpackage: what the layers above may import

@@ -22,6 +22,7 @@ Figure.  Importing this package never chooses a matplotlib backend: a Jupyter
 session keeps its inline figures, and the CLI picks Agg itself.
 """
 
+from drillvib.facade import lazy
 from drillvib.plotting.dispatch import KINDS as KINDS
 from drillvib.plotting.dispatch import plot as plot
 from drillvib.plotting.linear import plot_campbell as plot_campbell
@@ -62,13 +63,7 @@ _LAZY = {
     "speed_axis": "drillvib.plotting.sweep",
 }
 
-
-def __getattr__(name: str):
-    if name in _LAZY:
-        import importlib
-
-        return getattr(importlib.import_module(_LAZY[name]), name)
-    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+__getattr__ = lazy(__name__, _LAZY)
 
 
 #: the public surface of this subpackage: what the layers above may import

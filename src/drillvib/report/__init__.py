@@ -17,6 +17,7 @@ The layer sits above :mod:`drillvib.plotting` and uses it; nothing below
 imports it.
 """
 
+from drillvib.facade import lazy
 from drillvib.report.html import render_report as render_report
 from drillvib.report.html import write_report as write_report
 from drillvib.report.placement import SENSOR_WALL as SENSOR_WALL
@@ -28,13 +29,7 @@ _LAZY = {
     "critical_bands": "drillvib.report.critical",
 }
 
-
-def __getattr__(name: str):
-    if name in _LAZY:
-        import importlib
-
-        return getattr(importlib.import_module(_LAZY[name]), name)
-    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+__getattr__ = lazy(__name__, _LAZY)
 
 
 #: the public surface of this subpackage: what the layers above may import

@@ -11,6 +11,8 @@ exports     CSV, LAS 2.0, Excel and netCDF exports; :func:`to_dataframe`
 ==========  ===============================================================
 """
 
+from drillvib.facade import lazy
+
 #: the names this facade gives the layers above without importing their modules until used (PEP 562)
 _LAZY = {
     "METRIC_SERIES": "drillvib.results.dataset",
@@ -29,13 +31,7 @@ _LAZY = {
     "write_netcdf": "drillvib.results.dataset",
 }
 
-
-def __getattr__(name: str):
-    if name in _LAZY:
-        import importlib
-
-        return getattr(importlib.import_module(_LAZY[name]), name)
-    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+__getattr__ = lazy(__name__, _LAZY)
 
 
 #: the public surface of this subpackage: what the layers above may import

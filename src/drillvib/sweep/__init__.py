@@ -41,6 +41,7 @@ Examples
 (('model.kind', 'operation.rotary_speed'), (2, 13))
 """
 
+from drillvib.facade import lazy
 from drillvib.sweep.axes import MAX_CASES as MAX_CASES
 from drillvib.sweep.axes import MODEL as MODEL
 from drillvib.sweep.axes import SPEED as SPEED
@@ -75,13 +76,7 @@ _LAZY = {
     "run_metrics": "drillvib.sweep.studies",
 }
 
-
-def __getattr__(name: str):
-    if name in _LAZY:
-        import importlib
-
-        return getattr(importlib.import_module(_LAZY[name]), name)
-    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+__getattr__ = lazy(__name__, _LAZY)
 
 
 #: the public surface of this subpackage: what the layers above may import
