@@ -111,6 +111,13 @@ SLOW = {
     # issue 14: the two slowest of the fast set (quiet machine), to keep make test under 60 s
     "tests/test_bha.py::test_stability_on_a_stabilized_bha": 1.52,
     "tests/test_sweep.py::test_keep_per_case_and_asking_more_later": 1.51,
+    # issue 21: the five slowest of the fast set after the merge of the issue's work (quiet machine, warm
+    # cache; the fast set took 125 s against 106 s for the code before the issue, on this slower machine)
+    "tests/test_energy.py::test_coupled_energy_conserved_with_contact[True]": 3.95,
+    "tests/test_energy.py::test_axial_lateral_jacobi_integral_conserved": 3.58,
+    "tests/test_sweep.py::test_failing_cases_are_recorded_and_the_sweep_goes_on[metrics]": 3.17,
+    "tests/test_contract.py::test_same_located_stick_phases_on_both_paths": 2.74,
+    "tests/test_exports.py::test_netcdf_reads_back": 2.37,
     # issue 21: imports every module of the package (matplotlib, Dask...), measured alone under load
     "tests/test_layers.py::test_every_public_name_resolves_through_its_facade": 4.8,
     # issue 21: fresh Python processes importing drillvib or Numba (loaded machine)
