@@ -397,8 +397,10 @@ def test_contacts_at_a_stabilizer_are_located_not_stepped_over():
     within 1 ms (measured 7e-5 s after 1.4 s of divergence), peak forces within 1 %
     (measured 0.05 %); and the same count.
     """
+    # started with the centre at rest (initial.unbalance_orbit off): the start's swing throws the stabilizer
+    # into its blades, which is the contact sequence this test locates (on its orbit the BHA stays clear)
     cfg = override(preset("land-12in"), {"string.sections.3.support": "contact", "string.sections.3.blade_diameter": "12 in",
-                                         "solver.duration": 1.5})  # fmt: skip
+                                         "solver.duration": 1.5, "initial.unbalance_orbit": False})  # fmt: skip
     j = int(np.argmin(assemble(cfg).data.clr))  # the blade station: the smallest clearance
     from drillvib.simulate import simulate
 

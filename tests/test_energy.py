@@ -12,6 +12,8 @@ raises it to at least 1.7e-3 (mud drag, the smallest).  The bound 1e-4 sits
 between the two, 200x above the measured residual.
 """
 
+import dataclasses
+
 import numpy as np
 import pytest
 from scipy.integrate import cumulative_simpson
@@ -139,7 +141,11 @@ def test_power_balance_of_a_bha_with_every_term_on():
                                        "string.sections.3.contact_stiffness": 2e10})  # fmt: skip
     m = assemble(c)
     assert np.any(m.data.gX) and np.unique(m.data.khz).size == 2
-    res = integrate(m, initial_state(m), 0.5, 20000.0, method="DOP853", rtol=1e-11, atol=1e-13)
+    # the whole 1 mm perturbation across the low side, which the default start scales down to keep the wall
+    # load near its static value (model.initial.PERTURBATION_LOAD): here it makes the contacts whose power is checked
+    y0 = initial_state(dataclasses.replace(m, initial_lateral_displacement=0.0))
+    y0[m.layout.gamma.start] += 1e-3
+    res = integrate(m, y0, 0.5, 20000.0, method="DOP853", rtol=1e-11, atol=1e-13)
     assert res.status == 0 and res.n_entries >= 1
     e = _energies(m, res, include_wob=False)
     terms = energy.powers(m, res.t, res.y)
