@@ -7,7 +7,7 @@ reproduction resumes where it stopped and the cases run on local processes or
 a Dask cluster like any sweep (:func:`drillvib.sweep.run`).  Two configurations
 that are the same sweep (same case keys) run once.
 
-A case keeps its time series (``keep="dataset"``, a netCDF file) only if a
+A case keeps its time series (``keep="series"``, a netCDF file) only if a
 figure draws it; every other case keeps its metrics only (``keep="metrics"``:
 its line of the sweep's index), which is all the findings read
 (:func:`drillvib.paper.measures.run_metrics_of`, the same numbers to the bit).
@@ -87,7 +87,7 @@ class CaseRunner:
             want |= kept
 
         def keep(case: Case) -> str:
-            return "dataset" if (case.coords[MODEL], case.coords[SPEED]) in want else "metrics"
+            return "series" if (case.coords[MODEL], case.coords[SPEED]) in want else "metrics"
 
         self.say(f"{name}: {len(speeds)} speeds x {len(models)} models")
         res = run(

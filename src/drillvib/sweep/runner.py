@@ -145,8 +145,7 @@ def run(
         (solver failures, status != 0, are deterministic and are not rerun).
     on_case : called in this process with each record once it is stored.
     keep : what a case keeps: ``"metrics"`` (default: its metrics in the
-        store), ``"series"`` (its time series too; ``"dataset"`` is the old
-        name), or a function of the :class:`~drillvib.sweep.axes.Case` that
+        store), ``"series"`` (its time series too), or a function of the :class:`~drillvib.sweep.axes.Case` that
         returns one of them.  Not
         part of the case keys: a case that kept its metrics is done for a later
         run that asks metrics only, and is run again by one that asks its series.

@@ -354,7 +354,7 @@ def reconcile(
         ) != line.get("outcome"):
             damaged.append(case.key)
             continue
-        if line.get("outcome") in DONE_WITH_RESULT and keeps(case) in ("series", "dataset") and not with_series:
+        if line.get("outcome") in DONE_WITH_RESULT and keeps(case) == "series" and not with_series:
             continue  # kept its metrics only; this run asks its series
         done[case.key] = _record(case, pos, line, a, names)
     return Reconciled(done, damaged, index.skipped_lines)
@@ -383,8 +383,8 @@ def records(folder: Path, man: Mapping[str, Any]) -> dict[str, dict[str, Any]]:
 
 
 def has_series(rec: Mapping[str, Any]) -> bool:
-    """Whether a record's case kept its time series (the first layout: a result file)."""
-    return rec.get("outcome") in DONE_WITH_RESULT and rec.get("kept", "dataset") in ("series", "dataset")
+    """Whether a record's case kept its time series."""
+    return rec.get("outcome") in DONE_WITH_RESULT and rec.get("kept") == "series"
 
 
 def case_dataset(folder: Path, key: str, man: Mapping[str, Any] | None = None):
